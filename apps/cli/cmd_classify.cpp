@@ -1,0 +1,84 @@
+// ironbag classify --model MODEL FILE... [--json] [--no-reject]
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "ironbag/classify/classifier.hpp"
+#include "ironbag/core/error.hpp"
+#include "ironbag/io/cloud_io.hpp"
+#include "ironbag/io/model_file.hpp"
+
+namespace ironbag::cli {
+
+namespace {
+
+std::string label_name(const Model& model, const Classification& c) {
+  return c.label < 0 ? "unknown" : model.class_names[static_cast<std::size_t>(c.label)];
+}
+
+void print_text(const std::string& path, const Model& model, const Classification& c) {
+  std::printf("%s\t%s\t", path.c_str(), label_name(model, c).c_str());
+  for (std::size_t k = 0; k < c.weights.size(); ++k)
+    std::printf("%s%s=%.4f", k ? "," : "", model.class_names[k].c_str(), c.weights[k]);
+  std::printf("\td2=%.3f\tthreshold=%.3f%s\n", c.d2, c.threshold, c.rejected ? "\trejected" : "");
+}
+
+void print_json(const std::string& path, const Model& model, const Classification& c) {
+  nlohmann::json j;
+  j["path"] = path;
+  j["label"] = label_name(model, c);
+  j["nearest_class"] = model.class_names[static_cast<std::size_t>(c.nearest_class)];
+  nlohmann::json w = nlohmann::json::object();
+  for (std::size_t k = 0; k < c.weights.size(); ++k) w[model.class_names[k]] = c.weights[k];
+  j["weights"] = w;
+  j["d2"] = c.d2;
+  j["threshold"] = c.threshold;
+  j["rejected"] = c.rejected;
+  j["cells"] = c.cells;
+  j["descriptors"] = c.descriptors;
+  std::cout << j.dump() << "\n";
+}
+
+}  // namespace
+
+void add_classify(CLI::App& app) {
+  struct Options {
+    std::string model;
+    std::vector<std::string> files;
+    bool json = false, no_reject = false;
+  };
+  auto opt = std::make_shared<Options>();
+  auto* cmd = app.add_subcommand("classify", "Classify point clouds (.pcd .ply .xyz .txt, 16-bit depth .png)");
+  cmd->add_option("--model", opt->model, "Model file from `ironbag train`")->required();
+  cmd->add_option("files", opt->files, "Clouds to classify")->required();
+  cmd->add_flag("--json", opt->json, "One JSON object per line");
+  cmd->add_flag("--no-reject", opt->no_reject, "Turn outlier rejection off (never answer `unknown`)");
+  cmd->callback([opt] {
+    const Model model = io::load_model(opt->model);
+    Classifier classifier(model);
+    ClassifyOptions options;
+    options.reject = !opt->no_reject;
+    int failures = 0;
+    for (const std::string& path : opt->files) {
+      try {
+        const Cloud cloud = io::read_cloud(path);
+        const Classification c = classifier.classify(cloud, options);
+        if (opt->json) print_json(path, model, c); else print_text(path, model, c);
+      } catch (const InputError& e) {
+        std::cerr << "ironbag: error: " << path << ": " << e.what() << "\n";
+        ++failures;
+      } catch (const Error& e) {
+        std::cerr << "ironbag: error: " << e.what() << "\n";
+        ++failures;
+      }
+      std::fflush(stdout);
+    }
+    if (failures > 0) {
+      std::cerr << "ironbag: " << failures << " of " << opt->files.size() << " file(s) could not be classified\n";
+      exit_status() = 1;
+    }
+  });
+}
+
+}  // namespace ironbag::cli

@@ -1,0 +1,81 @@
+#include "common.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <numeric>
+#include <sstream>
+
+#include "ironbag/core/error.hpp"
+#include "ironbag/io/cloud_io.hpp"
+
+namespace ironbag::cli {
+
+Config load_config(const std::string& path) {
+  if (path.empty()) return Config{};
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(path, "cannot open config file");
+  std::stringstream text;
+  text << in.rdbuf();
+  return config_from_json(text.str(), path);
+}
+
+DatasetSource::DatasetSource(const io::Dataset& dataset, std::vector<std::size_t> scans)
+    : dataset_(dataset), scans_(std::move(scans)) {}
+
+DatasetSource::DatasetSource(const io::Dataset& dataset) : dataset_(dataset), scans_(dataset.scans.size()) {
+  std::iota(scans_.begin(), scans_.end(), std::size_t{0});
+}
+
+Cloud DatasetSource::cloud(std::size_t i) const { return io::read_cloud(dataset_.scans[scans_[i]].path); }
+
+std::function<void(const TrainProgress&)> progress_printer(bool quiet) {
+  if (quiet) return {};
+  return [](const TrainProgress& p) {
+    switch (p.stage) {
+      case TrainStage::Descriptors:
+        std::fprintf(stderr, "\rdescriptors: %zu/%zu clouds read, NDT maps and IRON descriptors done", p.done, p.total);
+        if (p.done == p.total) std::fprintf(stderr, "\n");
+        break;
+      case TrainStage::Whitening:
+        if (p.done == p.total) std::fprintf(stderr, "whitening: done\n");
+        break;
+      case TrainStage::KMeans:
+        std::fprintf(stderr, "\rk-means: iteration %zu, %.3f%% of descriptors changed word   ", p.done,
+                     100.0 * p.changed_fraction);
+        break;
+      case TrainStage::Signatures:
+        std::fprintf(stderr, "\nsignatures: %zu done\n", p.done);
+        break;
+      case TrainStage::Outliers: std::fprintf(stderr, "outlier model: done\n"); break;
+      case TrainStage::Read: break;
+    }
+    std::fflush(stderr);
+  };
+}
+
+void print_train_summary(const TrainReport& r, const std::vector<std::string>& classes) {
+  std::printf("trained on %zu clouds (%zu skipped: no descriptor), %zu classes\n", r.clouds - r.skipped_clouds,
+              r.skipped_clouds, classes.size());
+  for (std::size_t c = 0; c < classes.size(); ++c)
+    std::printf("  %-12s %zu scans\n", classes[c].c_str(), r.clouds_per_class[c]);
+  std::printf("descriptors: %zu (whitened to %d dimensions)\n", r.descriptors, r.whitened_dim);
+  std::printf("k-means: %d iterations on %lld descriptors, %s\n", r.kmeans.iterations, r.kmeans.samples,
+              r.kmeans.converged ? "converged" : "stopped at the iteration limit");
+  std::printf("time: descriptors %.2f s, whitening %.2f s, k-means %.2f s, signatures %.2f s, outliers %.2f s, total %.2f s\n",
+              r.seconds_descriptors, r.seconds_whitening, r.seconds_kmeans, r.seconds_signatures, r.seconds_outliers,
+              r.seconds_total);
+  for (std::size_t i = 0; i < std::min<std::size_t>(5, r.skipped_names.size()); ++i)
+    std::fprintf(stderr, "warning: no descriptor in %s (skipped)\n", r.skipped_names[i].c_str());
+  if (r.skipped_names.size() > 5) std::fprintf(stderr, "warning: ... and %zu more skipped\n", r.skipped_names.size() - 5);
+}
+
+double median(std::vector<double>& values) {
+  if (values.empty()) return 0.0;
+  const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+  std::nth_element(values.begin(), mid, values.end());
+  return *mid;
+}
+
+}  // namespace ironbag::cli

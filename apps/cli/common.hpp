@@ -1,0 +1,38 @@
+#pragma once
+// Helpers shared by the subcommands: config files, data-set sources, progress lines.
+#include <string>
+
+#include "ironbag/classify/trainer.hpp"
+#include "ironbag/core/config.hpp"
+#include "ironbag/io/dataset.hpp"
+
+namespace ironbag::cli {
+
+/// The paper's defaults, overridden by the JSON file at `path` when it is not empty.
+Config load_config(const std::string& path);
+
+/// Training clouds read from disk on demand (thread-safe).
+class DatasetSource : public TrainingSource {
+ public:
+  DatasetSource(const io::Dataset& dataset, std::vector<std::size_t> scans);
+  explicit DatasetSource(const io::Dataset& dataset);
+  std::size_t size() const override { return scans_.size(); }
+  int label(std::size_t i) const override { return dataset_.scans[scans_[i]].class_index; }
+  Cloud cloud(std::size_t i) const override;
+  std::string name(std::size_t i) const override { return dataset_.scans[scans_[i]].path; }
+
+ private:
+  const io::Dataset& dataset_;
+  std::vector<std::size_t> scans_;
+};
+
+/// Prints training progress lines to stderr ("descriptors: 512/2100 clouds" ...).
+std::function<void(const TrainProgress&)> progress_printer(bool quiet);
+
+/// Prints the training summary (classes, scans per class, descriptors, time per stage).
+void print_train_summary(const TrainReport& report, const std::vector<std::string>& classes);
+
+/// Median and mean of a sample (the sample is reordered).
+double median(std::vector<double>& values);
+
+}  // namespace ironbag::cli

@@ -1,0 +1,4 @@
+find_package(benchmark REQUIRED)
+add_executable(bench_stages bench_stages.cpp)
+target_link_libraries(bench_stages PRIVATE ironbag benchmark::benchmark)
+ironbag_warnings(bench_stages)

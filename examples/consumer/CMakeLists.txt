@@ -1,0 +1,6 @@
+# A user's project: finds an installed ironbag with find_package and links ironbag::ironbag.
+cmake_minimum_required(VERSION 3.24)
+project(ironbag_consumer LANGUAGES CXX)
+find_package(ironbag 0.1 REQUIRED)
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE ironbag::ironbag)

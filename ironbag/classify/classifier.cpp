@@ -1,0 +1,111 @@
+#include "ironbag/classify/classifier.hpp"
+
+#include <chrono>
+
+#include "ironbag/bag/standardise.hpp"
+#include "ironbag/classify/knn.hpp"
+#include "ironbag/core/error.hpp"
+
+namespace ironbag {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Stage timer: adds the time since the last mark to the stage's slot, when timing is on.
+class StageClock {
+ public:
+  StageClock(bool on, Classification& result) : on_(on), result_(result), last_(on ? Clock::now() : Clock::time_point{}) {}
+  void mark(Stage stage) {
+    if (!on_) return;
+    const auto now = Clock::now();
+    result_.seconds[static_cast<std::size_t>(stage)] += std::chrono::duration<double>(now - last_).count();
+    last_ = now;
+  }
+
+ private:
+  bool on_;
+  Classification& result_;
+  Clock::time_point last_;
+};
+
+}  // namespace
+
+const char* to_string(Stage stage) {
+  switch (stage) {
+    case Stage::Ndt: return "ndt_map";
+    case Stage::Descriptors: return "descriptors";
+    case Stage::Standardise: return "standardise";
+    case Stage::Whiten: return "whiten";
+    case Stage::Signature: return "signature";
+    case Stage::Knn: return "knn";
+    case Stage::Outlier: return "outlier_check";
+    case Stage::Count: break;
+  }
+  return "?";
+}
+
+Classifier::Classifier(const Model& model, IndexKind index)
+    : model_(model),
+      index_(make_index(model.signatures, index)),
+      ndt_(model.config.ndt),
+      iron_(model.config.iron),
+      encoder_(model.codebook, model.config.signature) {}
+
+Classification Classifier::classify(const Cloud& cloud, const ClassifyOptions& options) {
+  Classification result;
+  StageClock clock(options.timed, result);
+  ndt_.build(cloud, map_);
+  clock.mark(Stage::Ndt);
+  iron_.compute(map_, descriptors_);
+  clock.mark(Stage::Descriptors);
+  result.cells = static_cast<int>(map_.cells.size());
+  result.descriptors = descriptors_.rows();
+  if (descriptors_.rows() == 0)
+    throw InputError("the cloud gives no IRON descriptor (" + std::to_string(cloud.size()) + " points, " +
+                     std::to_string(map_.cells.size()) + " NDT cells): too few points or too small an object");
+  standardise_rows(descriptors_.values);
+  clock.mark(Stage::Standardise);
+  model_.whitening.apply(descriptors_.values, whitened_);
+  clock.mark(Stage::Whiten);
+  result.signature.resize(encoder_.words());
+  encoder_.encode(whitened_, result.signature);
+  clock.mark(Stage::Signature);
+
+  decide(result.signature, options.reject, result);
+  return result;
+}
+
+Classification Classifier::classify_signature(const Eigen::Ref<const VectorXf>& signature, bool reject) {
+  Classification result;
+  result.signature = signature;
+  decide(signature, reject, result);
+  return result;
+}
+
+// kNN vote (paper V-F) then the outlier check (paper V-G); times both stages.
+void Classifier::decide(const Eigen::Ref<const VectorXf>& signature, bool reject, Classification& result) {
+  const auto t0 = Clock::now();
+  index_->query(signature, model_.config.knn.neighbours + 1, neighbours_);
+  result.weights.assign(model_.class_names.size(), 0.0);
+  result.nearest_class = weighted_vote(neighbours_, model_.labels, model_.config.knn, result.weights);
+  const auto t1 = Clock::now();
+  result.d2 = mahalanobis_sq(model_.gaussians[static_cast<std::size_t>(result.nearest_class)], signature);
+  result.threshold = model_.threshold;
+  result.rejected = reject && result.d2 > result.threshold;
+  result.label = result.rejected ? -1 : result.nearest_class;
+  const auto t2 = Clock::now();
+  result.seconds[static_cast<std::size_t>(Stage::Knn)] = std::chrono::duration<double>(t1 - t0).count();
+  result.seconds[static_cast<std::size_t>(Stage::Outlier)] = std::chrono::duration<double>(t2 - t1).count();
+}
+
+VectorXf Classifier::signature(const Cloud& cloud) {
+  ndt_.build(cloud, map_);
+  iron_.compute(map_, descriptors_);
+  if (descriptors_.rows() == 0) throw InputError("the cloud gives no IRON descriptor");
+  standardise_rows(descriptors_.values);
+  model_.whitening.apply(descriptors_.values, whitened_);
+  return encoder_.encode(whitened_);
+}
+
+}  // namespace ironbag

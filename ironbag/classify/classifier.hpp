@@ -1,0 +1,65 @@
+#pragma once
+// Classification of one cloud: NDT map -> IRON -> standardise -> whiten -> signature -> kNN ->
+// outlier check. A Classifier keeps every buffer between calls, so its hot path does not
+// allocate per point. Not thread-safe: one Classifier per thread over a shared Model.
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ironbag/bag/signature.hpp"
+#include "ironbag/classify/model.hpp"
+#include "ironbag/classify/neighbour_index.hpp"
+#include "ironbag/iron/descriptor.hpp"
+#include "ironbag/ndt/ndt_map.hpp"
+
+namespace ironbag {
+
+enum class Stage { Ndt, Descriptors, Standardise, Whiten, Signature, Knn, Outlier, Count };
+const char* to_string(Stage stage);
+
+struct Classification {
+  int label = -1;             ///< class index, or -1 (unknown) when rejected
+  int nearest_class = -1;     ///< the kNN winner, before rejection
+  bool rejected = false;      ///< d2 > threshold (only when rejection is on)
+  std::vector<double> weights;///< kNN weight per class (indexed like Model::class_names)
+  double d2 = 0.0;            ///< squared Mahalanobis distance to nearest_class
+  double threshold = 0.0;     ///< the model's rejection threshold
+  int cells = 0;              ///< NDT cells of the cloud
+  int descriptors = 0;        ///< descriptors used for the signature
+  VectorXf signature;         ///< the cloud's signature (K values, sum 1)
+  std::array<double, static_cast<int>(Stage::Count)> seconds{};  ///< per-stage time (when timed)
+};
+
+struct ClassifyOptions {
+  bool reject = true;   ///< outlier rejection on
+  bool timed = false;   ///< fill Classification::seconds
+};
+
+class Classifier {
+ public:
+  /// `model` must outlive the classifier.
+  explicit Classifier(const Model& model, IndexKind index = IndexKind::Scan);
+  /// Throws InputError when the cloud gives no descriptor (too few points or cells).
+  Classification classify(const Cloud& cloud, const ClassifyOptions& options = {});
+  /// Classifies a signature computed elsewhere (no timing of the earlier stages).
+  Classification classify_signature(const Eigen::Ref<const VectorXf>& signature, bool reject = true);
+  /// The signature of a cloud (NDT, IRON, standardise, whiten, signature); throws like classify.
+  VectorXf signature(const Cloud& cloud);
+  const Model& model() const { return model_; }
+
+ private:
+  void decide(const Eigen::Ref<const VectorXf>& signature, bool reject, Classification& result);
+  const Model& model_;
+  std::unique_ptr<NeighbourIndex> index_;
+  NdtBuilder ndt_;
+  IronExtractor iron_;
+  SignatureEncoder encoder_;
+  NdtMap map_;
+  Descriptors descriptors_;
+  RowMatrixf whitened_;
+  Neighbours neighbours_;
+};
+
+
+}  // namespace ironbag

@@ -1,0 +1,25 @@
+#pragma once
+// Everything training produces. Immutable once trained: share one Model between threads, give
+// each thread its own Classifier.
+#include <string>
+#include <vector>
+
+#include "ironbag/bag/whitening.hpp"
+#include "ironbag/classify/outlier.hpp"
+#include "ironbag/core/config.hpp"
+#include "ironbag/core/types.hpp"
+
+namespace ironbag {
+
+struct Model {
+  Config config;                        ///< the parameters the model was trained with
+  std::vector<std::string> class_names;
+  Whitening whitening;
+  RowMatrixf codebook;                  ///< K x whitened dim
+  RowMatrixf signatures;                ///< N x K training signatures
+  std::vector<int> labels;              ///< N class indices
+  std::vector<ClassGaussian> gaussians; ///< one per class
+  double threshold = 0.0;               ///< chi-squared(K-1) quantile at config.outlier.p
+};
+
+}  // namespace ironbag

@@ -1,0 +1,187 @@
+#include "ironbag/classify/trainer.hpp"
+
+#include <tbb/enumerable_thread_specific.h>
+
+#include <algorithm>
+#include <numeric>
+
+#include "ironbag/bag/signature.hpp"
+#include "ironbag/bag/standardise.hpp"
+#include "ironbag/core/error.hpp"
+#include "ironbag/core/parallel.hpp"
+#include "ironbag/iron/descriptor.hpp"
+#include "ironbag/ndt/ndt_map.hpp"
+
+namespace ironbag {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr std::size_t kCloudsPerChunk = 256;  // progress is reported after every chunk
+constexpr std::size_t kCloudsPerBlock = 4;     // clouds per parallel task
+
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+void notify(const TrainOptions& options, TrainStage stage, std::size_t done, std::size_t total, double changed = 0.0) {
+  if (options.progress) options.progress(TrainProgress{stage, done, total, changed});
+}
+
+// Per-thread workers of the descriptor stage.
+struct DescriptorWorker {
+  NdtBuilder ndt;
+  IronExtractor iron;
+  NdtMap map;
+  Descriptors descriptors;
+  DescriptorWorker(const Config& c) : ndt(c.ndt), iron(c.iron) {}
+};
+
+// Stage 1 (method.md §1-3): read, NDT map, IRON, standardise; one matrix per cloud.
+std::vector<RowMatrixf> compute_descriptors(const TrainingSource& source, const Config& config,
+                                            const TrainOptions& options) {
+  const std::size_t n = source.size();
+  std::vector<RowMatrixf> per_cloud(n);
+  tbb::enumerable_thread_specific<DescriptorWorker> workers([&] { return DescriptorWorker(config); });
+  for (std::size_t chunk = 0; chunk < n; chunk += kCloudsPerChunk) {
+    const std::size_t end = std::min(n, chunk + kCloudsPerChunk);
+    for_each_block(end - chunk, kCloudsPerBlock, [&](std::size_t, std::size_t b, std::size_t e) {
+      DescriptorWorker& w = workers.local();
+      for (std::size_t i = chunk + b; i < chunk + e; ++i) {
+        const Cloud cloud = source.cloud(i);
+        w.ndt.build(cloud, w.map, mix64(config.seed ^ i));
+        w.iron.compute(w.map, w.descriptors);
+        standardise_rows(w.descriptors.values);
+        per_cloud[i] = w.descriptors.values;
+      }
+    });
+    notify(options, TrainStage::Descriptors, end, n);
+  }
+  return per_cloud;
+}
+
+}  // namespace
+
+const char* to_string(TrainStage stage) {
+  switch (stage) {
+    case TrainStage::Read: return "read";
+    case TrainStage::Descriptors: return "descriptors";
+    case TrainStage::Whitening: return "whitening";
+    case TrainStage::KMeans: return "kmeans";
+    case TrainStage::Signatures: return "signatures";
+    case TrainStage::Outliers: return "outliers";
+  }
+  return "?";
+}
+
+InMemorySource::InMemorySource(const std::vector<Cloud>& clouds, const std::vector<int>& labels)
+    : clouds_(clouds), labels_(labels) {
+  if (clouds.size() != labels.size()) throw InputError("clouds and labels differ in number");
+}
+
+Model train(const TrainingSource& source, const std::vector<std::string>& class_names, const Config& config,
+            const TrainOptions& options, TrainReport* report_out) {
+  config.validate();
+  const auto t_start = Clock::now();
+  const int classes = static_cast<int>(class_names.size());
+  if (classes < 1) throw InputError("training needs at least one class");
+  for (std::size_t i = 0; i < source.size(); ++i)
+    if (source.label(i) < 0 || source.label(i) >= classes)
+      throw InputError(source.name(i) + ": label " + std::to_string(source.label(i)) + " is not a class");
+
+  TrainReport report;
+  report.clouds = source.size();
+  Model model;
+  model.config = config;
+  model.class_names = class_names;
+
+  with_threads(options.threads, [&] {
+    // 1. Descriptors per cloud (parallel over clouds, written by index).
+    auto t = Clock::now();
+    std::vector<RowMatrixf> per_cloud = compute_descriptors(source, config, options);
+    std::vector<std::size_t> used;  // clouds with at least one descriptor
+    for (std::size_t i = 0; i < per_cloud.size(); ++i) {
+      if (per_cloud[i].rows() > 0) used.push_back(i);
+      else report.skipped_names.push_back(source.name(i));
+    }
+    report.skipped_clouds = report.skipped_names.size();
+    std::vector<Eigen::Index> offset(used.size() + 1, 0);
+    for (std::size_t u = 0; u < used.size(); ++u) offset[u + 1] = offset[u] + per_cloud[used[u]].rows();
+    const int dim = config.iron.dimension();
+    RowMatrixf all(offset.back(), dim);
+    for (std::size_t u = 0; u < used.size(); ++u) {
+      all.middleRows(offset[u], per_cloud[used[u]].rows()) = per_cloud[used[u]];
+      per_cloud[used[u]] = RowMatrixf();
+    }
+    report.descriptors = static_cast<std::size_t>(all.rows());
+    report.clouds_per_class.assign(static_cast<std::size_t>(classes), 0);
+    for (std::size_t i : used) ++report.clouds_per_class[static_cast<std::size_t>(source.label(i))];
+    for (int c = 0; c < classes; ++c)
+      if (report.clouds_per_class[static_cast<std::size_t>(c)] < 2)
+        throw InputError("class '" + class_names[static_cast<std::size_t>(c)] + "' has " +
+                         std::to_string(report.clouds_per_class[static_cast<std::size_t>(c)]) +
+                         " usable cloud(s) (with at least one IRON descriptor); training needs at least 2");
+    report.seconds_descriptors = seconds_since(t);
+
+    // 2. PCA whitening over all descriptors (paper V-C).
+    t = Clock::now();
+    notify(options, TrainStage::Whitening, 0, 1);
+    model.whitening = fit_whitening(all, config.whitening);
+    report.whitened_dim = model.whitening.output_dim();
+    report.seconds_whitening = seconds_since(t);
+    notify(options, TrainStage::Whitening, 1, 1);
+
+    // 3. Code book: K-means on (a sample of) the whitened descriptors (paper V-D).
+    t = Clock::now();
+    {
+      // Whiten only the descriptors K-means will see (config.codebook.max_descriptors).
+      RowMatrixf whitened;
+      const long long cap = config.codebook.max_descriptors;
+      if (cap > 0 && all.rows() > cap) {
+        const std::vector<Eigen::Index> rows = sample_rows(all.rows(), cap, kmeans_sample_seed(config.seed));
+        RowMatrixf subset(static_cast<Eigen::Index>(rows.size()), all.cols());
+        for (std::size_t r = 0; r < rows.size(); ++r) subset.row(static_cast<Eigen::Index>(r)) = all.row(rows[r]);
+        model.whitening.apply(subset, whitened);
+      } else {
+        model.whitening.apply(all, whitened);
+      }
+      model.codebook = train_codebook(whitened, config.codebook, config.seed, &report.kmeans, [&](int it, double changed) {
+        notify(options, TrainStage::KMeans, static_cast<std::size_t>(it),
+               static_cast<std::size_t>(config.codebook.max_iterations), changed);
+      });
+    }
+    report.seconds_kmeans = seconds_since(t);
+
+    // 4. One signature per cloud (paper V-E), parallel over clouds.
+    t = Clock::now();
+    model.signatures.resize(static_cast<Eigen::Index>(used.size()), config.codebook.words);
+    model.labels.resize(used.size());
+    struct SignatureWorker {
+      SignatureEncoder encoder;
+      RowMatrixf whitened;
+    };
+    tbb::enumerable_thread_specific<SignatureWorker> workers(
+        [&] { return SignatureWorker{SignatureEncoder(model.codebook, config.signature), {}}; });
+    for_each_block(used.size(), kCloudsPerBlock, [&](std::size_t, std::size_t b, std::size_t e) {
+      SignatureWorker& w = workers.local();
+      for (std::size_t u = b; u < e; ++u) {
+        model.whitening.apply(all.middleRows(offset[u], offset[u + 1] - offset[u]), w.whitened);
+        Eigen::Map<VectorXf> target(model.signatures.row(static_cast<Eigen::Index>(u)).data(), model.signatures.cols());
+        w.encoder.encode(w.whitened, target);
+        model.labels[u] = source.label(used[u]);
+      }
+    });
+    report.seconds_signatures = seconds_since(t);
+    notify(options, TrainStage::Signatures, used.size(), used.size());
+
+    // 5. Class Gaussians and the chi-squared threshold (paper V-G).
+    t = Clock::now();
+    model.gaussians = fit_class_gaussians(model.signatures, model.labels, classes, config.outlier);
+    model.threshold = chi_squared_quantile(config.codebook.words - 1, config.outlier.p);
+    report.seconds_outliers = seconds_since(t);
+    notify(options, TrainStage::Outliers, 1, 1);
+  });
+  report.seconds_total = seconds_since(t_start);
+  if (report_out) *report_out = report;
+  return model;
+}
+
+}  // namespace ironbag

@@ -1,0 +1,74 @@
+#pragma once
+// One-call training (two-level API: the stages are usable alone too, see ndt/, iron/, bag/).
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "ironbag/bag/codebook.hpp"
+#include "ironbag/classify/model.hpp"
+
+namespace ironbag {
+
+/// Where training clouds come from. cloud(i) may be called from several threads at once and
+/// must be thread-safe; each index is asked for once.
+class TrainingSource {
+ public:
+  virtual ~TrainingSource() = default;
+  virtual std::size_t size() const = 0;
+  virtual int label(std::size_t i) const = 0;
+  virtual Cloud cloud(std::size_t i) const = 0;
+  /// Name of sample i for error messages (a path, say).
+  virtual std::string name(std::size_t i) const { return "sample " + std::to_string(i); }
+};
+
+/// A source over clouds held in memory.
+class InMemorySource : public TrainingSource {
+ public:
+  InMemorySource(const std::vector<Cloud>& clouds, const std::vector<int>& labels);
+  std::size_t size() const override { return clouds_.size(); }
+  int label(std::size_t i) const override { return labels_[i]; }
+  Cloud cloud(std::size_t i) const override { return clouds_[i]; }
+
+ private:
+  const std::vector<Cloud>& clouds_;
+  const std::vector<int>& labels_;
+};
+
+enum class TrainStage { Read, Descriptors, Whitening, KMeans, Signatures, Outliers };
+const char* to_string(TrainStage stage);
+
+/// A progress event: stage, work done so far and total (for KMeans: iteration and max).
+struct TrainProgress {
+  TrainStage stage;
+  std::size_t done = 0, total = 0;
+  double changed_fraction = 0.0;  ///< KMeans only: share of descriptors that changed word
+};
+
+struct TrainOptions {
+  int threads = 0;  ///< 0 = all cores
+  std::function<void(const TrainProgress&)> progress;  ///< called from the calling thread only
+};
+
+struct TrainReport {
+  std::size_t clouds = 0;
+  std::size_t skipped_clouds = 0;            ///< clouds that gave no descriptor at all
+  std::vector<std::string> skipped_names;
+  std::size_t descriptors = 0;
+  std::vector<std::size_t> clouds_per_class;
+  int whitened_dim = 0;
+  KMeansReport kmeans;
+  /// Wall time per stage in seconds: descriptors (read + NDT + IRON), whitening, kmeans,
+  /// signatures, outliers; and the total.
+  double seconds_descriptors = 0, seconds_whitening = 0, seconds_kmeans = 0, seconds_signatures = 0,
+         seconds_outliers = 0, seconds_total = 0;
+};
+
+/// Trains a model on every cloud of `source`. `class_names[label]` names each label. Throws
+/// InputError (naming the sample) when a cloud cannot be used at all for lack of points, and
+/// when a class ends with fewer than two usable clouds; ConfigError for a bad config.
+Model train(const TrainingSource& source, const std::vector<std::string>& class_names, const Config& config,
+            const TrainOptions& options = {}, TrainReport* report = nullptr);
+
+}  // namespace ironbag

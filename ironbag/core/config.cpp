@@ -1,0 +1,295 @@
+#include "ironbag/core/config.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string_view>
+
+#include "ironbag/core/error.hpp"
+
+namespace ironbag {
+namespace {
+
+using nlohmann::json;
+using nlohmann::ordered_json;
+
+/// A cell needs three points before its covariance can span the plane whose normal IRON uses
+/// (method.md §1-2); with fewer, every eigenvalue ratio is 0/0.
+constexpr long long kMinPointsForPlane = 3;
+/// Chi-squared(K-1) needs K-1 >= 1 degrees of freedom (method.md §8).
+constexpr long long kMinWords = 2;
+/// Indentation of config_to_json, for people who edit the file.
+constexpr int kJsonIndent = 2;
+
+// ---- range checks of validate(): messages read "<field> must be <rule> (got <value>)" -------
+
+std::string format_value(double value) {
+  // Shortest text that reads back as the same double.
+  char buffer[64];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
+  return std::string(buffer, result.ptr);
+}
+
+std::string format_value(long long value) { return std::to_string(value); }
+std::string format_value(int value) { return std::to_string(value); }
+
+[[noreturn]] void fail(std::string_view field, std::string_view rule, const std::string& got) {
+  throw ConfigError(std::string(field) + " must be " + std::string(rule) + " (got " + got + ")");
+}
+
+void require_finite(std::string_view field, double value) {
+  if (!std::isfinite(value)) fail(field, "finite", format_value(value));
+}
+
+void require_positive(std::string_view field, double value) {
+  require_finite(field, value);
+  if (!(value > 0.0)) fail(field, "> 0", format_value(value));
+}
+
+void require_non_negative(std::string_view field, double value) {
+  require_finite(field, value);
+  if (!(value >= 0.0)) fail(field, ">= 0", format_value(value));
+}
+
+enum class End { Open, Closed };
+
+/// value in the unit interval with the given ends, e.g. (0, 1] is {Open, Closed}.
+void require_unit_interval(std::string_view field, double value, End low, End high) {
+  require_finite(field, value);
+  const bool low_ok = low == End::Open ? value > 0.0 : value >= 0.0;
+  const bool high_ok = high == End::Open ? value < 1.0 : value <= 1.0;
+  if (!low_ok || !high_ok) {
+    const std::string interval = std::string(low == End::Open ? "(" : "[") + "0, 1" + (high == End::Open ? ")" : "]");
+    fail(field, "in " + interval, format_value(value));
+  }
+}
+
+void require_at_least(std::string_view field, long long value, long long minimum) {
+  if (value < minimum) fail(field, ">= " + format_value(minimum), format_value(value));
+}
+
+/// Products that the library stores in an int (descriptor length, seed count) must fit.
+void require_int_product(std::string_view what, long long a, long long b) {
+  constexpr long long kMax = std::numeric_limits<int>::max();
+  if (a * b > kMax) fail(what, "<= " + format_value(kMax), format_value(a * b));
+}
+
+void validate_ndt(const NdtConfig& c) {
+  require_positive("ndt.cell_size_m", c.cell_size_m);
+  require_at_least("ndt.min_points_per_cell", c.min_points_per_cell, kMinPointsForPlane);
+  if (c.max_points_per_cell < c.min_points_per_cell)
+    fail("ndt.max_points_per_cell", ">= ndt.min_points_per_cell = " + format_value(c.min_points_per_cell),
+         format_value(c.max_points_per_cell));
+  require_unit_interval("ndt.subsample_fraction", c.subsample_fraction, End::Open, End::Closed);
+  require_non_negative("ndt.max_range_m", c.max_range_m);
+}
+
+void validate_iron(const IronConfig& c) {
+  require_positive("iron.radius_m", c.radius_m);
+  require_at_least("iron.distance_bins", c.distance_bins, 1);
+  require_at_least("iron.angle_bins", c.angle_bins, 1);
+  // The distance and angle bins are at least 1 here, so 2*D*A is positive.
+  require_int_product("the IRON descriptor length 2*iron.distance_bins*iron.angle_bins", 2LL * c.distance_bins,
+                      c.angle_bins);
+  require_at_least("iron.min_neighbours", c.min_neighbours, 1);
+  // l0/l1 and l1/l2 of sorted eigenvalues lie in [0, 1]: 1 keeps every cell for the planarity
+  // cut, 0 keeps every cell for the linearity cut (method.md §2).
+  require_unit_interval("iron.max_planarity_ratio", c.max_planarity_ratio, End::Open, End::Closed);
+  require_unit_interval("iron.min_linearity_ratio", c.min_linearity_ratio, End::Closed, End::Closed);
+}
+
+void validate_codebook(const CodebookConfig& c) {
+  require_at_least("codebook.words", c.words, kMinWords);
+  require_at_least("codebook.seed_factor", c.seed_factor, 1);
+  require_int_product("the seed count codebook.seed_factor*codebook.words", c.seed_factor, c.words);
+  require_at_least("codebook.max_iterations", c.max_iterations, 1);
+  require_unit_interval("codebook.tolerance", c.tolerance, End::Closed, End::Open);
+  require_at_least("codebook.max_descriptors", c.max_descriptors, 0);
+  if (c.max_descriptors != 0 && c.max_descriptors < c.words)
+    fail("codebook.max_descriptors", "0 (all) or >= codebook.words = " + format_value(c.words),
+         format_value(c.max_descriptors));
+}
+
+// ---- the field list shared by config_from_json and config_to_json ---------------------------
+
+/// Calls f(section, key, field) for every field; section "" is the top level (seed).
+template <class C, class F>
+void for_each_field(C& c, F&& f) {
+  f("ndt", "cell_size_m", c.ndt.cell_size_m);
+  f("ndt", "min_points_per_cell", c.ndt.min_points_per_cell);
+  f("ndt", "max_points_per_cell", c.ndt.max_points_per_cell);
+  f("ndt", "subsample_fraction", c.ndt.subsample_fraction);
+  f("ndt", "max_range_m", c.ndt.max_range_m);
+  f("iron", "radius_m", c.iron.radius_m);
+  f("iron", "distance_bins", c.iron.distance_bins);
+  f("iron", "angle_bins", c.iron.angle_bins);
+  f("iron", "min_neighbours", c.iron.min_neighbours);
+  f("iron", "max_planarity_ratio", c.iron.max_planarity_ratio);
+  f("iron", "min_linearity_ratio", c.iron.min_linearity_ratio);
+  f("whitening", "relative_eigenvalue_floor", c.whitening.relative_eigenvalue_floor);
+  f("codebook", "words", c.codebook.words);
+  f("codebook", "seed_factor", c.codebook.seed_factor);
+  f("codebook", "max_iterations", c.codebook.max_iterations);
+  f("codebook", "tolerance", c.codebook.tolerance);
+  f("codebook", "max_descriptors", c.codebook.max_descriptors);
+  f("signature", "gamma", c.signature.gamma);
+  f("knn", "neighbours", c.knn.neighbours);
+  f("knn", "gamma", c.knn.gamma);
+  f("outlier", "p", c.outlier.p);
+  f("outlier", "relative_eigenvalue_floor", c.outlier.relative_eigenvalue_floor);
+  f("outlier", "shrinkage", c.outlier.shrinkage);
+  f("", "seed", c.seed);
+}
+
+std::string qualified(std::string_view section, std::string_view key) {
+  return section.empty() ? std::string(key) : std::string(section) + "." + std::string(key);
+}
+
+struct KnownKeys {
+  std::set<std::string> sections;   ///< "ndt", "iron", ...
+  std::set<std::string> qualified;  ///< "ndt.cell_size_m", ..., "seed"
+};
+
+KnownKeys known_keys() {
+  KnownKeys known;
+  const Config defaults;
+  for_each_field(defaults, [&](const char* section, const char* key, const auto&) {
+    if (*section != '\0') known.sections.insert(section);
+    known.qualified.insert(qualified(section, key));
+  });
+  return known;
+}
+
+[[noreturn]] void wrong_type(const std::string& origin, const std::string& name, std::string_view expected,
+                             const json& node) {
+  // Scalars are shown with their value, structures and null by their type only.
+  const bool show_value = node.is_primitive() && !node.is_null();
+  throw ConfigError(origin + ": '" + name + "' must be " + std::string(expected) + " (got " +
+                    std::string(node.type_name()) + (show_value ? " " + node.dump() : std::string()) + ")");
+}
+
+/// Every key of the document must be a field (or a section holding fields).
+void check_keys(const json& root, const std::string& origin) {
+  const KnownKeys known = known_keys();
+  for (const auto& [name, node] : root.items()) {
+    if (known.sections.count(name) != 0) {
+      if (!node.is_object()) wrong_type(origin, name, "an object", node);
+      for (const auto& item : node.items()) {
+        const std::string key = qualified(name, item.key());
+        if (known.qualified.count(key) == 0) throw ConfigError(origin + ": unknown key '" + key + "'");
+      }
+    } else if (known.qualified.count(name) == 0) {
+      throw ConfigError(origin + ": unknown key '" + name + "'");
+    }
+  }
+}
+
+/// A JSON integer within [lo, hi] (nlohmann keeps non-negative integers as unsigned).
+long long read_integer(const json& node, const std::string& origin, const std::string& name, long long lo,
+                       long long hi) {
+  const std::string expected = "an integer in [" + format_value(lo) + ", " + format_value(hi) + "]";
+  if (!node.is_number_integer()) wrong_type(origin, name, expected, node);
+  if (node.is_number_unsigned()) {
+    const auto value = node.get<std::uint64_t>();
+    if (value > static_cast<std::uint64_t>(hi)) wrong_type(origin, name, expected, node);
+    return static_cast<long long>(value);
+  }
+  const auto value = node.get<std::int64_t>();
+  if (value < lo || value > hi) wrong_type(origin, name, expected, node);
+  return value;
+}
+
+void read_value(const json& node, const std::string& origin, const std::string& name, double& out) {
+  if (!node.is_number()) wrong_type(origin, name, "a number", node);
+  out = node.get<double>();
+}
+
+void read_value(const json& node, const std::string& origin, const std::string& name, int& out) {
+  out = static_cast<int>(
+      read_integer(node, origin, name, std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
+}
+
+void read_value(const json& node, const std::string& origin, const std::string& name, long long& out) {
+  out = read_integer(node, origin, name, std::numeric_limits<long long>::min(), std::numeric_limits<long long>::max());
+}
+
+void read_value(const json& node, const std::string& origin, const std::string& name, std::uint64_t& out) {
+  if (!node.is_number_unsigned()) wrong_type(origin, name, "a non-negative integer (64-bit)", node);
+  out = node.get<std::uint64_t>();
+}
+
+const json* find_field(const json& root, const char* section, const char* key) {
+  const json* parent = &root;
+  if (*section != '\0') {
+    const auto it = root.find(section);
+    if (it == root.end()) return nullptr;
+    parent = &*it;
+  }
+  const auto it = parent->find(key);
+  return it == parent->end() ? nullptr : &*it;
+}
+
+json parse_document(const std::string& text, const std::string& origin) {
+  json root;
+  try {
+    root = json::parse(text);
+  } catch (const json::exception& e) {  // a syntax error, or a number too large for a double
+    throw ConfigError(origin + ": invalid JSON: " + e.what());
+  }
+  if (!root.is_object())
+    throw ConfigError(origin + ": the config must be a JSON object (got " + std::string(root.type_name()) + ")");
+  return root;
+}
+
+}  // namespace
+
+void Config::validate() const {
+  validate_ndt(ndt);
+  validate_iron(iron);
+  // A floor of 0 would keep the null directions of method.md §4 and divide by ~0.
+  require_unit_interval("whitening.relative_eigenvalue_floor", whitening.relative_eigenvalue_floor, End::Open,
+                        End::Open);
+  validate_codebook(codebook);
+  require_positive("signature.gamma", signature.gamma);
+  require_at_least("knn.neighbours", knn.neighbours, 1);
+  require_positive("knn.gamma", knn.gamma);
+  require_unit_interval("outlier.p", outlier.p, End::Open, End::Open);
+  require_unit_interval("outlier.relative_eigenvalue_floor", outlier.relative_eigenvalue_floor, End::Open, End::Open);
+  // shrinkage: -1 (Ledoit-Wolf) or a fixed intensity in [0, 1].
+  if (outlier.shrinkage != -1.0) {
+    if (!std::isfinite(outlier.shrinkage)) throw ConfigError("outlier.shrinkage must be finite");
+    require_unit_interval("outlier.shrinkage", outlier.shrinkage, End::Closed, End::Closed);
+  }
+  // seed: every 64-bit value is a valid seed.
+}
+
+Config config_from_json(const std::string& json_text, const std::string& origin) {
+  const json root = parse_document(json_text, origin);
+  check_keys(root, origin);
+  Config config;
+  for_each_field(config, [&](const char* section, const char* key, auto& field) {
+    if (const json* node = find_field(root, section, key)) read_value(*node, origin, qualified(section, key), field);
+  });
+  try {
+    config.validate();
+  } catch (const ConfigError& e) {
+    throw ConfigError(origin + ": " + e.what());
+  }
+  return config;
+}
+
+std::string config_to_json(const Config& config) {
+  ordered_json root = ordered_json::object();
+  for_each_field(config, [&](const char* section, const char* key, const auto& field) {
+    if (*section == '\0')
+      root[key] = field;
+    else
+      root[section][key] = field;
+  });
+  // nlohmann writes doubles in a form that parses back to the same bits.
+  return root.dump(kJsonIndent) + "\n";
+}
+
+}  // namespace ironbag

@@ -1,0 +1,54 @@
+#pragma once
+// IRON descriptors: one per NDT cell with a well-defined normal and enough neighbours
+// (method.md §2). Each descriptor is two D x A histograms side by side (angles between normals,
+// and between a normal and the line to the neighbour), rows normalised so each sums to 1.
+#include <vector>
+
+#include "ironbag/core/config.hpp"
+#include "ironbag/core/types.hpp"
+#include "ironbag/ndt/ndt_map.hpp"
+
+namespace ironbag {
+
+struct Descriptors {
+  RowMatrixf values;           ///< rows = descriptors, cols = 2*D*A
+  std::vector<int> cell;       ///< index into NdtMap::cells of each row
+  int rows() const { return static_cast<int>(values.rows()); }
+};
+
+/// Computes descriptors. Reuses buffers between calls; one instance per thread.
+class IronExtractor {
+ public:
+  explicit IronExtractor(IronConfig config = {});
+  void compute(const NdtMap& map, Descriptors& out);
+  Descriptors compute(const NdtMap& map);
+  const IronConfig& config() const { return config_; }
+
+ private:
+  void collect_surfels(const NdtMap& map);
+  void sort_into_buckets();
+  void accumulate_pairs();
+  void normalise(Descriptors& out) const;
+
+  IronConfig config_;
+  // Surfels (cells with a normal), structure of arrays, sorted by neighbour bucket.
+  std::vector<float> mx_, my_, mz_, nx_, ny_, nz_;
+  std::vector<int> cell_;
+  // Dense grid of buckets of edge r over the surfels' bounding box: bucket b holds sorted
+  // surfels [bucket_start_[b], bucket_start_[b + 1]).
+  std::vector<int> bucket_start_;
+  std::vector<int> bucket_of_;
+  Eigen::Vector3i bucket_lo_, bucket_dims_;
+  std::vector<int> order_;
+  std::vector<float> hist1_, hist2_;   // per surfel D*A counts
+  std::vector<int> neighbour_counts_;  // per surfel
+  std::vector<float> cos_edges_;
+  // Per-pair scratch of the vectorised inner loop.
+  std::vector<float> d_sq_, c1_, c2i_, c2j_;
+};
+
+/// True when a cell passes the eigenvalue filter of method.md §2 (l0/l1 <= 0.9, l1/l2 >= 0.1);
+/// `normal` receives the eigenvector of the smallest eigenvalue.
+bool cell_normal(const Eigen::Matrix3d& covariance, const IronConfig& config, Eigen::Vector3d& normal);
+
+}  // namespace ironbag

@@ -1,0 +1,50 @@
+#pragma once
+// NDT map: a voxel grid of `cell_size_m` aligned to the world grid (cell index =
+// floor(coordinate / c)); every cell with enough points holds their mean and covariance
+// (method.md §1).
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "ironbag/core/config.hpp"
+#include "ironbag/core/types.hpp"
+
+namespace ironbag {
+
+struct NdtCell {
+  Eigen::Vector3d mean;
+  Eigen::Matrix3d covariance;  ///< divided by N (as the IRON reference does), not N-1
+  Eigen::Vector3i index;       ///< integer voxel coordinates
+  int points = 0;
+};
+
+struct NdtMap {
+  double cell_size_m = 0.0;
+  std::vector<NdtCell> cells;  ///< ordered by first point falling into the cell
+};
+
+/// Builds NDT maps. Keeps its buffers between calls, so a builder reused for many clouds does
+/// not allocate per point. Not thread-safe: use one builder per thread.
+class NdtBuilder {
+ public:
+  explicit NdtBuilder(NdtConfig config = {});
+  /// Builds the map of `cloud` into `map` (reusing its storage). `seed` drives subsampling
+  /// only (when config.subsample_fraction < 1).
+  void build(const Cloud& cloud, NdtMap& map, std::uint64_t seed = 0);
+  NdtMap build(const Cloud& cloud, std::uint64_t seed = 0);
+  const NdtConfig& config() const { return config_; }
+
+ private:
+  struct Accumulator {
+    double sum[3];
+    double sq[6];  // xx xy xz yy yz zz
+    Eigen::Vector3i index;
+    int count;
+  };
+  NdtConfig config_;
+  std::vector<std::int32_t> grid_;        // dense voxel grid over the bounding box -> slot
+  std::vector<Accumulator> slots_;
+  std::vector<std::int64_t> hash_keys_;   // fallback when the bounding box is too large
+};
+
+}  // namespace ironbag

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# The main job end to end on built-in data: make the quick Sweet Home 3D data set (rendered by
+# the virtual depth sensor from Debian's sweethome3d-furniture models), then evaluate IRON-BAG on
+# it with the paper's protocol and outlier rejection, and print the tables.
+# Usage: scripts/demo.sh [BUILD_DIR]   (make demo runs setup and the build first)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BUILD=${1:-build}
+IRONBAG="$BUILD/apps/cli/ironbag"
+OUT="$BUILD/demo"
+CATALOG=../shared/data/sweethome3d-classes.tsv
+[ -x "$IRONBAG" ] || { echo "demo: $IRONBAG is missing: run 'make demo' (it builds first)" >&2; exit 1; }
+mkdir -p "$OUT"
+
+if [ ! -f "$OUT/sh3d/.complete" ]; then
+  rm -rf "$OUT/sh3d" "$OUT/sh3d-unknown"
+  echo "== rendering the quick Sweet Home 3D data set into $OUT/sh3d"
+  "$IRONBAG" dataset sweethome3d --catalog "$CATALOG" --preset quick --out "$OUT/sh3d" \
+    --unknown-out "$OUT/sh3d-unknown" --seed 1
+  touch "$OUT/sh3d/.complete"
+fi
+
+echo "== training one model on all of it ($OUT/model.ibm)"
+"$IRONBAG" train --data "$OUT/sh3d" --out "$OUT/model.ibm" --seed 1
+
+echo "== evaluating: paper protocol (random 70/30 split), rejection on, unknown classes tested"
+"$IRONBAG" eval --data "$OUT/sh3d" --unknown "$OUT/sh3d-unknown" --protocol random --rounds 3 --seed 1 \
+  --json "$OUT/eval.json" --report "$OUT/report.html"
+
+echo "== speed on one core"
+"$IRONBAG" bench --model "$OUT/model.ibm" --data "$OUT/sh3d" --limit 300
+echo "report: $OUT/report.html"

@@ -1,0 +1,39 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Shared helpers for tests (synthetic data, brute-force references).
+file(GLOB IRONBAG_TEST_SUPPORT CONFIGURE_DEPENDS support/*.cpp)
+add_library(ironbag_test_support STATIC ${IRONBAG_TEST_SUPPORT})
+target_include_directories(ironbag_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ironbag_test_support PUBLIC ironbag GTest::gtest)
+target_compile_definitions(ironbag_test_support PUBLIC
+  IRONBAG_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+  IRONBAG_CLI="$<TARGET_FILE:ironbag_cli>"
+  IRONBAG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# One test program per tests/test_<name>.cpp; tests/sim/test_*.cpp need the simulator.
+file(GLOB IRONBAG_TESTS CONFIGURE_DEPENDS test_*.cpp)
+foreach(src IN LISTS IRONBAG_TESTS)
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE ironbag_test_support GTest::gtest_main nlohmann_json::nlohmann_json)
+  ironbag_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()
+
+if(TARGET ironbag_sim)
+  file(GLOB IRONBAG_SIM_TESTS CONFIGURE_DEPENDS sim/test_*.cpp)
+  foreach(src IN LISTS IRONBAG_SIM_TESTS)
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE ironbag_test_support ironbag_sim GTest::gtest_main nlohmann_json::nlohmann_json)
+    ironbag_warnings(${name})
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  endforeach()
+endif()
+
+# The library installs and a find_package consumer builds against it (style habit 8).
+add_test(NAME install_and_consume
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+set_tests_properties(install_and_consume PROPERTIES TIMEOUT 600)

@@ -1,0 +1,316 @@
+// Config: validation of every field, JSON round trip, and the errors of config_from_json.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "ironbag/core/config.hpp"
+#include "ironbag/core/error.hpp"
+
+namespace ironbag {
+namespace {
+
+using nlohmann::json;
+
+/// The ConfigError message of f(), or a test failure when f does not throw one.
+std::string config_error(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no ConfigError thrown";
+  return {};
+}
+
+std::string validate_error(const Config& c) {
+  return config_error([&] { c.validate(); });
+}
+
+std::string from_json_error(const std::string& text) {
+  return config_error([&] { config_from_json(text, "my.json"); });
+}
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+/// Every field differs from its default and is still valid; doubles chosen without a short
+/// decimal form.
+Config changed_config() {
+  Config c;
+  c.ndt.cell_size_m = 0.1 / 3.0;
+  c.ndt.min_points_per_cell = 4;
+  c.ndt.max_points_per_cell = 77;
+  c.ndt.subsample_fraction = 0.2 + 0.1;  // 0.30000000000000004
+  c.ndt.max_range_m = 4.75;
+  c.iron.radius_m = std::sqrt(0.2);
+  c.iron.distance_bins = 4;
+  c.iron.angle_bins = 6;
+  c.iron.min_neighbours = 7;
+  c.iron.max_planarity_ratio = 0.85;
+  c.iron.min_linearity_ratio = 1.0 / 7.0;
+  c.whitening.relative_eigenvalue_floor = 2.5e-7;
+  c.codebook.words = 40;
+  c.codebook.seed_factor = 20;
+  c.codebook.max_iterations = 300;
+  c.codebook.tolerance = std::nextafter(1e-3, 1.0);
+  c.codebook.max_descriptors = 123456789012LL;  // beyond int
+  c.signature.gamma = 0.0123456789012345;
+  c.knn.neighbours = 9;
+  c.knn.gamma = std::exp(1.0);
+  c.outlier.p = std::nextafter(1.0, 0.0);
+  c.outlier.relative_eigenvalue_floor = 3e-10;
+  c.seed = std::numeric_limits<std::uint64_t>::max();  // beyond int64
+  return c;
+}
+
+TEST(Config, DefaultsAreThePapersValuesAndValid) {
+  const Config c;
+  EXPECT_NO_THROW(c.validate());
+  EXPECT_EQ(c.ndt.cell_size_m, 0.05);
+  EXPECT_EQ(c.iron.radius_m, 0.5);
+  EXPECT_EQ(c.iron.dimension(), 48);
+  EXPECT_EQ(c.codebook.words, 50);
+  EXPECT_EQ(c.signature.gamma, 0.01);
+  EXPECT_EQ(c.knn.neighbours, 17);
+  EXPECT_EQ(c.knn.gamma, 2.0);
+  EXPECT_EQ(c.outlier.p, 0.999);
+}
+
+TEST(Config, JsonKeysAreExactlyTheFieldNames) {
+  const std::map<std::string, std::set<std::string>> expected = {
+      {"ndt", {"cell_size_m", "min_points_per_cell", "max_points_per_cell", "subsample_fraction", "max_range_m"}},
+      {"iron",
+       {"radius_m", "distance_bins", "angle_bins", "min_neighbours", "max_planarity_ratio", "min_linearity_ratio"}},
+      {"whitening", {"relative_eigenvalue_floor"}},
+      {"codebook", {"words", "seed_factor", "max_iterations", "tolerance", "max_descriptors"}},
+      {"signature", {"gamma"}},
+      {"knn", {"neighbours", "gamma"}},
+      {"outlier", {"p", "relative_eigenvalue_floor"}},
+  };
+  const json j = json::parse(config_to_json(Config{}));
+  std::set<std::string> top;
+  for (const auto& item : j.items()) top.insert(item.key());
+  std::set<std::string> expected_top{"seed"};
+  for (const auto& [section, keys] : expected) {
+    expected_top.insert(section);
+    ASSERT_TRUE(j.contains(section)) << section;
+    std::set<std::string> got;
+    for (const auto& item : j[section].items()) got.insert(item.key());
+    EXPECT_EQ(got, keys) << section;
+  }
+  EXPECT_EQ(top, expected_top);
+  EXPECT_EQ(j["ndt"]["cell_size_m"].get<double>(), 0.05);
+  EXPECT_EQ(j["seed"].get<std::uint64_t>(), 1u);
+}
+
+TEST(Config, RoundTripKeepsEveryChangedField) {
+  const Config c = changed_config();
+  ASSERT_NO_THROW(c.validate());
+  const std::string text = config_to_json(c);
+  // Every leaf of the changed config differs from the default one, so the round trip below
+  // covers every field.
+  const json changed = json::parse(text).flatten(), defaults = json::parse(config_to_json(Config{})).flatten();
+  ASSERT_EQ(changed.size(), defaults.size());
+  for (const auto& item : changed.items()) EXPECT_NE(item.value(), defaults.at(item.key())) << item.key();
+
+  const Config back = config_from_json(text);
+  EXPECT_EQ(config_to_json(back), text);
+  EXPECT_TRUE(same_bits(back.ndt.cell_size_m, c.ndt.cell_size_m));
+  EXPECT_TRUE(same_bits(back.ndt.subsample_fraction, c.ndt.subsample_fraction));
+  EXPECT_TRUE(same_bits(back.iron.radius_m, c.iron.radius_m));
+  EXPECT_TRUE(same_bits(back.iron.min_linearity_ratio, c.iron.min_linearity_ratio));
+  EXPECT_TRUE(same_bits(back.codebook.tolerance, c.codebook.tolerance));
+  EXPECT_TRUE(same_bits(back.signature.gamma, c.signature.gamma));
+  EXPECT_TRUE(same_bits(back.knn.gamma, c.knn.gamma));
+  EXPECT_TRUE(same_bits(back.outlier.p, c.outlier.p));
+  EXPECT_EQ(back.ndt.max_points_per_cell, 77);
+  EXPECT_EQ(back.iron.distance_bins, 4);
+  EXPECT_EQ(back.iron.angle_bins, 6);
+  EXPECT_EQ(back.codebook.words, 40);
+  EXPECT_EQ(back.codebook.max_descriptors, 123456789012LL);
+  EXPECT_EQ(back.knn.neighbours, 9);
+  EXPECT_EQ(back.seed, std::numeric_limits<std::uint64_t>::max());
+}
+
+TEST(Config, RandomDoublesSurviveTextBitExactly) {
+  std::mt19937_64 rng(20240501);
+  std::uniform_real_distribution<double> mantissa(0.5, 1.0), unit(0.0, 1.0);
+  std::uniform_int_distribution<int> exponent(-1070, 1020);
+  for (int trial = 0; trial < 2000; ++trial) {
+    Config c;
+    c.ndt.cell_size_m = std::ldexp(mantissa(rng), exponent(rng));
+    c.iron.radius_m = std::ldexp(mantissa(rng), exponent(rng));
+    c.signature.gamma = std::ldexp(mantissa(rng), exponent(rng));
+    c.knn.gamma = std::ldexp(mantissa(rng), exponent(rng));
+    c.outlier.p = std::max(unit(rng), std::numeric_limits<double>::denorm_min());
+    c.seed = rng();
+    const Config back = config_from_json(config_to_json(c));
+    ASSERT_TRUE(same_bits(back.ndt.cell_size_m, c.ndt.cell_size_m)) << c.ndt.cell_size_m;
+    ASSERT_TRUE(same_bits(back.iron.radius_m, c.iron.radius_m)) << c.iron.radius_m;
+    ASSERT_TRUE(same_bits(back.signature.gamma, c.signature.gamma)) << c.signature.gamma;
+    ASSERT_TRUE(same_bits(back.knn.gamma, c.knn.gamma)) << c.knn.gamma;
+    ASSERT_TRUE(same_bits(back.outlier.p, c.outlier.p)) << c.outlier.p;
+    ASSERT_EQ(back.seed, c.seed);
+  }
+  Config tiny;
+  tiny.ndt.cell_size_m = std::numeric_limits<double>::denorm_min();
+  tiny.iron.radius_m = std::numeric_limits<double>::max();
+  const Config back = config_from_json(config_to_json(tiny));
+  EXPECT_TRUE(same_bits(back.ndt.cell_size_m, tiny.ndt.cell_size_m));
+  EXPECT_TRUE(same_bits(back.iron.radius_m, tiny.iron.radius_m));
+}
+
+TEST(Config, MissingFieldsKeepTheirDefaults) {
+  EXPECT_EQ(config_to_json(config_from_json("{}")), config_to_json(Config{}));
+  const Config c = config_from_json(R"({"iron": {"radius_m": 0.4}, "knn": {}, "seed": 99})");
+  Config expected;
+  expected.iron.radius_m = 0.4;
+  expected.seed = 99;
+  EXPECT_EQ(config_to_json(c), config_to_json(expected));
+  // An integer is accepted for a double field.
+  EXPECT_EQ(config_from_json(R"({"iron": {"radius_m": 1}})").iron.radius_m, 1.0);
+}
+
+TEST(Config, UnknownKeysAreNamed) {
+  EXPECT_EQ(from_json_error(R"({"iron": {"radius": 0.4}})"), "my.json: unknown key 'iron.radius'");
+  EXPECT_EQ(from_json_error(R"({"nd": {"cell_size_m": 0.1}})"), "my.json: unknown key 'nd'");
+  EXPECT_EQ(from_json_error(R"({"seeds": 3})"), "my.json: unknown key 'seeds'");
+  EXPECT_EQ(from_json_error(R"({"cell_size_m": 0.1})"), "my.json: unknown key 'cell_size_m'");
+  // A field name put in the wrong section.
+  EXPECT_EQ(from_json_error(R"({"knn": {"p": 0.9}})"), "my.json: unknown key 'knn.p'");
+}
+
+TEST(Config, WrongTypesNameTheKeyAndTheExpectedType) {
+  struct Case {
+    std::string json, key, expected;
+  };
+  const std::vector<Case> cases = {
+      {R"({"iron": {"distance_bins": "3"}})", "'iron.distance_bins'", "must be an integer"},
+      {R"({"iron": {"distance_bins": 3.5}})", "'iron.distance_bins'", "must be an integer"},
+      {R"({"iron": {"distance_bins": 3000000000}})", "'iron.distance_bins'", "must be an integer in"},
+      {R"({"ndt": {"min_points_per_cell": 1e1}})", "'ndt.min_points_per_cell'", "must be an integer"},
+      {R"({"ndt": {"cell_size_m": true}})", "'ndt.cell_size_m'", "must be a number"},
+      {R"({"ndt": {"cell_size_m": null}})", "'ndt.cell_size_m'", "must be a number (got null)"},
+      {R"({"ndt": {"cell_size_m": [0.1]}})", "'ndt.cell_size_m'", "must be a number (got array)"},
+      {R"({"codebook": {"max_descriptors": "all"}})", "'codebook.max_descriptors'", "must be an integer"},
+      {R"({"seed": -1})", "'seed'", "must be a non-negative integer"},
+      {R"({"seed": 1.5})", "'seed'", "must be a non-negative integer"},
+      {R"({"ndt": 5})", "'ndt'", "must be an object"},
+  };
+  for (const Case& c : cases) {
+    const std::string message = from_json_error(c.json);
+    EXPECT_EQ(message.rfind("my.json: ", 0), 0u) << message;
+    EXPECT_NE(message.find(c.key), std::string::npos) << c.json << " -> " << message;
+    EXPECT_NE(message.find(c.expected), std::string::npos) << c.json << " -> " << message;
+  }
+  EXPECT_EQ(from_json_error(R"({"iron": {"angle_bins": "8"}})"),
+            "my.json: 'iron.angle_bins' must be an integer in [-2147483648, 2147483647] (got string \"8\")");
+}
+
+TEST(Config, InvalidJsonGivesTheParseError) {
+  const std::string message = from_json_error(R"({"ndt": {"cell_size_m": 0.1)");
+  EXPECT_EQ(message.rfind("my.json: invalid JSON: ", 0), 0u) << message;
+  EXPECT_NE(message.find("parse error"), std::string::npos) << message;
+  EXPECT_NE(from_json_error("").find("invalid JSON"), std::string::npos);
+  EXPECT_NE(from_json_error("[1, 2]").find("must be a JSON object"), std::string::npos);
+}
+
+TEST(Config, ValuesFromJsonAreValidated) {
+  EXPECT_EQ(from_json_error(R"({"ndt": {"cell_size_m": -1}})"), "my.json: ndt.cell_size_m must be > 0 (got -1)");
+  EXPECT_EQ(from_json_error(R"({"codebook": {"words": 1}})"), "my.json: codebook.words must be >= 2 (got 1)");
+  // JSON has no infinity; a number beyond double is a JSON error, not a silent inf.
+  const std::string overflow = from_json_error(R"({"ndt": {"cell_size_m": 1e999}})");
+  EXPECT_EQ(overflow.rfind("my.json: invalid JSON: ", 0), 0u) << overflow;
+  EXPECT_NE(overflow.find("1e999"), std::string::npos) << overflow;
+}
+
+TEST(Config, ValidateNamesTheFieldOutOfRange) {
+  EXPECT_EQ(validate_error([] {
+              Config c;
+              c.ndt.cell_size_m = -1;
+              return c;
+            }()),
+            "ndt.cell_size_m must be > 0 (got -1)");
+
+  struct Case {
+    std::string field;
+    std::function<void(Config&)> spoil;
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<Case> cases = {
+      {"ndt.cell_size_m", [](Config& c) { c.ndt.cell_size_m = 0.0; }},
+      {"ndt.cell_size_m", [=](Config& c) { c.ndt.cell_size_m = nan; }},
+      {"ndt.min_points_per_cell", [](Config& c) { c.ndt.min_points_per_cell = 2; }},
+      {"ndt.max_points_per_cell", [](Config& c) { c.ndt.max_points_per_cell = 4; }},
+      {"ndt.subsample_fraction", [](Config& c) { c.ndt.subsample_fraction = 0.0; }},
+      {"ndt.subsample_fraction", [](Config& c) { c.ndt.subsample_fraction = 1.5; }},
+      {"ndt.max_range_m", [](Config& c) { c.ndt.max_range_m = -0.5; }},
+      {"ndt.max_range_m", [](Config& c) { c.ndt.max_range_m = std::numeric_limits<double>::infinity(); }},
+      {"iron.radius_m", [](Config& c) { c.iron.radius_m = -0.5; }},
+      {"iron.distance_bins", [](Config& c) { c.iron.distance_bins = 0; }},
+      {"iron.angle_bins", [](Config& c) { c.iron.angle_bins = -3; }},
+      {"iron.distance_bins", [](Config& c) { c.iron.distance_bins = c.iron.angle_bins = 50000; }},
+      {"iron.min_neighbours", [](Config& c) { c.iron.min_neighbours = 0; }},
+      {"iron.max_planarity_ratio", [](Config& c) { c.iron.max_planarity_ratio = 0.0; }},
+      {"iron.max_planarity_ratio", [](Config& c) { c.iron.max_planarity_ratio = 1.01; }},
+      {"iron.min_linearity_ratio", [](Config& c) { c.iron.min_linearity_ratio = -0.1; }},
+      {"iron.min_linearity_ratio", [](Config& c) { c.iron.min_linearity_ratio = 1.5; }},
+      {"whitening.relative_eigenvalue_floor", [](Config& c) { c.whitening.relative_eigenvalue_floor = 0.0; }},
+      {"whitening.relative_eigenvalue_floor", [](Config& c) { c.whitening.relative_eigenvalue_floor = 1.0; }},
+      {"codebook.words", [](Config& c) { c.codebook.words = 1; }},
+      {"codebook.seed_factor", [](Config& c) { c.codebook.seed_factor = 0; }},
+      {"codebook.seed_factor", [](Config& c) { c.codebook.seed_factor = 100000000; }},
+      {"codebook.max_iterations", [](Config& c) { c.codebook.max_iterations = 0; }},
+      {"codebook.tolerance", [](Config& c) { c.codebook.tolerance = -1e-4; }},
+      {"codebook.tolerance", [](Config& c) { c.codebook.tolerance = 1.0; }},
+      {"codebook.max_descriptors", [](Config& c) { c.codebook.max_descriptors = -1; }},
+      {"codebook.max_descriptors", [](Config& c) { c.codebook.max_descriptors = 49; }},
+      {"signature.gamma", [](Config& c) { c.signature.gamma = 0.0; }},
+      {"knn.neighbours", [](Config& c) { c.knn.neighbours = 0; }},
+      {"knn.gamma", [](Config& c) { c.knn.gamma = -2.0; }},
+      {"knn.gamma", [=](Config& c) { c.knn.gamma = nan; }},
+      {"outlier.p", [](Config& c) { c.outlier.p = 1.0; }},
+      {"outlier.p", [](Config& c) { c.outlier.p = 0.0; }},
+      {"outlier.relative_eigenvalue_floor", [](Config& c) { c.outlier.relative_eigenvalue_floor = 0.0; }},
+  };
+  for (const Case& c : cases) {
+    Config config;
+    c.spoil(config);
+    const std::string message = validate_error(config);
+    EXPECT_NE(message.find(c.field), std::string::npos) << c.field << " -> " << message;
+    EXPECT_NE(message.find("must be"), std::string::npos) << message;
+  }
+}
+
+TEST(Config, BoundaryValuesAreAccepted) {
+  Config c;
+  c.ndt.min_points_per_cell = 3;
+  c.ndt.max_points_per_cell = 3;
+  c.ndt.subsample_fraction = 1.0;
+  c.ndt.max_range_m = 0.0;
+  c.iron.distance_bins = c.iron.angle_bins = 1;
+  c.iron.min_neighbours = 1;
+  c.iron.max_planarity_ratio = 1.0;
+  c.iron.min_linearity_ratio = 0.0;
+  c.codebook.words = 2;
+  c.codebook.seed_factor = 1;
+  c.codebook.max_iterations = 1;
+  c.codebook.tolerance = 0.0;
+  c.codebook.max_descriptors = 0;
+  c.knn.neighbours = 1;
+  c.seed = 0;
+  EXPECT_NO_THROW(c.validate());
+  c.codebook.max_descriptors = 2;  // == words
+  EXPECT_NO_THROW(c.validate());
+}
+
+}  // namespace
+}  // namespace ironbag

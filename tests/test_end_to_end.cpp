@@ -1,0 +1,131 @@
+// End to end on generated data: partial, noisy scans of clearly different shapes at random
+// poses. Train on some, classify held-out ones; shapes never trained must be rejected.
+#include <gtest/gtest.h>
+
+#include "ironbag/ironbag.hpp"
+#include "support/shapes_data.hpp"
+
+namespace ironbag {
+namespace {
+
+using sim::Shape;
+
+const std::vector<Shape> kKnown{Shape::Box, Shape::Sphere, Shape::Cylinder, Shape::Table};
+const std::vector<Shape> kUnknown{Shape::Torus, Shape::Cone};
+
+Config small_config() {
+  Config c;
+  c.codebook.max_iterations = 100;
+  return c;
+}
+
+TrainOptions with_threads(int n) {
+  TrainOptions o;
+  o.threads = n;
+  return o;
+}
+
+struct Trained {
+  test::ShapeSet train_set;
+  Model model;
+  TrainReport report;
+};
+
+const Trained& trained() {
+  static const Trained t = [] {
+    Trained out;
+    out.train_set = test::make_shape_set(kKnown, 60, 11);
+    InMemorySource source(out.train_set.clouds, out.train_set.labels);
+    out.model = train(source, out.train_set.names, small_config(), {}, &out.report);
+    return out;
+  }();
+  return t;
+}
+
+TEST(EndToEnd, HeldOutShapesAreClassifiedAtLeast95Percent) {
+  const Trained& t = trained();
+  const test::ShapeSet test_set = test::make_shape_set(kKnown, 40, 999);  // other seeds: held out
+  Classifier classifier(t.model);
+  int correct = 0;
+  std::vector<int> per_class_correct(kKnown.size(), 0);
+  for (std::size_t i = 0; i < test_set.clouds.size(); ++i) {
+    const Classification c = classifier.classify(test_set.clouds[i], {.reject = false});
+    if (c.label == test_set.labels[i]) ++correct, ++per_class_correct[static_cast<std::size_t>(c.label)];
+  }
+  const double accuracy = double(correct) / double(test_set.clouds.size());
+  for (std::size_t c = 0; c < kKnown.size(); ++c) RecordProperty(test_set.names[c], per_class_correct[c]);
+  EXPECT_GE(accuracy, 0.95) << "accuracy " << accuracy;
+}
+
+TEST(EndToEnd, NeverTrainedShapesAreMostlyRejected) {
+  const Trained& t = trained();
+  const test::ShapeSet unknown = test::make_shape_set(kUnknown, 40, 555);
+  Classifier classifier(t.model);
+  int rejected = 0;
+  for (const Cloud& cloud : unknown.clouds) rejected += classifier.classify(cloud).rejected ? 1 : 0;
+  const double rate = double(rejected) / double(unknown.clouds.size());
+  EXPECT_GT(rate, 0.5) << "rejection rate of unknown shapes " << rate;
+}
+
+TEST(EndToEnd, KnownShapesAreRejectedLessOftenThanUnknownOnes) {
+  // With 60 training scans per class in K = 50 dimensions the class covariances are rough, so
+  // known scans are rejected too (the paper trains on thousands); the order must still hold.
+  const Trained& t = trained();
+  const test::ShapeSet known = test::make_shape_set(kKnown, 20, 4242);
+  const test::ShapeSet unknown = test::make_shape_set(kUnknown, 20, 4343);
+  Classifier classifier(t.model);
+  auto rejection_rate = [&](const test::ShapeSet& set) {
+    int rejected = 0;
+    for (const Cloud& cloud : set.clouds) rejected += classifier.classify(cloud).rejected ? 1 : 0;
+    return double(rejected) / double(set.clouds.size());
+  };
+  EXPECT_LT(rejection_rate(known), rejection_rate(unknown));
+}
+
+TEST(EndToEnd, ShrinkageAcceptsMoreKnownScans) {
+  const Trained& t = trained();
+  Model shrunk = t.model;
+  OutlierConfig outlier = shrunk.config.outlier;
+  outlier.shrinkage = 0.5;
+  shrunk.gaussians = fit_class_gaussians(shrunk.signatures, shrunk.labels, static_cast<int>(kKnown.size()), outlier);
+  const test::ShapeSet known = test::make_shape_set(kKnown, 20, 4242);
+  Classifier plain(t.model), regularised(shrunk);
+  int plain_accepted = 0, shrunk_accepted = 0;
+  for (const Cloud& cloud : known.clouds) {
+    plain_accepted += plain.classify(cloud).rejected ? 0 : 1;
+    shrunk_accepted += regularised.classify(cloud).rejected ? 0 : 1;
+  }
+  EXPECT_GT(shrunk_accepted, plain_accepted);
+}
+
+TEST(EndToEnd, TrainingIsDeterministicForSeedAndThreadCount) {
+  const test::ShapeSet set = test::make_shape_set({Shape::Box, Shape::Sphere, Shape::Table}, 12, 3);
+  InMemorySource source(set.clouds, set.labels);
+  Config config = small_config();
+  config.codebook.words = 20;
+  const Model one = train(source, set.names, config, with_threads(1));
+  const Model two = train(source, set.names, config, with_threads(2));
+  const Model again = train(source, set.names, config, with_threads(2));
+  EXPECT_EQ(one.codebook, two.codebook);
+  EXPECT_EQ(one.signatures, two.signatures);
+  EXPECT_EQ(two.signatures, again.signatures);
+  EXPECT_EQ(one.whitening.transform, two.whitening.transform);
+  config.seed = 2;
+  const Model other = train(source, set.names, config, with_threads(2));
+  EXPECT_NE(other.codebook, one.codebook);
+}
+
+TEST(EndToEnd, ReportCountsWhatWasTrained) {
+  const Trained& t = trained();
+  EXPECT_EQ(t.report.clouds, t.train_set.clouds.size());
+  EXPECT_EQ(t.report.clouds_per_class.size(), kKnown.size());
+  std::size_t sum = 0;
+  for (auto n : t.report.clouds_per_class) sum += n;
+  EXPECT_EQ(sum + t.report.skipped_clouds, t.report.clouds);
+  EXPECT_EQ(static_cast<std::size_t>(t.model.signatures.rows()), sum);
+  EXPECT_GT(t.report.kmeans.iterations, 1);
+  EXPECT_NEAR(t.model.threshold, chi_squared_quantile(49, 0.999), 1e-9);
+}
+
+}  // namespace
+}  // namespace ironbag

@@ -6,6 +6,7 @@ option(IRONBAG_BUILD_SIM "Build the virtual depth sensor (Embree, assimp, libzip
 option(IRONBAG_BUILD_CLI "Build the ironbag command" ON)
 option(IRONBAG_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(IRONBAG_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(IRONBAG_NATIVE "Optimise for this machine's CPU (-march=native): faster, not portable" OFF)
 
 if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   # A default for direct `cmake -B build` use; a parent project's choice is never overridden.
@@ -21,6 +22,7 @@ find_package(TBB 2021 REQUIRED)
 find_package(Boost 1.74 REQUIRED)            # header-only parts: Math (chi-squared), CRC
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(PNG REQUIRED)
+find_package(liblzf 3.6 REQUIRED)          # PCD binary_compressed
 
 # ---- the core library: one folder per module ------------------------------------------------
 file(GLOB IRONBAG_CORE_SOURCES CONFIGURE_DEPENDS
@@ -38,9 +40,10 @@ target_compile_features(ironbag PUBLIC cxx_std_20)
 set_target_properties(ironbag PROPERTIES POSITION_INDEPENDENT_CODE ON VERSION ${PROJECT_VERSION})
 target_link_libraries(ironbag
   PUBLIC Eigen3::Eigen TBB::tbb
-  PRIVATE nanoflann::nanoflann Boost::headers nlohmann_json::nlohmann_json PNG::PNG)
+  PRIVATE nanoflann::nanoflann Boost::headers nlohmann_json::nlohmann_json PNG::PNG liblzf::liblzf)
 target_compile_definitions(ironbag PRIVATE IRONBAG_VERSION="${PROJECT_VERSION}")
 ironbag_warnings(ironbag)
+ironbag_optimise(ironbag)
 
 # ---- the virtual sensor (issue 3): heavy dependencies stay outside the core ------------------
 if(IRONBAG_BUILD_SIM)

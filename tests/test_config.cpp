@@ -67,6 +67,7 @@ Config changed_config() {
   c.knn.gamma = std::exp(1.0);
   c.outlier.p = std::nextafter(1.0, 0.0);
   c.outlier.relative_eigenvalue_floor = 3e-10;
+  c.outlier.shrinkage = 0.25;
   c.seed = std::numeric_limits<std::uint64_t>::max();  // beyond int64
   return c;
 }
@@ -93,7 +94,7 @@ TEST(Config, JsonKeysAreExactlyTheFieldNames) {
       {"codebook", {"words", "seed_factor", "max_iterations", "tolerance", "max_descriptors"}},
       {"signature", {"gamma"}},
       {"knn", {"neighbours", "gamma"}},
-      {"outlier", {"p", "relative_eigenvalue_floor"}},
+      {"outlier", {"p", "relative_eigenvalue_floor", "shrinkage"}},
   };
   const json j = json::parse(config_to_json(Config{}));
   std::set<std::string> top;
@@ -280,6 +281,8 @@ TEST(Config, ValidateNamesTheFieldOutOfRange) {
       {"outlier.p", [](Config& c) { c.outlier.p = 1.0; }},
       {"outlier.p", [](Config& c) { c.outlier.p = 0.0; }},
       {"outlier.relative_eigenvalue_floor", [](Config& c) { c.outlier.relative_eigenvalue_floor = 0.0; }},
+      {"outlier.shrinkage", [](Config& c) { c.outlier.shrinkage = 1.5; }},
+      {"outlier.shrinkage", [](Config& c) { c.outlier.shrinkage = -0.5; }},
   };
   for (const Case& c : cases) {
     Config config;

@@ -8,6 +8,7 @@
 namespace ironbag {
 
 /// Computes signatures against a fixed code book. Keeps buffers; one instance per thread.
+/// The code book is referenced, not copied: it must outlive the encoder.
 class SignatureEncoder {
  public:
   SignatureEncoder(const RowMatrixf& codebook, SignatureConfig config);

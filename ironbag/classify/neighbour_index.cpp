@@ -38,9 +38,13 @@ class ScanIndex final : public NeighbourIndex {
   void query(const Eigen::Ref<const VectorXf>& q, int k, Neighbours& out) const override {
     const Eigen::Index n = points_.rows();
     const std::size_t keep = std::min<std::size_t>(static_cast<std::size_t>(std::max(k, 0)), static_cast<std::size_t>(n));
-    // A sorted array of the best `keep` so far; most rows fail the first comparison.
     auto& best = thread_best();
     best.clear();
+    if (keep == 0) {
+      keep_smallest(best, 0, out);
+      return;
+    }
+    // A sorted array of the best `keep` so far; most rows fail the first comparison.
     for (Eigen::Index i = 0; i < n; ++i) {
       const float d = sq_distance(points_, i, q);
       if (best.size() == keep && !(std::pair<float, int>(d, static_cast<int>(i)) < best.back())) continue;
@@ -96,6 +100,14 @@ class KdTreeIndex final : public NeighbourIndex {
       tree_.findNeighbors(result, qc.data(), nanoflann::SearchParams());
       for (std::size_t i = 0; i < result.size(); ++i)
         candidates.emplace_back(sq_distance(points_, idx[i], q), static_cast<int>(idx[i]));
+    }
+    // More rows tied with the k-th than the margin covers: which of them nanoflann returned
+    // depends on the tree walk, so rank this query by the exact scan instead.
+    std::sort(candidates.begin(), candidates.end());
+    const std::size_t kk = std::min<std::size_t>(static_cast<std::size_t>(std::max(k, 0)), candidates.size());
+    if (kk > 0 && candidates.size() == fetch && fetch < n && candidates.back().first == candidates[kk - 1].first) {
+      ScanIndex(points_).query(q, k, out);
+      return;
     }
     keep_smallest(candidates, k, out);
   }

@@ -1,6 +1,7 @@
 #include "ironbag/classify/outlier.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/QR>
 #include <algorithm>
 #include <boost/math/distributions/chi_squared.hpp>
 
@@ -46,14 +47,21 @@ double ledoit_wolf_alpha(const RowMatrixf& signatures, const std::vector<int>& l
 }
 
 ClassGaussian pseudo_inverse_gaussian(const Eigen::MatrixXd& cov, const Eigen::VectorXd& mean, const OutlierConfig& config) {
-  // Pseudo-inverse: rank <= K-1 because signatures sum to one (method.md §8).
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(cov);
+  // Signatures sum to one, so Sigma lives on the sum-zero subspace (rank <= K-1, method.md §8).
+  // Invert it there: B is an orthonormal basis of that subspace (the Householder reflection of
+  // the all-ones direction), Sigma^+ = B (B^T Sigma B)^+ B^T. This drops the all-ones direction
+  // exactly, even where rounding leaves it a tiny positive variance.
+  const Eigen::Index k = cov.rows();
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(Eigen::MatrixXd::Ones(k, 1));
+  const Eigen::MatrixXd q = qr.householderQ() * Eigen::MatrixXd::Identity(k, k);
+  const Eigen::MatrixXd b = q.rightCols(k - 1);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(b.transpose() * cov * b);
   const Eigen::VectorXd& l = solver.eigenvalues();
   const double cut = config.relative_eigenvalue_floor * l.maxCoeff();
-  Eigen::VectorXd inv_l = Eigen::VectorXd::Zero(cov.rows());
-  for (Eigen::Index j = 0; j < cov.rows(); ++j)
+  Eigen::VectorXd inv_l = Eigen::VectorXd::Zero(k - 1);
+  for (Eigen::Index j = 0; j < k - 1; ++j)
     if (l(j) > cut && l(j) > 0.0) inv_l(j) = 1.0 / l(j);
-  const Eigen::MatrixXd& u = solver.eigenvectors();
+  const Eigen::MatrixXd u = b * solver.eigenvectors();
   ClassGaussian g;
   g.mean = mean.cast<float>();
   g.inverse_cov = (u * inv_l.asDiagonal() * u.transpose()).cast<float>();
@@ -74,8 +82,15 @@ std::vector<ClassGaussian> fit_class_gaussians(const RowMatrixf& signatures, con
   std::vector<Eigen::VectorXd> sum(static_cast<std::size_t>(classes), Eigen::VectorXd::Zero(k));
   std::vector<Eigen::MatrixXd> outer(static_cast<std::size_t>(classes), Eigen::MatrixXd::Zero(k, k));
   std::vector<long long> count(static_cast<std::size_t>(classes), 0);
+  if (labels.size() != static_cast<std::size_t>(signatures.rows()))
+    throw InputError("fit_class_gaussians: " + std::to_string(labels.size()) + " labels for " +
+                     std::to_string(signatures.rows()) + " signatures");
+  if (k < 2) throw InputError("fit_class_gaussians: signatures need at least 2 values");
   for (Eigen::Index i = 0; i < signatures.rows(); ++i) {
-    const std::size_t c = static_cast<std::size_t>(labels[static_cast<std::size_t>(i)]);
+    const int label = labels[static_cast<std::size_t>(i)];
+    if (label < 0 || label >= classes)
+      throw InputError("fit_class_gaussians: label " + std::to_string(label) + " is not a class");
+    const std::size_t c = static_cast<std::size_t>(label);
     const Eigen::VectorXd s = signatures.row(i).transpose().cast<double>();
     sum[c] += s;
     ++count[c];

@@ -1,0 +1,270 @@
+// Depth images as 16-bit greyscale PNG holding millimetres (../shared/docs/sensor.md, the
+// TUM RGB-D convention), their JSON intrinsics sidecar, and pinhole back-projection.
+//
+// libpng reports errors by longjmp. Every function that calls setjmp below keeps only trivial
+// locals and is reached from C++ code that owns all buffers, so a jump skips no destructor.
+#include <png.h>
+
+#include <cerrno>
+#include <cmath>
+#include <csetjmp>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "ironbag/core/error.hpp"
+#include "ironbag/io/cloud_io.hpp"
+#include "ironbag/io/detail_bytes.hpp"
+
+namespace ironbag::io {
+
+namespace {
+
+constexpr int kDepthBitDepth = 16;
+constexpr std::size_t kBytesPerSample = 2;  // PNG stores 16-bit samples big-endian
+constexpr std::size_t kSignatureBytes = 8;
+/// Largest accepted side and area: far beyond any depth camera (640 x 480), small enough that
+/// a hostile header cannot make us allocate gigabytes.
+constexpr png_uint_32 kMaxSide = 1u << 14;
+constexpr std::uint64_t kMaxPixels = 1u << 24;
+constexpr std::size_t kMessageBytes = 256;
+
+/// State shared with the libpng callbacks (plain data only).
+struct PngState {
+  const unsigned char* data = nullptr;  ///< whole file (reading)
+  std::size_t size = 0, pos = 0;
+  char message[kMessageBytes] = "";
+};
+
+void on_error(png_structp png, png_const_charp message) {
+  auto* state = static_cast<PngState*>(png_get_error_ptr(png));
+  std::snprintf(state->message, sizeof state->message, "%s", message);
+  png_longjmp(png, 1);
+}
+
+void on_warning(png_structp, png_const_charp) {}  // the library never prints
+
+void on_read(png_structp png, png_bytep out, png_size_t length) {
+  auto* state = static_cast<PngState*>(png_get_io_ptr(png));
+  if (length > state->size - state->pos) png_error(png, "unexpected end of file (truncated PNG)");
+  std::memcpy(out, state->data + state->pos, length);
+  state->pos += length;
+}
+
+struct ReadStructs {
+  png_structp png = nullptr;
+  png_infop info = nullptr;
+  ~ReadStructs() { png_destroy_read_struct(&png, info ? &info : nullptr, nullptr); }
+};
+
+struct WriteStructs {
+  png_structp png = nullptr;
+  png_infop info = nullptr;
+  ~WriteStructs() { png_destroy_write_struct(&png, info ? &info : nullptr); }
+};
+
+struct FileCloser {
+  void operator()(std::FILE* file) const { std::fclose(file); }
+};
+
+bool read_info(png_structp png, png_infop info) {
+  if (setjmp(png_jmpbuf(png))) return false;
+  png_set_user_limits(png, kMaxSide, kMaxSide);
+  png_read_info(png, info);
+  return true;
+}
+
+bool read_rows(png_structp png, png_infop info, png_bytepp rows) {
+  if (setjmp(png_jmpbuf(png))) return false;
+  png_set_interlace_handling(png);
+  png_read_update_info(png, info);
+  if (png_get_rowbytes(png, info) != png_get_image_width(png, info) * kBytesPerSample)
+    png_error(png, "unexpected row size");
+  png_read_image(png, rows);
+  png_read_end(png, nullptr);
+  return true;
+}
+
+bool write_rows(png_structp png, png_infop info, std::FILE* file, png_uint_32 width, png_uint_32 height,
+                png_bytepp rows) {
+  if (setjmp(png_jmpbuf(png))) return false;
+  png_init_io(png, file);
+  png_set_IHDR(png, info, width, height, kDepthBitDepth, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_write_info(png, info);
+  png_write_image(png, rows);
+  png_write_end(png, nullptr);
+  return true;
+}
+
+std::string colour_name(int colour_type) {
+  switch (colour_type) {
+    case PNG_COLOR_TYPE_GRAY: return "grey";
+    case PNG_COLOR_TYPE_GRAY_ALPHA: return "grey+alpha";
+    case PNG_COLOR_TYPE_RGB: return "RGB";
+    case PNG_COLOR_TYPE_RGB_ALPHA: return "RGBA";
+    case PNG_COLOR_TYPE_PALETTE: return "palette";
+    default: return "colour type " + std::to_string(colour_type);
+  }
+}
+
+/// Pointers to each row of a row-major buffer.
+std::vector<png_bytep> row_pointers(std::vector<unsigned char>& bytes, std::size_t height) {
+  std::vector<png_bytep> rows(height);
+  const std::size_t row_bytes = height == 0 ? 0 : bytes.size() / height;
+  for (std::size_t v = 0; v < height; ++v) rows[v] = bytes.data() + v * row_bytes;
+  return rows;
+}
+
+void check_image(const DepthImage& image) {
+  if (image.width < 0 || image.height < 0 ||
+      image.depth.size() != static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height))
+    throw InputError("depth image of " + std::to_string(image.width) + " x " + std::to_string(image.height) +
+                     " pixels holds " + std::to_string(image.depth.size()) + " values");
+}
+
+// ---- intrinsics sidecar --------------------------------------------------------------------------
+
+struct IntrinsicsKey {
+  const char* name;
+  double Intrinsics::*field;
+  bool positive;  ///< must be > 0 (focal lengths, scale); centres may be anything finite
+};
+constexpr IntrinsicsKey kIntrinsicsKeys[] = {
+    {"fx", &Intrinsics::fx, true},
+    {"fy", &Intrinsics::fy, true},
+    {"cx", &Intrinsics::cx, false},
+    {"cy", &Intrinsics::cy, false},
+    {"depth_scale_m", &Intrinsics::depth_scale_m, true},
+};
+
+const IntrinsicsKey* find_key(const std::string& name) {
+  for (const IntrinsicsKey& key : kIntrinsicsKeys)
+    if (name == key.name) return &key;
+  return nullptr;
+}
+
+nlohmann::json parse_sidecar(const std::string& sidecar) {
+  const std::string text = detail::read_whole_file(sidecar);
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw FormatError(sidecar, std::string("invalid JSON: ") + e.what());
+  }
+}
+
+}  // namespace
+
+DepthImage read_depth_png(const std::string& path) {
+  const std::string file = detail::read_whole_file(path);
+  if (file.empty()) throw FormatError(path, "empty file");
+  const auto* bytes = reinterpret_cast<const unsigned char*>(file.data());
+  if (file.size() < kSignatureBytes || png_sig_cmp(bytes, 0, kSignatureBytes) != 0)
+    throw FormatError(path, "not a PNG file");
+  PngState state;
+  state.data = bytes;
+  state.size = file.size();
+  ReadStructs structs;
+  structs.png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &state, on_error, on_warning);
+  if (structs.png) structs.info = png_create_info_struct(structs.png);
+  if (!structs.info) throw IoError(path, "out of memory for the PNG decoder");
+  png_set_read_fn(structs.png, &state, on_read);
+  if (!read_info(structs.png, structs.info)) throw FormatError(path, std::string("bad PNG: ") + state.message);
+
+  const png_uint_32 width = png_get_image_width(structs.png, structs.info);
+  const png_uint_32 height = png_get_image_height(structs.png, structs.info);
+  const int bit_depth = png_get_bit_depth(structs.png, structs.info);
+  const int colour = png_get_color_type(structs.png, structs.info);
+  if (bit_depth != kDepthBitDepth || colour != PNG_COLOR_TYPE_GRAY)
+    throw FormatError(path, "expected 16-bit single-channel depth, found " + std::to_string(bit_depth) + "-bit " +
+                                colour_name(colour));
+  if (static_cast<std::uint64_t>(width) * height > kMaxPixels)
+    throw FormatError(path, "depth image of " + std::to_string(width) + " x " + std::to_string(height) +
+                                " pixels is larger than " + std::to_string(kMaxPixels) + " pixels");
+  std::vector<unsigned char> samples(static_cast<std::size_t>(width) * height * kBytesPerSample);
+  std::vector<png_bytep> rows = row_pointers(samples, height);
+  if (!read_rows(structs.png, structs.info, rows.data()))
+    throw FormatError(path, std::string("bad PNG: ") + state.message);
+
+  DepthImage image;
+  image.width = static_cast<int>(width);
+  image.height = static_cast<int>(height);
+  image.depth.resize(static_cast<std::size_t>(width) * height);
+  for (std::size_t i = 0; i < image.depth.size(); ++i)
+    image.depth[i] = static_cast<std::uint16_t>((samples[2 * i] << 8) | samples[2 * i + 1]);
+  return image;
+}
+
+void write_depth_png(const std::string& path, const DepthImage& image) {
+  check_image(image);
+  if (image.width == 0 || image.height == 0 || static_cast<png_uint_32>(image.width) > kMaxSide ||
+      static_cast<png_uint_32>(image.height) > kMaxSide)
+    throw InputError("cannot write a depth PNG of " + std::to_string(image.width) + " x " +
+                     std::to_string(image.height) + " pixels (1.." + std::to_string(kMaxSide) + " per side)");
+  std::vector<unsigned char> samples(image.depth.size() * kBytesPerSample);
+  for (std::size_t i = 0; i < image.depth.size(); ++i) {
+    samples[2 * i] = static_cast<unsigned char>(image.depth[i] >> 8);
+    samples[2 * i + 1] = static_cast<unsigned char>(image.depth[i] & 0xff);
+  }
+  std::vector<png_bytep> rows = row_pointers(samples, static_cast<std::size_t>(image.height));
+
+  std::unique_ptr<std::FILE, FileCloser> file(std::fopen(path.c_str(), "wb"));
+  if (!file) throw IoError(path, "cannot open for writing: " + std::string(std::strerror(errno)));
+  PngState state;
+  WriteStructs structs;
+  structs.png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &state, on_error, on_warning);
+  if (structs.png) structs.info = png_create_info_struct(structs.png);
+  if (!structs.info) throw IoError(path, "out of memory for the PNG encoder");
+  if (!write_rows(structs.png, structs.info, file.get(), static_cast<png_uint_32>(image.width),
+                  static_cast<png_uint_32>(image.height), rows.data())) {
+    file.reset();
+    std::remove(path.c_str());  // leave no half-written image behind
+    throw IoError(path, std::string("cannot write PNG: ") + state.message);
+  }
+  if (std::fclose(file.release()) != 0) throw IoError(path, "write error: " + std::string(std::strerror(errno)));
+}
+
+Cloud depth_to_cloud(const DepthImage& image, const Intrinsics& intrinsics) {
+  check_image(image);
+  for (const IntrinsicsKey& key : kIntrinsicsKeys) {
+    const double value = intrinsics.*key.field;
+    if (!std::isfinite(value) || (key.positive && value <= 0.0))
+      throw ConfigError(std::string("Intrinsics.") + key.name + " = " + std::to_string(value) +
+                        (key.positive ? " must be finite and > 0" : " must be finite"));
+  }
+  Cloud cloud;
+  cloud.reserve(image.depth.size());
+  for (int v = 0; v < image.height; ++v)
+    for (int u = 0; u < image.width; ++u) {
+      const std::uint16_t raw = image.depth[static_cast<std::size_t>(v) * image.width + u];
+      if (raw == 0) continue;  // no measurement
+      const double z = raw * intrinsics.depth_scale_m;
+      cloud.emplace_back(static_cast<float>((u - intrinsics.cx) * z / intrinsics.fx),
+                         static_cast<float>((v - intrinsics.cy) * z / intrinsics.fy), static_cast<float>(z));
+    }
+  return cloud;
+}
+
+Intrinsics intrinsics_for(const std::string& png_path, const Intrinsics& defaults) {
+  const std::string sidecar = std::filesystem::path(png_path).replace_extension(".json").string();
+  std::error_code ec;
+  const bool found = std::filesystem::exists(sidecar, ec);
+  if (ec) throw IoError(sidecar, "cannot check for the intrinsics sidecar: " + ec.message());
+  if (!found) return defaults;
+  const nlohmann::json json = parse_sidecar(sidecar);
+  if (!json.is_object()) throw FormatError(sidecar, "intrinsics sidecar must be a JSON object");
+  Intrinsics intrinsics = defaults;
+  for (const auto& [name, value] : json.items()) {
+    const IntrinsicsKey* key = find_key(name);
+    if (!key) throw FormatError(sidecar, "unknown key '" + name + "' (expected fx fy cx cy depth_scale_m)");
+    if (!value.is_number()) throw FormatError(sidecar, "key '" + name + "' must be a number");
+    const double number = value.get<double>();
+    if (key->positive && !(number > 0.0)) throw FormatError(sidecar, "key '" + name + "' must be > 0");
+    intrinsics.*key->field = number;
+  }
+  return intrinsics;
+}
+
+}  // namespace ironbag::io

@@ -1,0 +1,387 @@
+// IRON descriptor (method.md §2): the eigenvalue filter, a hand-computed descriptor, a slow
+// all-pairs reference (acos + floor, double), normalisation, the neighbour rules and the
+// invariances (rotation, normal sign).
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <vector>
+
+#include "ironbag/core/error.hpp"
+#include "ironbag/iron/descriptor.hpp"
+#include "ironbag/ndt/ndt_map.hpp"
+#include "ironbag/sim/shapes.hpp"
+#include "support/reference.hpp"
+
+namespace ironbag {
+namespace {
+
+constexpr double kCell = 0.05;      // NDT cell size [m] of the hand-built maps
+constexpr double kValueTol = 1e-6;  // descriptor values are float
+constexpr int kD = 3, kA = 8, kDA = kD * kA;
+
+/// A planar NDT cell at `mean` with unit normal `normal`: variance 1e-8 m^2 across the plane,
+/// 2e-4 and 1e-4 m^2 along two in-plane directions.
+NdtCell plane_cell(const Eigen::Vector3d& mean, const Eigen::Vector3d& normal) {
+  const Eigen::Vector3d n = normal.normalized();
+  const Eigen::Vector3d a = n.unitOrthogonal();
+  const Eigen::Vector3d b = n.cross(a);
+  NdtCell c;
+  c.mean = mean;
+  c.covariance = 1e-8 * n * n.transpose() + 2e-4 * a * a.transpose() + 1e-4 * b * b.transpose();
+  c.index = (mean / kCell).array().floor().cast<int>();
+  c.points = 20;
+  return c;
+}
+
+struct Planar {
+  Eigen::Vector3d mean, normal;
+};
+
+NdtMap make_map(const std::vector<Planar>& cells) {
+  NdtMap map;
+  map.cell_size_m = kCell;
+  for (const Planar& p : cells) map.cells.push_back(plane_cell(p.mean, p.normal));
+  return map;
+}
+
+std::vector<test::ReferenceSurfel> surfels_of(const std::vector<Planar>& cells) {
+  std::vector<test::ReferenceSurfel> s;
+  for (const Planar& p : cells) s.push_back({p.mean, p.normal});
+  return s;
+}
+
+/// The row of `d` that belongs to map cell `cell`, or -1.
+int row_of(const Descriptors& d, int cell) {
+  for (int r = 0; r < d.rows(); ++r)
+    if (d.cell[static_cast<std::size_t>(r)] == cell) return r;
+  return -1;
+}
+
+/// A floor patch (8 x 8 cells, normal z) and a wall patch (8 x 5 cells, normal x) on 5 cm
+/// grids. The wall is offset from the floor's grid (x = 0.38, z from 0.04) so that no pair lies
+/// on a bin edge: on a common grid some floor-wall lines are at exactly 45 degrees.
+std::vector<Planar> floor_and_wall() {
+  std::vector<Planar> cells;
+  for (int i = 0; i < 8; ++i)
+    for (int j = 0; j < 8; ++j) cells.push_back({{0.05 * i, 0.05 * j, 0.0}, Eigen::Vector3d::UnitZ()});
+  for (int j = 0; j < 8; ++j)
+    for (int k = 0; k < 5; ++k) cells.push_back({{0.38, 0.05 * j, 0.04 + 0.05 * k}, Eigen::Vector3d::UnitX()});
+  return cells;
+}
+
+/// Every descriptor equals the reference, value by value, and the same cells have one.
+void expect_equals_reference(const Descriptors& d, const test::ReferenceIron& ref) {
+  ASSERT_EQ(static_cast<std::size_t>(d.rows()), ref.descriptors.size());
+  for (int r = 0; r < d.rows(); ++r) {
+    const auto it = ref.descriptors.find(d.cell[static_cast<std::size_t>(r)]);
+    ASSERT_NE(it, ref.descriptors.end()) << "row " << r;
+    ASSERT_EQ(static_cast<std::size_t>(d.values.cols()), it->second.size());
+    for (std::size_t k = 0; k < it->second.size(); ++k)
+      EXPECT_NEAR(d.values(r, static_cast<Eigen::Index>(k)), it->second[k], kValueTol)
+          << "cell " << it->first << " value " << k;
+  }
+}
+
+/// Sum of values [begin, begin + count) of row r.
+double block_sum(const Descriptors& d, int r, int begin, int count) {
+  return d.values.row(r).segment(begin, count).cast<double>().sum();
+}
+
+// ---- eigenvalue filter ------------------------------------------------------------------------
+
+TEST(CellNormal, SphericalAndNeedleCellsAreDropped) {
+  const IronConfig config;
+  Eigen::Vector3d n;
+  EXPECT_FALSE(cell_normal(Eigen::Vector3d(1, 1, 1).asDiagonal().toDenseMatrix(), config, n));  // l0/l1 = 1
+  EXPECT_FALSE(cell_normal(Eigen::Vector3d(1e-6, 1e-6, 1).asDiagonal().toDenseMatrix(), config, n));
+  // A needle that passes the first rule (l0/l1 = 0.1) and fails the second (l1/l2 = 1e-6).
+  EXPECT_FALSE(cell_normal(Eigen::Vector3d(1e-7, 1e-6, 1).asDiagonal().toDenseMatrix(), config, n));
+  EXPECT_FALSE(cell_normal(Eigen::Matrix3d::Zero(), config, n));
+}
+
+TEST(CellNormal, PlaneIsKeptWithItsNormal) {
+  const IronConfig config;
+  Eigen::Vector3d n = Eigen::Vector3d::Zero();
+  ASSERT_TRUE(cell_normal(Eigen::Vector3d(1e-6, 1, 1).asDiagonal().toDenseMatrix(), config, n));
+  EXPECT_NEAR(std::abs(n.x()), 1.0, 1e-12);
+  EXPECT_NEAR(n.norm(), 1.0, 1e-12);
+  // A rotated plane: the normal is the rotated x axis (either sign).
+  const Eigen::Matrix3d r = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, -1).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d cov = r * Eigen::Vector3d(1e-4, 1, 2).asDiagonal() * r.transpose();
+  ASSERT_TRUE(cell_normal(cov, config, n));
+  EXPECT_GT(std::abs(n.dot(r.col(0))), 1.0 - 1e-9);
+}
+
+TEST(CellNormal, ThresholdsAreInclusiveAsSpecified) {
+  const IronConfig config;  // drop when l0/l1 > 0.9 or l1/l2 < 0.1
+  Eigen::Vector3d n;
+  EXPECT_TRUE(cell_normal(Eigen::Vector3d(0.89, 1, 1).asDiagonal().toDenseMatrix(), config, n));
+  EXPECT_FALSE(cell_normal(Eigen::Vector3d(0.91, 1, 1).asDiagonal().toDenseMatrix(), config, n));
+  EXPECT_TRUE(cell_normal(Eigen::Vector3d(0.01, 0.11, 1).asDiagonal().toDenseMatrix(), config, n));
+  EXPECT_FALSE(cell_normal(Eigen::Vector3d(0.005, 0.09, 1).asDiagonal().toDenseMatrix(), config, n));
+  // The ratios come from the config.
+  IronConfig strict;
+  strict.max_planarity_ratio = 0.5;
+  EXPECT_FALSE(cell_normal(Eigen::Vector3d(0.6, 1, 1).asDiagonal().toDenseMatrix(), strict, n));
+  EXPECT_TRUE(cell_normal(Eigen::Vector3d(0.4, 1, 1).asDiagonal().toDenseMatrix(), strict, n));
+}
+
+// ---- descriptors ------------------------------------------------------------------------------
+
+/// Cell 0 at the origin (normal z) with five neighbours whose bins are worked out by hand, one
+/// cell just outside the radius, nothing on a bin edge.
+std::vector<Planar> hand_example() {
+  const double s30 = std::sin(std::numbers::pi / 6), c30 = std::cos(std::numbers::pi / 6);
+  return {
+      {{0.0, 0.0, 0.0}, Eigen::Vector3d::UnitZ()},
+      // d^2 = 0.0104 -> dbin 0; a1 = 0 -> 0; a2 = 90 deg -> 7
+      {{0.1, 0.02, 0.0}, Eigen::Vector3d::UnitZ()},
+      // d^2 = 0.09 -> floor(0.27 / 0.250001) = 1; a1 0; a2 7
+      {{0.0, 0.3, 0.0}, Eigen::Vector3d::UnitZ()},
+      // wall: d^2 = 0.05 -> 0; a1 = 90 -> 7; a2 = acos(0.1 / sqrt(0.05)) = 63.43 deg -> 5
+      {{0.2, 0.0, 0.1}, Eigen::Vector3d::UnitX()},
+      // tilted by 30 deg: d^2 = 0.1521 -> 1; a1 = 30 deg -> 2; a2 = 0 -> 0
+      {{0.0, 0.0, 0.39}, Eigen::Vector3d(0.0, s30, c30)},
+      // tilted by 60 deg: d^2 = 0.185 -> 2; a1 = 60 deg -> 5; a2 = acos(0.25 / 0.4301) = 54.46 deg -> 4
+      {{-0.35, 0.0, 0.25}, Eigen::Vector3d(c30, 0.0, s30)},
+      // d^2 = 0.2601 > 0.25: not a neighbour of cell 0
+      {{0.51, 0.0, 0.0}, Eigen::Vector3d::UnitZ()},
+  };
+}
+
+TEST(IronDescriptor, HandComputedExample) {
+  const Descriptors d = IronExtractor().compute(make_map(hand_example()));
+  ASSERT_EQ(d.values.cols(), 2 * kDA);
+  const int r = row_of(d, 0);
+  ASSERT_GE(r, 0);
+  // Rows: n_0 = 2 (cells 1, 3), n_1 = 2 (cells 2, 4), n_2 = 1 (cell 5); F = 3.
+  std::vector<double> expected(2 * kDA, 0.0);
+  auto h1 = [&](int dbin, int abin) -> double& { return expected[static_cast<std::size_t>(dbin * kA + abin)]; };
+  auto h2 = [&](int dbin, int abin) -> double& { return expected[static_cast<std::size_t>(kDA + dbin * kA + abin)]; };
+  h1(0, 0) = 1.0 / 6;  // cell 1
+  h1(0, 7) = 1.0 / 6;  // cell 3
+  h1(1, 0) = 1.0 / 6;  // cell 2
+  h1(1, 2) = 1.0 / 6;  // cell 4
+  h1(2, 5) = 1.0 / 3;  // cell 5
+  h2(0, 7) = 1.0 / 6;  // cell 1
+  h2(0, 5) = 1.0 / 6;  // cell 3
+  h2(1, 7) = 1.0 / 6;  // cell 2
+  h2(1, 0) = 1.0 / 6;  // cell 4
+  h2(2, 4) = 1.0 / 3;  // cell 5
+  for (int k = 0; k < 2 * kDA; ++k) EXPECT_NEAR(d.values(r, k), expected[static_cast<std::size_t>(k)], kValueTol) << k;
+  // The independent reference agrees with the hand computation.
+  const test::ReferenceIron ref = test::reference_iron(surfels_of(hand_example()), IronConfig{});
+  ASSERT_TRUE(ref.descriptors.count(0));
+  for (int k = 0; k < 2 * kDA; ++k)
+    EXPECT_NEAR(ref.descriptors.at(0)[static_cast<std::size_t>(k)], expected[static_cast<std::size_t>(k)], 1e-12);
+}
+
+TEST(IronDescriptor, CellsWithFewerThanMinNeighboursGetNone) {
+  // Cell 6 has two neighbours (cells 1 and 3): no descriptor with the default minimum of 5.
+  const NdtMap map = make_map(hand_example());
+  const Descriptors d = IronExtractor().compute(map);
+  EXPECT_EQ(row_of(d, 6), -1);
+  const test::ReferenceIron ref = test::reference_iron(surfels_of(hand_example()), IronConfig{});
+  EXPECT_EQ(static_cast<std::size_t>(d.rows()), ref.descriptors.size());
+  EXPECT_FALSE(ref.descriptors.count(6));
+  // With min_neighbours = 2 it gets one, equal to the reference.
+  IronConfig relaxed;
+  relaxed.min_neighbours = 2;
+  const Descriptors d2 = IronExtractor(relaxed).compute(map);
+  EXPECT_GE(row_of(d2, 6), 0);
+  expect_equals_reference(d2, test::reference_iron(surfels_of(hand_example()), relaxed));
+  // Fewer than six cells: nobody can have five neighbours.
+  const std::vector<Planar> all = hand_example();
+  const std::vector<Planar> five(all.begin(), all.begin() + 5);
+  EXPECT_EQ(IronExtractor().compute(make_map(five)).rows(), 0);
+}
+
+TEST(IronDescriptor, EmptyMapGivesNoDescriptors) {
+  const Descriptors d = IronExtractor().compute(NdtMap{});
+  EXPECT_EQ(d.rows(), 0);
+  EXPECT_EQ(d.values.cols(), 2 * kDA);
+  EXPECT_TRUE(d.cell.empty());
+}
+
+TEST(IronDescriptor, FloorAndWallEqualSlowReference) {
+  const std::vector<Planar> cells = floor_and_wall();
+  const test::ReferenceIron ref = test::reference_iron(surfels_of(cells), IronConfig{});
+  // The geometry has no pair near a bin edge or the radius, so float and double must agree.
+  ASSERT_GT(ref.min_distance_margin, 5e-5);
+  ASSERT_GT(ref.min_angle_margin, 5e-5);
+  const Descriptors d = IronExtractor().compute(make_map(cells));
+  EXPECT_GT(d.rows(), 80);  // most cells have a descriptor
+  expect_equals_reference(d, ref);
+  for (int r = 0; r < d.rows(); ++r) {
+    EXPECT_NEAR(block_sum(d, r, 0, kDA), 1.0, 1e-5) << r;
+    EXPECT_NEAR(block_sum(d, r, kDA, kDA), 1.0, 1e-5) << r;
+  }
+}
+
+TEST(IronDescriptor, OtherBinCountsAndRadiusEqualSlowReference) {
+  IronConfig config;
+  config.distance_bins = 2;
+  config.angle_bins = 5;
+  config.radius_m = 0.32;  // 0.3 would put pairs six cells apart exactly on the radius
+  const std::vector<Planar> cells = floor_and_wall();
+  const test::ReferenceIron ref = test::reference_iron(surfels_of(cells), config);
+  ASSERT_GT(ref.min_distance_margin, 5e-5);
+  ASSERT_GT(ref.min_angle_margin, 5e-5);
+  const Descriptors d = IronExtractor(config).compute(make_map(cells));
+  EXPECT_EQ(d.values.cols(), 20);
+  EXPECT_GT(d.rows(), 80);
+  expect_equals_reference(d, ref);
+}
+
+TEST(IronDescriptor, RadiusIsRespected) {
+  // Cell 0 with five floor neighbours at 0.1 m and one more at 0.51 m (outside) or 0.49 m.
+  auto map_with_extra = [](double extra) {
+    std::vector<Planar> cells = {{{0, 0, 0}, Eigen::Vector3d::UnitZ()}};
+    for (int k = 0; k < 5; ++k) {
+      const double a = 2 * std::numbers::pi * k / 5;
+      cells.push_back({{0.1 * std::cos(a), 0.1 * std::sin(a), 0.0}, Eigen::Vector3d::UnitZ()});
+    }
+    cells.push_back({{0.0, extra, 0.0}, Eigen::Vector3d::UnitZ()});
+    return make_map(cells);
+  };
+  const Descriptors outside = IronExtractor().compute(map_with_extra(0.51));
+  const int r = row_of(outside, 0);
+  ASSERT_GE(r, 0);
+  // Only the five near neighbours: one row, H1[0][0] = H2[0][7] = 1.
+  EXPECT_NEAR(outside.values(r, 0), 1.0, kValueTol);
+  EXPECT_NEAR(outside.values(r, kDA + 7), 1.0, kValueTol);
+  EXPECT_NEAR(block_sum(outside, r, 2 * kA, kA), 0.0, kValueTol);  // distance row 2 empty
+  // At 0.49 m the sixth is counted, in distance row 2: F = 2, H1[0][0] = 5/10, H1[2][0] = 1/2.
+  const Descriptors inside = IronExtractor().compute(map_with_extra(0.49));
+  const int q = row_of(inside, 0);
+  ASSERT_GE(q, 0);
+  EXPECT_NEAR(inside.values(q, 0), 0.5, kValueTol);
+  EXPECT_NEAR(inside.values(q, 2 * kA), 0.5, kValueTol);
+}
+
+/// The floor-and-wall map moved by a rigid motion (means and covariances).
+NdtMap transformed(const NdtMap& map, const Eigen::Matrix3d& r, const Eigen::Vector3d& t) {
+  NdtMap out = map;
+  for (NdtCell& c : out.cells) {
+    c.mean = r * c.mean + t;
+    c.covariance = r * c.covariance * r.transpose();
+    c.index = (c.mean / kCell).array().floor().cast<int>();
+  }
+  return out;
+}
+
+/// Same cells with a descriptor, and equal descriptors cell by cell (row order is not part of
+/// the contract: `Descriptors::cell` names each row's cell).
+void expect_same_descriptors(const Descriptors& a, const Descriptors& b, double tol) {
+  ASSERT_GT(a.rows(), 0);
+  ASSERT_EQ(a.rows(), b.rows());
+  for (int r = 0; r < a.rows(); ++r) {
+    const int q = row_of(b, a.cell[static_cast<std::size_t>(r)]);
+    ASSERT_GE(q, 0) << "cell " << a.cell[static_cast<std::size_t>(r)] << " lost its descriptor";
+    EXPECT_LE((a.values.row(r) - b.values.row(q)).cwiseAbs().maxCoeff(), tol) << "cell " << a.cell[static_cast<std::size_t>(r)];
+  }
+}
+
+TEST(IronDescriptor, InvariantToRotationOfTheWholeMap) {
+  const NdtMap map = make_map(floor_and_wall());
+  const Descriptors base = IronExtractor().compute(map);
+  std::mt19937_64 rng(21);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int trial = 0; trial < 3; ++trial) {
+    const Eigen::Quaterniond q = Eigen::Quaterniond(g(rng), g(rng), g(rng), g(rng)).normalized();
+    const Eigen::Vector3d t(3.0 * g(rng), 3.0 * g(rng), 3.0 * g(rng));  // negative coordinates too
+    expect_same_descriptors(base, IronExtractor().compute(transformed(map, q.toRotationMatrix(), t)), kValueTol);
+  }
+}
+
+TEST(IronDescriptor, InvariantToNormalSigns) {
+  // A point reflection mu -> -mu keeps every covariance, hence every computed normal, while
+  // reversing each line between cells: n.(mu_i - mu_j) changes sign for every pair.
+  const NdtMap map = make_map(floor_and_wall());
+  const Descriptors base = IronExtractor().compute(map);
+  expect_same_descriptors(base, IronExtractor().compute(transformed(map, -Eigen::Matrix3d::Identity(), {0, 0, 0})),
+                          kValueTol);
+  // A mirror x -> -x flips the wall's normals relative to the floor's.
+  expect_same_descriptors(
+      base, IronExtractor().compute(transformed(map, Eigen::Vector3d(-1, 1, 1).asDiagonal(), {0.2, 0, 0})), kValueTol);
+  // The reference with random normal signs gives the same values as the code.
+  std::vector<test::ReferenceSurfel> s = surfels_of(floor_and_wall());
+  std::mt19937_64 rng(22);
+  for (auto& surfel : s)
+    if (rng() & 1) surfel.normal = -surfel.normal;
+  expect_equals_reference(base, test::reference_iron(s, IronConfig{}));
+}
+
+TEST(IronDescriptor, ScannedShapeEqualsSlowReference) {
+  // A real-looking map: NDT of a generated chair scan, with noise and curved parts.
+  const Cloud cloud = sim::scan_shape(sim::Shape::Chair, 5);
+  const NdtMap map = NdtBuilder().build(cloud);
+  const IronConfig config;
+  std::vector<test::ReferenceSurfel> surfels;
+  std::vector<int> cell_of;
+  for (std::size_t c = 0; c < map.cells.size(); ++c) {
+    Eigen::Vector3d n;
+    if (!cell_normal(map.cells[c].covariance, config, n)) continue;
+    surfels.push_back({map.cells[c].mean, n});
+    cell_of.push_back(static_cast<int>(c));
+  }
+  ASSERT_GT(surfels.size(), 100u);
+  const test::ReferenceIron ref = test::reference_iron(surfels, config);
+  const Descriptors d = IronExtractor(config).compute(map);
+  ASSERT_EQ(static_cast<std::size_t>(d.rows()), ref.descriptors.size());
+  int compared = 0;
+  for (const auto& [s, expected] : ref.descriptors) {
+    const int r = row_of(d, cell_of[static_cast<std::size_t>(s)]);
+    ASSERT_GE(r, 0);
+    EXPECT_NEAR(block_sum(d, r, 0, kDA), 1.0, 1e-5);
+    EXPECT_NEAR(block_sum(d, r, kDA, kDA), 1.0, 1e-5);
+    if (ref.near_tie[static_cast<std::size_t>(s)]) continue;  // float may bin an edge case otherwise
+    ++compared;
+    for (std::size_t k = 0; k < expected.size(); ++k)
+      EXPECT_NEAR(d.values(r, static_cast<Eigen::Index>(k)), expected[k], kValueTol) << "surfel " << s << " value " << k;
+  }
+  EXPECT_GT(compared, static_cast<int>(0.9 * static_cast<double>(ref.descriptors.size())));
+}
+
+TEST(IronDescriptor, FarApartClustersAreIndependent) {
+  // Two copies of the floor-and-wall map, the second about 200 m away: the combined map's
+  // descriptors are those of each copy alone (no pair spans the gap).
+  const NdtMap a = make_map(floor_and_wall());
+  const NdtMap b = transformed(a, Eigen::Matrix3d::Identity(), {-120.0, 160.0, 5.0});
+  NdtMap both = a;
+  both.cells.insert(both.cells.end(), b.cells.begin(), b.cells.end());
+  IronExtractor iron;
+  const Descriptors da = iron.compute(a), db = iron.compute(b), dboth = iron.compute(both);
+  ASSERT_EQ(dboth.rows(), da.rows() + db.rows());
+  const int offset = static_cast<int>(a.cells.size());
+  for (int r = 0; r < dboth.rows(); ++r) {
+    const int cell = dboth.cell[static_cast<std::size_t>(r)];
+    const Descriptors& alone = cell < offset ? da : db;
+    const int q = row_of(alone, cell < offset ? cell : cell - offset);
+    ASSERT_GE(q, 0);
+    EXPECT_EQ(dboth.values.row(r), alone.values.row(q)) << "cell " << cell;
+  }
+}
+
+TEST(IronDescriptor, ExtractorReuseGivesFreshResults) {
+  IronExtractor reused;
+  const NdtMap big = make_map(floor_and_wall());
+  reused.compute(big);
+  const NdtMap small = make_map(hand_example());
+  expect_same_descriptors(reused.compute(small), IronExtractor().compute(small), 0.0);
+}
+
+TEST(IronDescriptor, InvalidConfigThrows) {
+  IronConfig c;
+  c.distance_bins = 0;
+  EXPECT_THROW(IronExtractor{c}, ConfigError);
+  c = IronConfig{};
+  c.radius_m = 0.0;
+  EXPECT_THROW(IronExtractor{c}, ConfigError);
+}
+
+}  // namespace
+}  // namespace ironbag

@@ -64,6 +64,7 @@ if(IRONBAG_BUILD_SIM)
   target_link_libraries(ironbag_sim PUBLIC ironbag PRIVATE embree assimp::assimp PkgConfig::LIBZIP
                         nlohmann_json::nlohmann_json TBB::tbb)
   ironbag_warnings(ironbag_sim)
+  ironbag_optimise(ironbag_sim)
 endif()
 
 if(IRONBAG_BUILD_CLI)

@@ -18,14 +18,7 @@ constexpr double kBinEpsilon = 1e-6;
 // at r = 0.5 m would need more; such clouds are rejected, not silently mis-handled).
 constexpr std::int64_t kMaxBuckets = std::int64_t{1} << 24;
 constexpr int kMaxDistanceBins = 64;
-
-// Angle bin of a folded angle a = acos(|c|) in [0, pi/2] without calling acos:
-// bin >= b  <=>  a >= b*w  <=>  |c| <= cos(b*w), with w = (pi/2 + eps) / A.
-inline int angle_bin(float abs_cos, const std::vector<float>& cos_edges) {
-  int bin = 0;
-  for (float edge : cos_edges) bin += abs_cos <= edge ? 1 : 0;
-  return bin;
-}
+constexpr std::size_t kLanes = 4;  // interleaved local histograms of the current cell
 
 }  // namespace
 
@@ -114,22 +107,47 @@ void IronExtractor::sort_into_buckets() {
   permute(bucket_of_);
 }
 
+namespace {
+
+// Angle bins of a run of |cos| values with E = A - 1 edges known at compile time (the paper's
+// A = 8 -> E = 7), so the compiler vectorises the comparisons; E < 0 means any A.
+template <int E>
+void angle_bins(const float* __restrict c, std::size_t len, const std::vector<float>& edges, int* __restrict bin) {
+  const int count = E >= 0 ? E : static_cast<int>(edges.size());
+  const float* __restrict edge = edges.data();
+  for (std::size_t k = 0; k < len; ++k) {
+    int b = 0;
+    for (int e = 0; e < count; ++e) b += c[k] <= edge[e] ? 1 : 0;
+    bin[k] = b;
+  }
+}
+
+void angle_bins_any(const float* c, std::size_t len, const std::vector<float>& edges, int* bin) {
+  if (edges.size() == 7) angle_bins<7>(c, len, edges, bin);
+  else angle_bins<-1>(c, len, edges, bin);
+}
+
+}  // namespace
+
 // Every unordered pair within r once; both cells' histograms get the pair (method.md §2).
-// The geometry of a run of candidates is computed in a loop the compiler vectorises; the
-// histogram increments follow in a scalar loop.
+// The geometry and bins of a run of candidates are computed in loops the compiler vectorises;
+// the histogram increments follow without branches (pairs beyond r go to a scratch row n).
 void IronExtractor::accumulate_pairs() {
   const int D = config_.distance_bins, A = config_.angle_bins, DA = D * A;
   const std::size_t n = cell_.size();
   const float r_sq = static_cast<float>(config_.radius_m * config_.radius_m);
   const float dist_scale = static_cast<float>(D / (config_.radius_m * config_.radius_m + kBinEpsilon));
-  hist1_.assign(n * DA, 0.0f);
-  hist2_.assign(n * DA, 0.0f);
-  neighbour_counts_.assign(n, 0);
+  hist1_.assign((n + 1) * DA, 0.0f);
+  hist2_.assign((n + 1) * DA, 0.0f);
+  local1_.assign(kLanes * DA, 0.0f);
+  local2_.assign(kLanes * DA, 0.0f);
   const int dy_stride = bucket_dims_.z(), dx_stride = bucket_dims_.y() * bucket_dims_.z();
   for (std::size_t i = 0; i < n; ++i) {
     const int bi = bucket_of_[i];
     const int bx = bi / dx_stride, by = (bi / dy_stride) % bucket_dims_.y(), bz = bi % bucket_dims_.z();
     const float xi = mx_[i], yi = my_[i], zi = mz_[i], ux = nx_[i], uy = ny_[i], uz = nz_[i];
+    std::fill(local1_.begin(), local1_.end(), 0.0f);
+    std::fill(local2_.begin(), local2_.end(), 0.0f);
     for (int ox = std::max(0, bx - 1); ox <= std::min(bucket_dims_.x() - 1, bx + 1); ++ox)
       for (int oy = std::max(0, by - 1); oy <= std::min(bucket_dims_.y() - 1, by + 1); ++oy) {
         // Buckets (ox, oy, bz-1..bz+1) are consecutive in memory: one run of candidates.
@@ -139,30 +157,55 @@ void IronExtractor::accumulate_pairs() {
         const std::size_t end = static_cast<std::size_t>(bucket_start_[static_cast<std::size_t>(row + z1) + 1]);
         if (begin >= end) continue;
         const std::size_t len = end - begin;
-        d_sq_.resize(len), c1_.resize(len), c2i_.resize(len), c2j_.resize(len);
+        if (c1_.size() < len) {
+          for (auto* v : {&d_sq_, &c1_, &c2i_, &c2j_}) v->resize(len);
+          for (auto* v : {&dbin_, &a1_, &a2i_, &a2j_}) v->resize(len);
+        }
+        // Local restrict pointers: the compiler may not assume the member vectors do not alias.
+        const float* __restrict px = mx_.data() + begin;
+        const float* __restrict py = my_.data() + begin;
+        const float* __restrict pz = mz_.data() + begin;
+        const float* __restrict qx = nx_.data() + begin;
+        const float* __restrict qy = ny_.data() + begin;
+        const float* __restrict qz = nz_.data() + begin;
+        float* __restrict o_dsq = d_sq_.data();
+        float* __restrict o_c1 = c1_.data();
+        float* __restrict o_c2i = c2i_.data();
+        float* __restrict o_c2j = c2j_.data();
+        int* __restrict o_dbin = dbin_.data();
         for (std::size_t k = 0; k < len; ++k) {
-          const std::size_t j = begin + k;
-          const float dx = xi - mx_[j], dy = yi - my_[j], dz = zi - mz_[j];
+          const float dx = xi - px[k], dy = yi - py[k], dz = zi - pz[k];
           const float d_sq = dx * dx + dy * dy + dz * dz;
           const float inv_d = 1.0f / std::sqrt(std::max(d_sq, 1e-30f));
-          d_sq_[k] = d_sq;
-          c1_[k] = std::abs(ux * nx_[j] + uy * ny_[j] + uz * nz_[j]);
-          c2i_[k] = std::abs(ux * dx + uy * dy + uz * dz) * inv_d;
-          c2j_[k] = std::abs(nx_[j] * dx + ny_[j] * dy + nz_[j] * dz) * inv_d;
+          o_dsq[k] = d_sq;
+          o_dbin[k] = std::min(D - 1, static_cast<int>(d_sq * dist_scale));
+          o_c1[k] = std::abs(ux * qx[k] + uy * qy[k] + uz * qz[k]);
+          o_c2i[k] = std::abs(ux * dx + uy * dy + uz * dz) * inv_d;
+          o_c2j[k] = std::abs(qx[k] * dx + qy[k] * dy + qz[k] * dz) * inv_d;
         }
+        angle_bins_any(c1_.data(), len, cos_edges_, a1_.data());
+        angle_bins_any(c2i_.data(), len, cos_edges_, a2i_.data());
+        angle_bins_any(c2j_.data(), len, cos_edges_, a2j_.data());
+        // j's rows differ from pair to pair; i's row is the same for the whole run, so its counts
+        // go to kLanes interleaved local copies, which breaks the store-to-load dependency chain.
+        float* h1 = hist1_.data();
+        float* h2 = hist2_.data();
         for (std::size_t k = 0; k < len; ++k) {
-          const float d_sq = d_sq_[k];
-          if (d_sq > r_sq || !(d_sq > 0.0f)) continue;
-          const std::size_t j = begin + k;
-          const int dbin = std::min(D - 1, static_cast<int>(d_sq * dist_scale));
-          const int a1 = angle_bin(c1_[k], cos_edges_);
-          hist1_[i * DA + dbin * A + a1] += 1.0f;
-          hist1_[j * DA + dbin * A + a1] += 1.0f;
-          hist2_[i * DA + dbin * A + angle_bin(c2i_[k], cos_edges_)] += 1.0f;
-          hist2_[j * DA + dbin * A + angle_bin(c2j_[k], cos_edges_)] += 1.0f;
-          ++neighbour_counts_[i];
-          ++neighbour_counts_[j];
+          const float near = (d_sq_[k] <= r_sq && d_sq_[k] > 0.0f) ? 1.0f : 0.0f;
+          const std::size_t hj_row = near > 0.0f ? begin + k : n;
+          const int base = dbin_[k] * A;
+          float* lane1 = &local1_[(k % kLanes) * DA];
+          float* lane2 = &local2_[(k % kLanes) * DA];
+          lane1[base + a1_[k]] += near;
+          lane2[base + a2i_[k]] += near;
+          h1[hj_row * DA + base + a1_[k]] += 1.0f;
+          h2[hj_row * DA + base + a2j_[k]] += 1.0f;
         }
+      }
+    for (std::size_t lane = 0; lane < kLanes; ++lane)
+      for (int b = 0; b < DA; ++b) {
+        hist1_[i * DA + b] += local1_[lane * DA + b];
+        hist2_[i * DA + b] += local2_[lane * DA + b];
       }
   }
 }
@@ -171,14 +214,20 @@ void IronExtractor::accumulate_pairs() {
 void IronExtractor::normalise(Descriptors& out) const {
   const int D = config_.distance_bins, A = config_.angle_bins, DA = D * A;
   const std::size_t n = cell_.size();
+  // A cell's neighbour count is the total of its first histogram (one entry per neighbour).
+  auto neighbours = [&](std::size_t i) {
+    float total = 0.0f;
+    for (int b = 0; b < DA; ++b) total += hist1_[i * DA + b];
+    return static_cast<int>(total);
+  };
   std::size_t rows = 0;
-  for (std::size_t i = 0; i < n; ++i) rows += neighbour_counts_[i] >= config_.min_neighbours ? 1 : 0;
+  for (std::size_t i = 0; i < n; ++i) rows += neighbours(i) >= config_.min_neighbours ? 1 : 0;
   out.values.resize(static_cast<Eigen::Index>(rows), 2 * DA);
   out.cell.resize(rows);
   std::size_t row = 0;
   float nd[kMaxDistanceBins];
   for (std::size_t i = 0; i < n; ++i) {
-    if (neighbour_counts_[i] < config_.min_neighbours) continue;
+    if (neighbours(i) < config_.min_neighbours) continue;
     const float* h1 = &hist1_[i * DA];
     const float* h2 = &hist2_[i * DA];
     int filled = 0;

@@ -41,10 +41,11 @@ class IronExtractor {
   Eigen::Vector3i bucket_lo_, bucket_dims_;
   std::vector<int> order_;
   std::vector<float> hist1_, hist2_;   // per surfel D*A counts
-  std::vector<int> neighbour_counts_;  // per surfel
+  std::vector<float> local1_, local2_; // the current surfel's counts, in interleaved lanes
   std::vector<float> cos_edges_;
   // Per-pair scratch of the vectorised inner loop.
   std::vector<float> d_sq_, c1_, c2i_, c2j_;
+  std::vector<int> dbin_, a1_, a2i_, a2j_;
 };
 
 /// True when a cell passes the eigenvalue filter of method.md §2 (l0/l1 <= 0.9, l1/l2 >= 0.1);

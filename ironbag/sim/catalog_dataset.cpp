@@ -1,0 +1,217 @@
+#include "ironbag/sim/catalog_dataset.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <optional>
+
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "ironbag/core/error.hpp"
+#include "ironbag/sim/depth_sensor_rng.hpp"
+#include "ironbag/sim/mesh.hpp"
+#include "ironbag/sim/scanner_folder.hpp"
+#include "ironbag/sim/sh3f.hpp"
+
+namespace ironbag::sim {
+namespace fs = std::filesystem;
+namespace {
+constexpr int kQuickScans = 300;
+constexpr int kPaperKnownScans = 5000;      // paper section III: 2,000-5,000 images per category
+constexpr int kPaperUnknownScans = 4000;    // 3 unknown classes: about 12,000 unknown scans
+constexpr double kCmToM = 0.01;
+
+struct Job {
+  const CatalogEntry* entry = nullptr;
+  bool unknown = false;
+  std::optional<Mesh> mesh;   // placed; freed once the object is scanned
+  bool loaded = false;
+  std::string skip_reason;
+  int views = 0;
+};
+
+// FNV-1a: a seed per object that does not depend on the standard library's std::hash.
+std::uint64_t fnv1a(const std::string& s) {
+  std::uint64_t h = 0xCBF29CE484222325ULL;
+  for (unsigned char c : s) h = (h ^ c) * 0x100000001B3ULL;
+  return h;
+}
+
+bool contains(const std::vector<std::string>& v, const std::string& s) { return std::find(v.begin(), v.end(), s) != v.end(); }
+
+void check_furniture(const std::string& dir) {
+  std::error_code ec;
+  bool any = false;
+  if (fs::is_directory(dir, ec))
+    for (const auto& e : fs::directory_iterator(dir, ec)) any = any || e.path().extension() == ".sh3f";
+  if (!any) throw IoError(dir, std::string("no Sweet Home 3D furniture (.sh3f) found; ") + kFurnitureInstallHint);
+}
+
+std::vector<Job> select_jobs(const std::vector<CatalogEntry>& catalog, const DatasetOptions& o) {
+  for (const auto& c : o.classes) {
+    const bool known = std::any_of(catalog.begin(), catalog.end(), [&](const CatalogEntry& e) { return e.class_name == c; });
+    if (!known) throw InputError("class '" + c + "' is not in the catalog");
+  }
+  std::vector<Job> jobs;
+  for (const auto& e : catalog) {
+    if (!o.classes.empty() && !contains(o.classes, e.class_name)) continue;
+    const bool unknown = contains(o.unknown_classes, e.class_name);
+    if (unknown && o.unknown_out_dir.empty()) continue;
+    jobs.push_back({&e, unknown, std::nullopt, false, "", 0});
+  }
+  return jobs;
+}
+
+// sweethome3d-classes.md "Geometry": rotation, then each axis fitted to the catalog size
+// (Sweet Home 3D's own per-axis fit; proportions are not kept).
+void load(Job& job, const DatasetOptions& o) {
+  const CatalogEntry& e = *job.entry;
+  try {
+    Placement p;
+    p.up = UpAxis::Y;
+    if (e.rotation) p.rotation = *e.rotation;
+    p.size_m = e.size_cm * kCmToM;
+    job.mesh = place(load_sh3f_model((fs::path(o.furniture_dir) / e.archive).string(), e.model), p);
+    job.loaded = true;
+  } catch (const std::exception& ex) {  // a broken model must not stop the data set
+    job.mesh.reset();
+    job.skip_reason = ex.what();
+  }
+}
+
+// Scans of a class spread evenly over its loaded objects (the first ones get the remainder).
+void assign_views(std::vector<Job>& jobs, const DatasetOptions& o) {
+  std::map<std::string, std::vector<Job*>> by_class;
+  for (auto& j : jobs)
+    if (j.mesh) by_class[j.entry->class_name].push_back(&j);
+  for (auto& [name, members] : by_class) {
+    const int total = members.front()->unknown ? o.unknown_scans_per_class : o.scans_per_class;
+    const int n = static_cast<int>(members.size());
+    for (int i = 0; i < n; ++i) members[static_cast<std::size_t>(i)]->views = total / n + (i < total % n ? 1 : 0);
+  }
+}
+
+void validate(const DatasetOptions& o) {
+  if (o.out_dir.empty()) throw InputError("data set: no output folder");
+  if (o.scans_per_class < 0 || o.unknown_scans_per_class < 0) throw InputError("data set: negative scan count");
+  if (o.threads < 0) throw InputError("data set: negative thread count");
+  o.scan.sensor.validate();
+}
+
+void summarise(DatasetSummary& s, const std::vector<Job>& jobs, std::vector<std::size_t>& points) {
+  std::map<std::string, std::size_t> index;
+  for (const auto& j : jobs) {
+    const std::string& c = j.entry->class_name;
+    if (!index.count(c)) {
+      index[c] = s.classes.size();
+      s.classes.push_back({c, j.unknown, 0, 0});
+    }
+    if (!j.loaded) s.skipped.push_back({c, j.entry->instance, j.skip_reason});
+  }
+  std::sort(points.begin(), points.end());
+  s.scans = points.size();
+  if (!points.empty()) {
+    s.points_min = points.front();
+    s.points_median = points[points.size() / 2];
+    s.points_max = points.back();
+  }
+}
+}  // namespace
+
+DatasetPreset preset_from_string(const std::string& name) {
+  if (name == "quick") return DatasetPreset::Quick;
+  if (name == "paper") return DatasetPreset::Paper;
+  throw InputError("preset must be quick or paper, not '" + name + "'");
+}
+
+DatasetOptions DatasetOptions::from_preset(DatasetPreset preset) {
+  DatasetOptions o;
+  o.scans_per_class = preset == DatasetPreset::Paper ? kPaperKnownScans : kQuickScans;
+  o.unknown_scans_per_class = preset == DatasetPreset::Paper ? kPaperUnknownScans : kQuickScans;
+  // The sensor's QVGA mode: a quarter of the VGA points (the IRON reference keeps a fifth
+  // anyway), so the paper-scale set renders in 15 minutes on 2 cores and fits in 3 GB (docs/sim.md).
+  o.scan.sensor.intrinsics = CameraIntrinsics::qvga();
+  return o;
+}
+
+DatasetSummary build_catalog_dataset(const std::vector<CatalogEntry>& catalog, const DatasetOptions& o,
+                                     const DatasetProgressCallback& progress) {
+  const auto start = std::chrono::steady_clock::now();
+  validate(o);
+  check_furniture(o.furniture_dir);
+  std::vector<Job> jobs = select_jobs(catalog, o);
+  std::mutex report;
+  auto notify = [&](const DatasetProgress& p) {
+    if (!progress) return;
+    const std::lock_guard lock(report);
+    progress(p);
+  };
+  tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
+  std::atomic<std::size_t> loaded{0};
+  arena.execute([&] {
+    tbb::parallel_for(std::size_t{0}, jobs.size(), [&](std::size_t i) {  // models load in parallel
+      load(jobs[i], o);
+      const std::string warning = jobs[i].mesh ? "" : "skipping " + jobs[i].entry->instance + ": " + jobs[i].skip_reason;
+      notify({"load", ++loaded, jobs.size(), warning});
+    });
+  });
+  assign_views(jobs, o);
+  std::size_t total_views = 0;
+  for (const auto& j : jobs) total_views += static_cast<std::size_t>(j.views);
+
+  DatasetSummary summary;
+  std::vector<FolderScanResult> results(jobs.size());
+  std::atomic<std::size_t> rendered{0};
+  // Largest meshes first: the pool stays busy to the end. Results never depend on the order.
+  std::vector<std::size_t> order(jobs.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    const auto size = [&](std::size_t i) { return jobs[i].mesh ? jobs[i].mesh->triangles.size() : 0; };
+    return size(a) > size(b);
+  });
+  arena.execute([&] {
+    tbb::parallel_for(std::size_t{0}, order.size(), [&](std::size_t k) {  // objects, views nested
+      Job& j = jobs[order[k]];
+      if (!j.mesh || j.views == 0) return;
+      const CatalogEntry& e = *j.entry;
+      FolderScanJob fj;
+      fj.folder = (fs::path(j.unknown ? o.unknown_out_dir : o.out_dir) / e.class_name / e.instance).string();
+      fj.class_name = e.class_name;
+      fj.object = e.instance;
+      fj.source = e.archive + ":" + e.model;
+      fj.views = j.views;
+      fj.config = o.scan;
+      fj.format = o.format;
+      fj.seed = hash_combine(o.seed, fnv1a(e.instance));
+      results[order[k]] = scan_into_folder(*j.mesh, fj, [&] { notify({"render", ++rendered, total_views, ""}); });
+      j.mesh.reset();  // free the memory of finished objects
+    }, tbb::simple_partitioner{});
+  });
+
+  std::vector<std::size_t> points;
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    if (jobs[i].views == 0) continue;
+    summary.objects += 1;
+    summary.dropped_views += results[i].dropped;
+    summary.bytes += results[i].bytes;
+    points.insert(points.end(), results[i].points.begin(), results[i].points.end());
+  }
+  summarise(summary, jobs, points);
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    if (jobs[i].views == 0) continue;
+    for (auto& c : summary.classes)
+      if (c.name == jobs[i].entry->class_name) {
+        c.objects += 1;
+        c.scans += results[i].points.size();
+      }
+  }
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return summary;
+}
+
+}  // namespace ironbag::sim

@@ -1,0 +1,105 @@
+#include "ironbag/sim/scanner_output.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "ironbag/core/error.hpp"
+#include "ironbag/io/cloud_io.hpp"
+
+namespace ironbag::sim {
+namespace {
+constexpr double kDepthScaleM = 0.001;  // PNG depth unit: millimetres (sensor.md "Geometry")
+constexpr int kJsonIndent = 1;
+
+std::uintmax_t file_size(const std::string& path) {
+  std::error_code ec;
+  const auto n = std::filesystem::file_size(path, ec);
+  return ec ? 0 : n;
+}
+
+void write_text(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+  if (!out.flush()) throw IoError(path, "cannot write");
+}
+
+io::DepthImage to_depth_image(const Scan& scan, const CameraIntrinsics& k) {
+  io::DepthImage image{k.width, k.height, std::vector<std::uint16_t>(static_cast<std::size_t>(k.width) * k.height, 0)};
+  for (std::size_t i = 0; i < scan.points.size(); ++i) {
+    const double mm = std::round(scan.points[i].z() / kDepthScaleM);
+    image.depth[scan.pixels[i]] = static_cast<std::uint16_t>(std::clamp(mm, 1.0, 65535.0));
+  }
+  return image;
+}
+
+nlohmann::json pose_json(const Pose& pose) {
+  const Eigen::Quaterniond q(pose.linear());
+  const Eigen::Vector3d t = pose.translation();
+  return {{"position_m", {t.x(), t.y(), t.z()}}, {"rotation_wxyz", {q.w(), q.x(), q.y(), q.z()}}};
+}
+
+nlohmann::json sensor_json(const SensorConfig& s) {
+  const auto& k = s.intrinsics;
+  const auto& n = s.noise;
+  return {{"width", k.width}, {"height", k.height}, {"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy},
+          {"min_range_m", s.min_range_m}, {"max_range_m", s.max_range_m},
+          {"noise", {{"axial", n.axial}, {"axial_a_m", n.axial_a_m}, {"axial_b_per_m", n.axial_b_per_m},
+                     {"axial_z0_m", n.axial_z0_m}, {"axial_angle_c_m", n.axial_angle_c_m},
+                     {"quantisation", n.quantisation}, {"quantisation_k_per_m", n.quantisation_k_per_m},
+                     {"lateral", n.lateral}, {"lateral_sigma_px", n.lateral_sigma_px},
+                     {"grazing_dropout", n.grazing_dropout}, {"max_incidence_deg", n.max_incidence_deg},
+                     {"edge_dropout", n.edge_dropout}, {"edge_jump_relative", n.edge_jump_relative},
+                     {"edge_dropout_px", n.edge_dropout_px}, {"projector_shadow", n.projector_shadow},
+                     {"projector_baseline_m", n.projector_baseline_m}}}};
+}
+
+nlohmann::json scan_json(const ScanRecord& r) {
+  const Scan& s = r.scan;
+  return {{"file", r.file}, {"seed", r.seed}, {"camera_to_world", pose_json(s.view.pose)}, {"cut", s.view.cut},
+          {"attempts", s.attempts}, {"points", r.points}, {"floor_found", s.floor_found},
+          {"floor_removed", s.floor_removed}, {"object_pixels_rendered", s.object_rendered},
+          {"object_points_kept", s.object_kept}, {"floor_pixels_rendered", s.floor_rendered}, {"floor_points_left", s.floor_left}};
+}
+}  // namespace
+
+ScanFormat scan_format_from_string(const std::string& name) {
+  if (name == "pcd") return ScanFormat::Pcd;
+  if (name == "png") return ScanFormat::Png;
+  throw InputError("scan format must be pcd or png, not '" + name + "'");
+}
+
+std::string extension(ScanFormat format) { return format == ScanFormat::Pcd ? ".pcd" : ".png"; }
+
+std::uintmax_t write_scan(const std::string& stem, const Scan& scan, const CameraIntrinsics& k, ScanFormat format) {
+  const std::string path = stem + extension(format);
+  if (format == ScanFormat::Pcd) {
+    io::write_pcd(path, scan.points, io::PcdEncoding::Binary);
+    return file_size(path);
+  }
+  io::write_depth_png(path, to_depth_image(scan, k));
+  const nlohmann::json sidecar = {{"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}, {"depth_scale_m", kDepthScaleM}};
+  write_text(stem + ".json", sidecar.dump());
+  return file_size(path) + file_size(stem + ".json");
+}
+
+void write_manifest(const std::string& path, const ObjectManifest& m) {
+  nlohmann::json scans = nlohmann::json::array();
+  for (const auto& r : m.scans) scans.push_back(scan_json(r));
+  const nlohmann::json j = {
+      {"class", m.class_name}, {"object", m.object}, {"source", m.source},
+      {"size_m", {m.size_m.x(), m.size_m.y(), m.size_m.z()}}, {"seed", m.seed},
+      {"format", extension(m.format).substr(1)},
+      {"frames", {{"points", "camera: x right, y down, z forward [m]"},
+                  {"world", "z up, floor z = 0, object centred on the z axis [m]"}}},
+      {"sensor", sensor_json(m.config.sensor)},
+      {"floor_removal", {{"method", "RANSAC"}, {"iterations", m.config.floor.iterations},
+                         {"noise_sigmas", m.config.floor.noise_sigmas}, {"min_threshold_m", m.config.floor.min_threshold_m},
+                         {"gravity_prior", m.config.gravity_prior}}},
+      {"scans", scans}};
+  write_text(path, j.dump(kJsonIndent));
+}
+
+}  // namespace ironbag::sim

@@ -1,0 +1,188 @@
+#include "ironbag/sim/scene.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "ironbag/sim/depth_sensor_rng.hpp"
+
+namespace ironbag::sim {
+namespace {
+constexpr double kMinCameraZ = 0.05;      // [m] box corners nearer than this: cast every pixel
+constexpr double kJitterMarginSigmas = 4.0;  // rays may leave their pixel by this many sigmas
+constexpr float kShadowEndFraction = 0.999F; // shadow rays stop just before the lit surface
+constexpr std::uint64_t kLateral = 1, kAxial = 3;  // noise streams
+
+struct PixelRect {
+  int u0 = 0, v0 = 0, u1 = -1, v1 = -1;  // inclusive
+  bool contains(int u, int v) const { return u >= u0 && u <= u1 && v >= v0 && v <= v1; }
+};
+
+struct CleanPixel {
+  float z = 0.0F;          // 0: nothing hit
+  float cos_incidence = 1.0F;
+  PixelSource source = PixelSource::None;
+};
+
+// The image rectangle the object's box can cover, widened by `margin_px` (rays elsewhere
+// can only hit the floor); also returns the nearest camera depth of the box.
+PixelRect object_rect(const Scene& scene, const Pose& pose, const CameraIntrinsics& k, double margin_px, double& z_near) {
+  PixelRect r;
+  if (scene.object == nullptr) return r;
+  const Pose world_to_camera = pose.inverse();
+  double umin = 1e30, umax = -1e30, vmin = 1e30, vmax = -1e30;
+  z_near = 1e30;
+  bool full = false;
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3d w((c & 1) ? scene.object_box.max.x() : scene.object_box.min.x(),
+                            (c & 2) ? scene.object_box.max.y() : scene.object_box.min.y(),
+                            (c & 4) ? scene.object_box.max.z() : scene.object_box.min.z());
+    const Eigen::Vector3d p = world_to_camera * w;
+    z_near = std::min(z_near, p.z());
+    if (p.z() < kMinCameraZ) { full = true; continue; }
+    umin = std::min(umin, k.fx * p.x() / p.z() + k.cx); umax = std::max(umax, k.fx * p.x() / p.z() + k.cx);
+    vmin = std::min(vmin, k.fy * p.y() / p.z() + k.cy); vmax = std::max(vmax, k.fy * p.y() / p.z() + k.cy);
+  }
+  z_near = std::max(z_near, kMinCameraZ);
+  if (full) return {0, 0, k.width - 1, k.height - 1};
+  r.u0 = std::max(0, static_cast<int>(std::floor(umin - margin_px)));
+  r.v0 = std::max(0, static_cast<int>(std::floor(vmin - margin_px)));
+  r.u1 = std::min(k.width - 1, static_cast<int>(std::ceil(umax + margin_px)));
+  r.v1 = std::min(k.height - 1, static_cast<int>(std::ceil(vmax + margin_px)));
+  return r;
+}
+
+// One ray per pixel, noise-free apart from the lateral jitter of its direction.
+CleanPixel cast_pixel(const Scene& scene, const Pose& pose, const SensorConfig& s, const PixelRect& rect,
+                      int u, int v, std::uint64_t seed) {
+  const auto& k = s.intrinsics;
+  const std::uint64_t pixel = static_cast<std::uint64_t>(v) * k.width + u;
+  double du = 0.0, dv = 0.0;
+  if (s.noise.lateral) {
+    const NormalPair n = standard_normal_pair(seed, pixel, kLateral);
+    du = s.noise.lateral_sigma_px * n.a;
+    dv = s.noise.lateral_sigma_px * n.b;
+  }
+  // Direction with unit z in the camera frame: the ray parameter is the depth z.
+  const Eigen::Vector3d dir_c((u + du - k.cx) / k.fx, (v + dv - k.cy) / k.fy, 1.0);
+  const Eigen::Vector3d dir = pose.linear() * dir_c;
+  const Eigen::Vector3d& eye = pose.translation();
+  CleanPixel out;
+  double t_far = s.max_range_m * 2.0;  // beyond the range: dropped later anyway
+  if (scene.floor && dir.z() < 0.0 && eye.z() > scene.floor_z_m) {
+    t_far = (scene.floor_z_m - eye.z()) / dir.z();
+    out = {static_cast<float>(t_far), static_cast<float>(-dir.z() / dir.norm()), PixelSource::Floor};
+    if (out.z > s.max_range_m * 2.0) out = {};
+  }
+  if (scene.object != nullptr && rect.contains(u, v)) {
+    const RayHit hit = scene.object->intersect(eye.cast<float>(), dir.cast<float>(), static_cast<float>(t_far));
+    if (hit.hit) {
+      const double c = std::abs(hit.normal.cast<double>().dot(dir)) / dir.norm();
+      out = {hit.t, static_cast<float>(c), PixelSource::Object};
+    }
+  }
+  return out;
+}
+
+bool in_range_and_visible(const CleanPixel& p, const SensorConfig& s, double min_cos) {
+  if (p.source == PixelSource::None || p.z < s.min_range_m || p.z > s.max_range_m) return false;
+  return !s.noise.grazing_dropout || p.cos_incidence >= min_cos;
+}
+
+// sensor.md "Missing depth ... at depth discontinuities": a pixel loses its depth when a
+// neighbour within edge_dropout_px has none or differs by more than edge_jump_relative * z.
+std::vector<char> edge_mask(const std::vector<float>& z, int w, int h, const NoiseConfig& n) {
+  std::vector<char> drop(z.size(), 0);
+  const int r = n.edge_dropout_px;
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      const float zc = z[static_cast<std::size_t>(v) * w + u];
+      if (zc <= 0.0F) continue;
+      for (int dv = -r; dv <= r && !drop[static_cast<std::size_t>(v) * w + u]; ++dv)
+        for (int du = -r; du <= r; ++du) {
+          const int uu = u + du, vv = v + dv;
+          if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
+          const float zn = z[static_cast<std::size_t>(vv) * w + uu];
+          if (zn <= 0.0F || std::abs(zn - zc) > n.edge_jump_relative * std::min(zn, zc)) {
+            drop[static_cast<std::size_t>(v) * w + u] = 1;
+            break;
+          }
+        }
+    }
+  return drop;
+}
+
+// sensor.md: no depth "where the projector is shadowed by the object".
+bool in_projector_shadow(const Scene& scene, const Pose& pose, const SensorConfig& s, int u, int v, double z) {
+  const auto& k = s.intrinsics;
+  const Eigen::Vector3d point = pose * Eigen::Vector3d((u - k.cx) / k.fx * z, (v - k.cy) / k.fy * z, z);
+  const Eigen::Vector3d projector = pose * Eigen::Vector3d(s.noise.projector_baseline_m, 0.0, 0.0);
+  return scene.object->occluded(projector.cast<float>(), (point - projector).cast<float>(), kShadowEndFraction);
+}
+
+float noisy_depth(float z, float cos_incidence, const NoiseConfig& n, std::uint64_t seed, std::uint64_t pixel) {
+  double d = z;
+  if (n.axial) d += axial_sigma(n, z, std::acos(std::clamp(static_cast<double>(cos_incidence), 0.0, 1.0))) *
+                    standard_normal_pair(seed, pixel, kAxial).a;
+  if (n.quantisation && d > 0.0) d = quantise_depth(n, d);
+  return static_cast<float>(d);
+}
+}  // namespace
+
+DepthFrame render(const Scene& scene, const Pose& pose, const SensorConfig& s, std::uint64_t seed) {
+  s.validate();
+  const auto& k = s.intrinsics;
+  const int w = k.width, h = k.height;
+  const double lateral_margin = s.noise.lateral ? kJitterMarginSigmas * s.noise.lateral_sigma_px + 1.0 : 1.0;
+  double z_near = 0.0;
+  const PixelRect rect = object_rect(scene, pose, k, lateral_margin, z_near);
+  const double min_cos = std::cos(s.noise.max_incidence_deg * std::numbers::pi / 180.0);
+
+  std::vector<CleanPixel> clean(static_cast<std::size_t>(w) * h);
+  std::vector<float> z(clean.size(), 0.0F);
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * w + u;
+      clean[i] = cast_pixel(scene, pose, s, rect, u, v, seed);
+      if (in_range_and_visible(clean[i], s, min_cos)) z[i] = clean[i].z;
+    }
+  if (s.noise.edge_dropout) {
+    const std::vector<char> drop = edge_mask(z, w, h, s.noise);
+    for (std::size_t i = 0; i < z.size(); ++i)
+      if (drop[i]) z[i] = 0.0F;
+  }
+  // The shadow of the object falls within b fx / z_near pixels of its image along x.
+  const double shadow_px = s.noise.projector_baseline_m * k.fx / z_near;
+  const PixelRect shadow_rect{std::max(0, rect.u0 - static_cast<int>(shadow_px) - 1), rect.v0,
+                              std::min(w - 1, rect.u1 + static_cast<int>(shadow_px) + 1), rect.v1};
+
+  DepthFrame frame{w, h, std::vector<float>(z.size(), 0.0F), std::vector<PixelSource>(z.size(), PixelSource::None)};
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * w + u;
+      if (z[i] <= 0.0F) continue;
+      if (s.noise.projector_shadow && scene.object != nullptr && shadow_rect.contains(u, v) &&
+          in_projector_shadow(scene, pose, s, u, v, z[i]))
+        continue;
+      frame.depth[i] = noisy_depth(z[i], clean[i].cos_incidence, s.noise, seed, i);
+      if (frame.depth[i] > 0.0F) frame.source[i] = clean[i].source;
+      else frame.depth[i] = 0.0F;
+    }
+  return frame;
+}
+
+Cloud frame_to_cloud(const DepthFrame& frame, const CameraIntrinsics& k, std::vector<std::uint32_t>* pixels) {
+  Cloud cloud;
+  if (pixels != nullptr) pixels->clear();
+  for (int v = 0; v < frame.height; ++v)
+    for (int u = 0; u < frame.width; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * frame.width + u;
+      const float z = frame.depth[i];
+      if (z <= 0.0F) continue;
+      cloud.emplace_back(static_cast<float>((u - k.cx) / k.fx * z), static_cast<float>((v - k.cy) / k.fy * z), z);
+      if (pixels != nullptr) pixels->push_back(static_cast<std::uint32_t>(i));
+    }
+  return cloud;
+}
+
+}  // namespace ironbag::sim

@@ -1,0 +1,40 @@
+#pragma once
+// An object standing on an infinite floor (the plane z = 0 of the world, z up), seen by the
+// depth sensor of depth_sensor.hpp. Rendering casts one ray per pixel: the floor analytically,
+// the object with Embree, then applies the sensor's noise and missing-depth terms.
+#include <cstdint>
+#include <vector>
+
+#include "ironbag/core/types.hpp"
+#include "ironbag/sim/depth_sensor.hpp"
+#include "ironbag/sim/mesh.hpp"
+#include "ironbag/sim/raycaster.hpp"
+
+namespace ironbag::sim {
+
+struct Scene {
+  const Raycaster* object = nullptr;  ///< may be null: floor only
+  Box object_box;                     ///< world bounding box of the object (limits the rays cast)
+  bool floor = true;                  ///< render the floor plane z = floor_z
+  double floor_z_m = 0.0;
+};
+
+/// What a pixel of a rendered frame shows (ground truth for tests and floor removal checks).
+enum class PixelSource : std::uint8_t { None, Object, Floor };
+
+struct DepthFrame {
+  int width = 0, height = 0;
+  std::vector<float> depth;          ///< z along the optical axis [m], row-major, 0 = no depth
+  std::vector<PixelSource> source;   ///< ground truth of every pixel (None where depth is 0)
+};
+
+/// Renders one depth image of `scene` from `pose`. Deterministic for a given seed (also
+/// with the noise on). Throws ConfigError for an invalid sensor config.
+DepthFrame render(const Scene& scene, const Pose& pose, const SensorConfig& sensor, std::uint64_t seed);
+
+/// Back-projects every pixel with depth: X = (u - cx) z / fx, Y = (v - cy) z / fy, Z = z, in
+/// the camera frame. `pixels` (optional) receives the row-major pixel index of every point.
+Cloud frame_to_cloud(const DepthFrame& frame, const CameraIntrinsics& intrinsics,
+                     std::vector<std::uint32_t>* pixels = nullptr);
+
+}  // namespace ironbag::sim

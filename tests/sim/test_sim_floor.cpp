@@ -1,0 +1,101 @@
+// Floor removal (RANSAC, paper section VI) on rendered scenes whose ground truth is known.
+#include <gtest/gtest.h>
+
+#include "ironbag/sim/floor.hpp"
+#include "ironbag/sim/scanner.hpp"
+#include "sim_meshes.hpp"
+
+namespace ironbag::sim {
+namespace {
+
+struct Totals {
+  std::size_t object_rendered = 0, object_kept = 0, floor_rendered = 0, floor_left = 0;
+};
+
+Totals scan_many(const Mesh& mesh, const ScanConfig& config, int views) {
+  const Raycaster rc(mesh);
+  const Scene scene{&rc, bounding_box(mesh), true, 0.0};
+  Totals t;
+  for (int i = 0; i < views; ++i) {
+    const View view = sample_view(scene.object_box, config.views, config.sensor.intrinsics, 100 + i);
+    const Scan s = scan_view(scene, view, config, 200 + i);
+    if (s.floor_rendered > 1000) {
+      EXPECT_TRUE(s.floor_found) << "view " << i;
+    }
+    t.object_rendered += s.object_rendered;
+    t.object_kept += s.object_kept;
+    t.floor_left += s.floor_left;
+    t.floor_rendered += s.floor_rendered;
+  }
+  return t;
+}
+
+TEST(SimFloor, RemovesFloorKeepsObjectWithNoiseOn) {
+  // A person-sized box (50 x 30 x 170 cm) on the floor, the full noise model. The removal
+  // takes the object's bottom ~1-2 cm with the floor (the sensor noise band): a lower object
+  // loses a larger share (about 1% for 1 m, see docs/sim.md).
+  const Mesh box = test::box_mesh({-0.25F, -0.15F, 0.0F}, {0.25F, 0.15F, 1.7F});
+  ScanConfig config;
+  config.views.cut_fraction = 0.0;
+  const Totals t = scan_many(box, config, 12);
+  ASSERT_GT(t.object_rendered, 10000u);
+  ASSERT_GT(t.floor_rendered, 100000u);
+  EXPECT_LT(static_cast<double>(t.floor_left), 0.01 * static_cast<double>(t.floor_rendered));
+  EXPECT_GT(static_cast<double>(t.object_kept), 0.99 * static_cast<double>(t.object_rendered));
+}
+
+TEST(SimFloor, WideTableTopIsNotTakenForTheFloor) {
+  // A 1.6 x 0.9 m slab 75 cm high on four legs: seen from above its top is a big plane, but
+  // the floor lies below it.
+  Mesh table = test::box_mesh({-0.8F, -0.45F, 0.72F}, {0.8F, 0.45F, 0.75F});
+  for (float x : {-0.75F, 0.7F})
+    for (float y : {-0.4F, 0.35F}) {
+      const Mesh leg = test::box_mesh({x, y, 0.0F}, {x + 0.05F, y + 0.05F, 0.72F});
+      const auto off = static_cast<std::uint32_t>(table.vertices.size());
+      table.vertices.insert(table.vertices.end(), leg.vertices.begin(), leg.vertices.end());
+      for (auto tri : leg.triangles) table.triangles.push_back({tri[0] + off, tri[1] + off, tri[2] + off});
+    }
+  ScanConfig config;
+  config.views.cut_fraction = 0.0;
+  config.views.min_height_m = 1.6;  // high views: the top fills much of the image
+  const Totals t = scan_many(table, config, 6);
+  EXPECT_GT(static_cast<double>(t.object_kept), 0.95 * static_cast<double>(t.object_rendered));
+  EXPECT_LT(static_cast<double>(t.floor_left), 0.01 * static_cast<double>(t.floor_rendered));
+}
+
+TEST(SimFloor, PlaneOfSyntheticPointsIsFoundExactly) {
+  Cloud pts;
+  for (int i = 0; i < 50; ++i)
+    for (int j = 0; j < 50; ++j) pts.emplace_back(-1.0F + 0.04F * i, 1.0F, 1.0F + 0.04F * j);  // floor y = 1 (camera frame)
+  for (int i = 0; i < 100; ++i) pts.emplace_back(0.0F, 0.5F - 0.004F * i, 2.0F);  // a pole standing on it
+  FloorRemovalConfig c;
+  const FloorRemoval r = find_floor(pts, c, nullptr, Eigen::Vector3d(0, -1, 0), 5);
+  ASSERT_TRUE(r.found);
+  EXPECT_NEAR(std::abs(r.plane.normal.y()), 1.0, 1e-6);
+  EXPECT_NEAR(r.plane.offset, 1.0, 1e-6);
+  EXPECT_EQ(r.removed, 2500u);
+  EXPECT_EQ(r.kept.size(), 100u);
+}
+
+TEST(SimFloor, NoPlaneInTinyOrEmptyInput) {
+  const FloorRemovalConfig c;
+  EXPECT_FALSE(find_floor(Cloud{}, c, nullptr, std::nullopt, 1).found);
+  Cloud two{{0, 0, 1}, {1, 0, 1}};
+  const FloorRemoval r = find_floor(two, c, nullptr, std::nullopt, 1);
+  EXPECT_FALSE(r.found);
+  EXPECT_EQ(r.kept.size(), 2u);
+}
+
+TEST(SimFloor, DeterministicForASeed) {
+  const Mesh box = test::box_mesh({-0.2F, -0.2F, 0.0F}, {0.2F, 0.2F, 1.0F});
+  const Raycaster rc(box);
+  const Scene scene{&rc, bounding_box(box), true, 0.0};
+  const ScanConfig config;
+  const Scan a = scan_object(scene, config, 42), b = scan_object(scene, config, 42);
+  ASSERT_EQ(a.points.size(), b.points.size());
+  EXPECT_EQ(a.pixels, b.pixels);
+  EXPECT_TRUE(a.view.pose.isApprox(b.view.pose));
+}
+
+}  // namespace
+}  // namespace ironbag::sim

@@ -1,0 +1,160 @@
+// ironbag eval --data DIR [--unknown DIR2] [--protocol random|object] [--rounds 10]
+//   [--train-fraction 0.7] [--seed S] [--json OUT.json] [--report OUT.html] [--config FILE]
+//   [--threads N] [--timed-scans N] [--quiet]
+// The paper's evaluation (VI-D, Tables I and II) and the object hold-out of issue 4.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "ironbag/eval/evaluate.hpp"
+#include "ironbag/eval/report_html.hpp"
+#include "ironbag/eval/result_json.hpp"
+
+namespace ironbag::cli {
+namespace {
+
+constexpr double kPercent = 100.0, kMs = 1e3;
+constexpr int kNameWidth = 12, kCellWidth = 16;
+
+std::string pct(double fraction) {
+  if (!std::isfinite(fraction)) return "n/a";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f%%", kPercent * fraction);
+  return buf;
+}
+
+void print_matrix(const eval::ConfusionMatrix& m) {
+  bool any_failed = false;
+  for (std::size_t r = 0; r < m.rows(); ++r) any_failed |= m.failed(r) > 0;
+  std::printf("%-*s", kNameWidth, "true \\ said");
+  for (const auto& name : m.column_names()) std::printf(" %*s", kCellWidth, name.c_str());
+  if (any_failed) std::printf(" %*s", kCellWidth, "failed");
+  std::printf(" %8s\n", "scans");
+  for (std::size_t r = 0; r < m.rows(); ++r) {
+    std::printf("%-*s", kNameWidth, m.row_names()[r].c_str());
+    for (std::size_t c = 0; c < m.columns(); ++c) {
+      char cell[48];
+      std::snprintf(cell, sizeof cell, "%.2f (%zu)", m.row_percent(r, c), m.count(r, c));
+      std::printf(" %*s", kCellWidth, cell);
+    }
+    if (any_failed) std::printf(" %*zu", kCellWidth, m.failed(r));
+    std::printf(" %8zu\n", m.row_total(r));
+  }
+}
+
+void print_stage_times(const eval::StageTimes& t) {
+  for (std::size_t s = 0; s < eval::kStages; ++s)
+    std::printf(" %s %.3f", to_string(static_cast<Stage>(s)), kMs * t.mean_seconds[s]);
+  std::printf(" | total %.3f ms (%zu scans, one thread)\n", kMs * t.mean_total_seconds, t.samples);
+}
+
+void print_round(const eval::RoundResult& r, int rounds) {
+  const TrainReport& t = r.training;
+  std::printf("round %d/%d: train %zu scans (%zu objects), test %zu scans (%zu objects)", r.round + 1, rounds,
+              r.train_scans, r.train_objects, r.test_scans, r.test_objects);
+  if (r.unknown_scans) std::printf(" + %zu unknown", r.unknown_scans);
+  std::printf("; mean accuracy %s", pct(r.summary.mean_accuracy).c_str());
+  if (r.unknown_scans) std::printf(", unknowns rejected %s, knowns rejected %s", pct(r.summary.unknown_rejection).c_str(),
+                                   pct(r.summary.known_rejection).c_str());
+  std::printf("\n  training %.2f s: descriptors %.2f, whitening %.2f, k-means %.2f (%d iterations%s), signatures %.2f, outliers %.2f\n",
+              t.seconds_total, t.seconds_descriptors, t.seconds_whitening, t.seconds_kmeans, t.kmeans.iterations,
+              t.kmeans.converged ? ", converged" : ", limit", t.seconds_signatures, t.seconds_outliers);
+  std::printf("  classification ms per stage:");
+  print_stage_times(r.timing);
+}
+
+void print_result(const eval::EvalResult& r) {
+  std::printf("\n%s protocol, %zu rounds, rejection %s: confusion matrix of all rounds, row %% (count)\n",
+              eval::to_string(r.options.protocol), r.rounds.size(), r.rejection ? "on" : "off");
+  print_matrix(r.confusion);
+  std::printf("\nper-class accuracy:");
+  for (std::size_t c = 0; c < r.summary.class_accuracy.size(); ++c)
+    std::printf(" %s %s", r.known.classes[c].c_str(), pct(r.summary.class_accuracy[c]).c_str());
+  std::printf("\nmean accuracy %s (overall %s)\n", pct(r.summary.mean_accuracy).c_str(),
+              pct(r.summary.overall_accuracy).c_str());
+  if (r.rejection) {
+    std::printf("rejection rate of unknowns %s (", pct(r.summary.unknown_rejection).c_str());
+    for (std::size_t c = 0; c < r.summary.unknown_class_rejection.size(); ++c)
+      std::printf("%s%s %s", c ? ", " : "", r.unknown.classes[c].c_str(), pct(r.summary.unknown_class_rejection[c]).c_str());
+    std::printf("), of knowns %s\n", pct(r.summary.known_rejection).c_str());
+  }
+  if (r.summary.failed) std::printf("%zu scans gave no descriptor (counted as failed, i.e. wrong)\n", r.summary.failed);
+  std::printf("classification ms per stage, all rounds:");
+  print_stage_times(r.timing);
+  std::printf("machine: %s, %d thread(s) used for training and parallel classification; timing on one thread\n",
+              r.machine.cpu_model.c_str(), r.machine.threads_used);
+  std::printf("total time %.1f s\n", r.seconds_total);
+}
+
+eval::EvalProgressFn eval_progress(bool quiet) {
+  if (quiet) return {};
+  auto train_printer = progress_printer(false);
+  return [train_printer, last_round = -1](const eval::EvalProgress& p) mutable {
+    if (p.round != last_round) {
+      std::fprintf(stderr, "round %d/%d\n", p.round + 1, p.rounds);
+      last_round = p.round;
+    }
+    if (p.phase == eval::EvalPhase::Training) {
+      train_printer(p.train);
+      return;
+    }
+    std::fprintf(stderr, "\rclassifying: %zu/%zu scans", p.done, p.total);
+    if (p.done == p.total) std::fprintf(stderr, "\n");
+    std::fflush(stderr);
+  };
+}
+
+}  // namespace
+
+void add_eval(CLI::App& app) {
+  struct Options {
+    std::string data, unknown, protocol = "random", json, report, config;
+    eval::EvalOptions eval;
+    bool quiet = false;
+  };
+  auto opt = std::make_shared<Options>();
+  auto* cmd = app.add_subcommand("eval", "Evaluate as the paper does (Tables I/II): rounds of train/test splits");
+  cmd->add_option("--data", opt->data, "Data set folder of known classes")->required()->check(CLI::ExistingDirectory);
+  cmd->add_option("--unknown", opt->unknown, "Data set of classes never trained (turns outlier rejection on)")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--protocol", opt->protocol, "random (paper: scans) or object (whole objects held out)")
+      ->check(CLI::IsMember({"random", "object"}));
+  cmd->add_option("--rounds", opt->eval.rounds, "Rounds with new draws")->check(CLI::PositiveNumber);
+  cmd->add_option("--train-fraction", opt->eval.train_fraction, "Share of scans (random) or objects (object) that train")
+      ->check(CLI::Range(0.0, 1.0));
+  auto* seed = cmd->add_option("--seed", opt->eval.seed, "Seed of the splits and of training (overrides the config's)");
+  cmd->add_option("--json", opt->json, "Write every figure as JSON to this file");
+  cmd->add_option("--report", opt->report, "Write a self-contained HTML report to this file");
+  cmd->add_option("--config", opt->config, "JSON file overriding the paper's parameters")->check(CLI::ExistingFile);
+  cmd->add_option("--threads", opt->eval.threads, "Threads (0 = all cores)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--timed-scans", opt->eval.timed_scans,
+                  "Test scans per round timed per stage on one thread (0 = all, then all run on one thread)");
+  cmd->add_flag("--quiet", opt->quiet, "No progress output");
+  cmd->callback([opt, seed] {
+    Config config = load_config(opt->config);
+    if (seed->count() > 0) config.seed = opt->eval.seed;
+    else opt->eval.seed = config.seed;
+    opt->eval.protocol = eval::protocol_from_string(opt->protocol);
+    const io::Dataset known = io::list_dataset(opt->data);
+    io::Dataset unknown;
+    if (!opt->unknown.empty()) unknown = io::list_dataset(opt->unknown);
+    if (!opt->quiet) {
+      std::fprintf(stderr, "data set %s: %zu scans in %zu classes", opt->data.c_str(), known.scans.size(),
+                   known.classes.size());
+      if (!opt->unknown.empty()) std::fprintf(stderr, "; unknown %s: %zu scans in %zu classes", opt->unknown.c_str(),
+                                              unknown.scans.size(), unknown.classes.size());
+      std::fprintf(stderr, "\n");
+    }
+    const eval::EvalResult result = eval::evaluate(known, opt->unknown.empty() ? nullptr : &unknown, config, opt->eval,
+                                                   eval_progress(opt->quiet));
+    for (const auto& round : result.rounds) print_round(round, opt->eval.rounds);
+    print_result(result);
+    if (!opt->json.empty()) eval::write_json(result, opt->json), std::printf("JSON written to %s\n", opt->json.c_str());
+    if (!opt->report.empty())
+      eval::write_report_html(result, opt->report), std::printf("report written to %s\n", opt->report.c_str());
+  });
+}
+
+}  // namespace ironbag::cli

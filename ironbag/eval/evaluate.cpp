@@ -1,0 +1,246 @@
+#include "ironbag/eval/evaluate.hpp"
+
+#include <tbb/info.h>
+
+#include <chrono>
+#include <fstream>
+#include <set>
+#include <thread>
+
+#include "ironbag/core/error.hpp"
+#include "ironbag/core/parallel.hpp"
+#include "ironbag/io/cloud_io.hpp"
+#include "ironbag/ndt/ndt_map.hpp"
+
+namespace ironbag::eval {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+/// Test scans classified per parallel chunk; progress is reported between chunks.
+constexpr std::size_t kChunk = 256;
+/// Scans per parallel block (one Classifier each: its construction is cheap next to this).
+constexpr std::size_t kBlock = 16;
+
+/// Training clouds read from disk on demand (read_cloud is thread-safe).
+class ScanListSource : public TrainingSource {
+ public:
+  ScanListSource(const io::Dataset& dataset, const std::vector<std::size_t>& scans) : dataset_(dataset), scans_(scans) {}
+  std::size_t size() const override { return scans_.size(); }
+  int label(std::size_t i) const override { return dataset_.scans[scans_[i]].class_index; }
+  Cloud cloud(std::size_t i) const override { return io::read_cloud(dataset_.scans[scans_[i]].path); }
+  std::string name(std::size_t i) const override { return dataset_.scans[scans_[i]].path; }
+
+ private:
+  const io::Dataset& dataset_;
+  const std::vector<std::size_t>& scans_;
+};
+
+struct TestItem {
+  const std::string* path;
+  int true_row;
+};
+
+struct Outcome {
+  int predicted = kFailed;
+  int nearest = -1;
+};
+
+Outcome classify_item(Classifier& classifier, const TestItem& item, bool reject, Classification* timed) {
+  const Cloud cloud = io::read_cloud(*item.path);
+  Classification c;
+  try {
+    c = classifier.classify(cloud, {.reject = reject, .timed = timed != nullptr});
+  } catch (const InputError&) {
+    return {};  // no descriptor: counted as failed
+  }
+  if (timed) *timed = c;
+  return {c.label >= 0 ? c.label : kRejected, c.nearest_class};
+}
+
+std::vector<TestItem> test_items(const io::Dataset& known, const Split& split, const io::Dataset* unknown) {
+  std::vector<TestItem> items;
+  for (std::size_t i : split.test) items.push_back({&known.scans[i].path, known.scans[i].class_index});
+  if (unknown) {
+    const int offset = static_cast<int>(known.classes.size());
+    for (const auto& scan : unknown->scans) items.push_back({&scan.path, offset + scan.class_index});
+  }
+  return items;
+}
+
+/// Indices spread evenly over [0, n) (every class gets its share of the timed scans).
+std::vector<bool> timed_mask(std::size_t n, std::size_t wanted) {
+  std::vector<bool> mask(n, wanted == 0);
+  const std::size_t count = std::min(n, wanted);
+  for (std::size_t i = 0; i < count; ++i) mask[i * n / count] = true;
+  return mask;
+}
+
+StageTimes add_timing(const StageTimes& a, std::size_t n_b, const std::array<double, kStages>& sum_b) {
+  StageTimes out;
+  out.samples = a.samples + n_b;
+  if (out.samples == 0) return out;
+  for (std::size_t s = 0; s < kStages; ++s) {
+    out.mean_seconds[s] = (a.mean_seconds[s] * static_cast<double>(a.samples) + sum_b[s]) / static_cast<double>(out.samples);
+    out.mean_total_seconds += out.mean_seconds[s];
+  }
+  return out;
+}
+
+std::vector<Outcome> classify_all(const Model& model, const std::vector<TestItem>& items, bool reject,
+                                  const EvalOptions& options, StageTimes& timing, int round,
+                                  const EvalProgressFn& progress) {
+  std::vector<Outcome> outcomes(items.size());
+  const std::vector<bool> timed = timed_mask(items.size(), options.timed_scans);
+  // Timed scans first, alone on this thread: the per-stage figures see no other work.
+  Classifier classifier(model);
+  std::array<double, kStages> sums{};
+  std::size_t samples = 0;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (!timed[i]) continue;
+    Classification c;
+    outcomes[i] = classify_item(classifier, items[i], reject, &c);
+    if (outcomes[i].predicted == kFailed) continue;
+    for (std::size_t s = 0; s < kStages; ++s) sums[s] += c.seconds[s];
+    ++samples;
+  }
+  timing = add_timing({}, samples, sums);
+  std::vector<std::size_t> rest;
+  for (std::size_t i = 0; i < items.size(); ++i)
+    if (!timed[i]) rest.push_back(i);
+  const std::size_t timed_count = items.size() - rest.size();
+  for (std::size_t begin = 0; begin < rest.size(); begin += kChunk) {
+    const std::size_t end = std::min(rest.size(), begin + kChunk);
+    with_threads(options.threads, [&] {
+      for_each_block(end - begin, kBlock, [&](std::size_t, std::size_t b, std::size_t e) {
+        Classifier local(model);
+        for (std::size_t k = begin + b; k < begin + e; ++k)
+          outcomes[rest[k]] = classify_item(local, items[rest[k]], reject, nullptr);
+      });
+    });
+    if (progress) progress({round, options.rounds, EvalPhase::Classifying, {}, timed_count + end, items.size()});
+  }
+  return outcomes;
+}
+
+std::size_t count_objects(const io::Dataset& dataset, const std::vector<std::size_t>& scans) {
+  std::set<std::string> objects;
+  for (std::size_t i : scans) objects.insert(dataset.scans[i].object);
+  return objects.size();
+}
+
+DatasetSummary summarise_dataset(const io::Dataset& d) {
+  DatasetSummary s{d.root, d.classes, d.scans_per_class(), std::vector<std::size_t>(d.classes.size(), 0)};
+  std::vector<std::set<std::string>> objects(d.classes.size());
+  for (const auto& scan : d.scans) objects[static_cast<std::size_t>(scan.class_index)].insert(scan.object);
+  for (std::size_t c = 0; c < objects.size(); ++c) s.objects_per_class[c] = objects[c].size();
+  return s;
+}
+
+ExampleScan make_example(const TestItem& item, const Outcome& outcome, const NdtConfig& ndt) {
+  ExampleScan e{*item.path, item.true_row, outcome.predicted, outcome.nearest, {}};
+  const NdtMap map = NdtBuilder(ndt).build(io::read_cloud(*item.path));
+  for (const NdtCell& cell : map.cells)
+    e.cell_means.push_back({static_cast<float>(cell.mean.x()), static_cast<float>(cell.mean.y()),
+                            static_cast<float>(cell.mean.z())});
+  return e;
+}
+
+/// Per row, the first `per_row` right and the first `per_row` wrong classifications.
+std::vector<ExampleScan> pick_examples(const std::vector<TestItem>& items, const std::vector<Outcome>& outcomes,
+                                       std::size_t rows, int known, std::size_t per_row, const NdtConfig& ndt) {
+  std::vector<std::size_t> right(rows, 0), wrong(rows, 0);
+  std::vector<ExampleScan> out;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    const auto row = static_cast<std::size_t>(items[i].true_row);
+    const bool is_right = items[i].true_row < known ? outcomes[i].predicted == items[i].true_row
+                                                    : outcomes[i].predicted == kRejected;
+    std::size_t& n = is_right ? right[row] : wrong[row];
+    if (n >= per_row || outcomes[i].predicted == kFailed) continue;
+    ++n;
+    out.push_back(make_example(items[i], outcomes[i], ndt));
+  }
+  return out;
+}
+
+RoundResult run_round(const io::Dataset& known, const io::Dataset* unknown, const Config& config,
+                      const EvalOptions& options, int round, const EvalProgressFn& progress,
+                      std::vector<ExampleScan>* examples) {
+  RoundResult r;
+  r.round = round;
+  const Split split = make_split(known, options.protocol, options.train_fraction, options.seed, round);
+  r.train_scans = split.train.size();
+  r.test_scans = split.test.size();
+  r.unknown_scans = unknown ? unknown->scans.size() : 0;
+  r.train_objects = count_objects(known, split.train);
+  r.test_objects = count_objects(known, split.test);
+  TrainOptions train_options;
+  train_options.threads = options.threads;
+  if (progress)
+    train_options.progress = [&](const TrainProgress& p) {
+      progress({round, options.rounds, EvalPhase::Training, p, 0, 0});
+    };
+  const Model model = train(ScanListSource(known, split.train), known.classes, config, train_options, &r.training);
+  const std::vector<TestItem> items = test_items(known, split, unknown);
+  const bool reject = unknown != nullptr;
+  const auto t0 = Clock::now();
+  const std::vector<Outcome> outcomes = classify_all(model, items, reject, options, r.timing, round, progress);
+  r.classify_wall_seconds = seconds_since(t0);
+  r.confusion = ConfusionMatrix(known.classes, unknown ? unknown->classes : std::vector<std::string>{}, reject);
+  for (std::size_t i = 0; i < items.size(); ++i) r.confusion.add(items[i].true_row, outcomes[i].predicted);
+  r.summary = summarise(r.confusion);
+  if (examples)
+    *examples = pick_examples(items, outcomes, r.confusion.rows(), static_cast<int>(known.classes.size()),
+                              options.examples_per_row, config.ndt);
+  return r;
+}
+
+}  // namespace
+
+MachineInfo machine_info(int threads_used) {
+  MachineInfo m;
+  m.cpu_model = "unknown";
+  m.hardware_threads = std::thread::hardware_concurrency();
+  m.threads_used = threads_used > 0 ? threads_used : tbb::info::default_concurrency();
+  std::ifstream in("/proc/cpuinfo");
+  const std::string key = "model name";
+  for (std::string line; std::getline(in, line);) {
+    const auto colon = line.find(':');
+    if (line.compare(0, key.size(), key) == 0 && colon != std::string::npos) {
+      const auto start = line.find_first_not_of(" \t", colon + 1);
+      if (start != std::string::npos) m.cpu_model = line.substr(start);
+      break;
+    }
+  }
+  return m;
+}
+
+EvalResult evaluate(const io::Dataset& known, const io::Dataset* unknown, const Config& config,
+                    const EvalOptions& options, const EvalProgressFn& progress) {
+  if (options.rounds < 1) throw InputError("evaluation needs at least one round");
+  config.validate();
+  const auto t0 = Clock::now();
+  EvalResult result;
+  result.config = config;
+  result.options = options;
+  result.rejection = unknown != nullptr;
+  result.known = summarise_dataset(known);
+  if (unknown) result.unknown = summarise_dataset(*unknown);
+  result.machine = machine_info(options.threads);
+  result.confusion = ConfusionMatrix(known.classes, unknown ? unknown->classes : std::vector<std::string>{},
+                                     result.rejection);
+  for (int round = 0; round < options.rounds; ++round) {
+    RoundResult r = run_round(known, unknown, config, options, round, progress, round == 0 ? &result.examples : nullptr);
+    result.confusion.merge(r.confusion);
+    std::array<double, kStages> sums{};
+    for (std::size_t s = 0; s < kStages; ++s) sums[s] = r.timing.mean_seconds[s] * static_cast<double>(r.timing.samples);
+    result.timing = add_timing(result.timing, r.timing.samples, sums);
+    result.rounds.push_back(std::move(r));
+  }
+  result.summary = summarise(result.confusion);
+  result.seconds_total = seconds_since(t0);
+  return result;
+}
+
+}  // namespace ironbag::eval

@@ -1,0 +1,109 @@
+#pragma once
+// Evaluation rounds (issue 4; paper VI-D, Tables I and II): per round, split the known data
+// set, train on the training part, classify the test part (and, with an unknown data set, all
+// of its scans with outlier rejection on), and time every stage.
+// Clouds are never cached: training reads each training scan once (train() computes its
+// descriptors), classification reads each test scan again.
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "ironbag/classify/classifier.hpp"
+#include "ironbag/classify/trainer.hpp"
+#include "ironbag/core/config.hpp"
+#include "ironbag/eval/confusion.hpp"
+#include "ironbag/eval/split.hpp"
+#include "ironbag/io/dataset.hpp"
+
+namespace ironbag::eval {
+
+inline constexpr std::size_t kStages = static_cast<std::size_t>(Stage::Count);
+
+struct EvalOptions {
+  Protocol protocol = Protocol::Random;
+  int rounds = 10;                ///< paper: 10
+  double train_fraction = 0.7;    ///< paper: 70% train, 30% test
+  std::uint64_t seed = 1;         ///< drives the splits; training uses Config::seed
+  int threads = 0;                ///< training and classification threads (0 = all cores)
+  /// The first `timed_scans` test scans of every round are classified alone on the calling
+  /// thread with per-stage timing (no other work runs meanwhile); the rest run in parallel
+  /// untimed. 0 = time every test scan (then everything runs on one thread).
+  std::size_t timed_scans = 300;
+  std::size_t examples_per_row = 1;  ///< right and wrong examples kept per row (round 0) for the report
+};
+
+enum class EvalPhase { Training, Classifying };
+struct EvalProgress {
+  int round = 0, rounds = 0;
+  EvalPhase phase = EvalPhase::Training;
+  TrainProgress train;              ///< Training only
+  std::size_t done = 0, total = 0;  ///< Classifying only: scans classified so far
+};
+using EvalProgressFn = std::function<void(const EvalProgress&)>;
+
+/// Per-stage classification time measured on one thread (loading from disk excluded).
+struct StageTimes {
+  std::size_t samples = 0;
+  std::array<double, kStages> mean_seconds{};
+  double mean_total_seconds = 0;
+};
+
+struct RoundResult {
+  int round = 0;
+  std::size_t train_scans = 0, test_scans = 0, unknown_scans = 0;
+  std::size_t train_objects = 0, test_objects = 0;
+  TrainReport training;
+  ConfusionMatrix confusion;
+  ConfusionSummary summary;
+  StageTimes timing;
+  double classify_wall_seconds = 0;  ///< every test classification of the round, reading included
+};
+
+/// One scan drawn in the report: its NDT cell means and what it was called.
+struct ExampleScan {
+  std::string path;
+  int true_row = 0;
+  int predicted = kFailed;  ///< known class, kRejected or kFailed
+  int nearest_class = -1;
+  std::vector<std::array<float, 3>> cell_means;
+};
+
+struct DatasetSummary {
+  std::string root;
+  std::vector<std::string> classes;
+  std::vector<std::size_t> scans_per_class, objects_per_class;
+};
+
+struct MachineInfo {
+  std::string cpu_model;
+  unsigned hardware_threads = 0;
+  int threads_used = 0;
+};
+
+struct EvalResult {
+  Config config;
+  EvalOptions options;
+  bool rejection = false;  ///< outlier rejection on (an unknown data set was given)
+  DatasetSummary known, unknown;
+  MachineInfo machine;
+  std::vector<RoundResult> rounds;
+  ConfusionMatrix confusion;  ///< summed over the rounds
+  ConfusionSummary summary;   ///< of the summed matrix
+  StageTimes timing;          ///< over every timed classification of every round
+  std::vector<ExampleScan> examples;
+  double seconds_total = 0;
+};
+
+/// Runs options.rounds rounds. `unknown` may be null (rejection off, as Table I); otherwise
+/// rejection is on and its scans are classified every round (Table II). Throws InputError for
+/// a data set the protocol cannot split, ConfigError for a bad config, IoError for unreadable
+/// scans.
+EvalResult evaluate(const io::Dataset& known, const io::Dataset* unknown, const Config& config,
+                    const EvalOptions& options, const EvalProgressFn& progress = {});
+
+/// CPU model (from /proc/cpuinfo when readable, else "unknown") and hardware threads.
+MachineInfo machine_info(int threads_used);
+
+}  // namespace ironbag::eval

@@ -1,0 +1,279 @@
+// Evaluation (issue 4): protocols split correctly, the confusion matrix adds up and its
+// figures match hand-derived ones, and `ironbag eval` on a small generated data set writes
+// the JSON and an HTML report that headless Chromium renders.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "ironbag/core/error.hpp"
+#include "ironbag/core/parallel.hpp"
+#include "ironbag/eval/confusion.hpp"
+#include "ironbag/eval/evaluate.hpp"
+#include "ironbag/eval/report_html.hpp"
+#include "ironbag/eval/result_json.hpp"
+#include "ironbag/eval/split.hpp"
+#include "ironbag/io/cloud_io.hpp"
+#include "ironbag/io/dataset.hpp"
+#include "ironbag/sim/shapes.hpp"
+#include "support/paths.hpp"
+
+namespace ironbag {
+namespace {
+
+namespace fs = std::filesystem;
+using eval::ConfusionMatrix;
+using eval::Protocol;
+
+// ---- splits -------------------------------------------------------------------------------
+
+/// An in-memory data set: class c has objects_per_class[c] objects of scans_per_object scans.
+io::Dataset fake_dataset(const std::vector<int>& objects_per_class, int scans_per_object) {
+  io::Dataset d;
+  d.root = "fake";
+  for (std::size_t c = 0; c < objects_per_class.size(); ++c) {
+    d.classes.push_back("class" + std::to_string(c));
+    for (int o = 0; o < objects_per_class[c]; ++o)
+      for (int s = 0; s < scans_per_object; ++s)
+        d.scans.push_back({d.classes.back() + "/obj" + std::to_string(o) + "/" + std::to_string(s) + ".pcd",
+                           static_cast<int>(c), d.classes.back() + "/obj" + std::to_string(o)});
+  }
+  return d;
+}
+
+void expect_partition(const io::Dataset& d, const eval::Split& split) {
+  std::set<std::size_t> train(split.train.begin(), split.train.end()), test(split.test.begin(), split.test.end());
+  EXPECT_EQ(train.size(), split.train.size()) << "a scan twice in training";
+  EXPECT_EQ(test.size(), split.test.size()) << "a scan twice in testing";
+  for (std::size_t i : train) EXPECT_EQ(test.count(i), 0u) << "scan " << i << " on both sides";
+  EXPECT_EQ(train.size() + test.size(), d.scans.size());
+}
+
+TEST(Split, RandomKeepsTheFractionOfEveryClassAndNoScanOnBothSides) {
+  const io::Dataset d = fake_dataset({2, 3, 5}, 10);  // 20, 30, 50 scans
+  const eval::Split split = eval::make_split(d, Protocol::Random, 0.7, 7, 0);
+  expect_partition(d, split);
+  std::map<int, int> train_per_class;
+  for (std::size_t i : split.train) ++train_per_class[d.scans[i].class_index];
+  EXPECT_EQ(train_per_class[0], 14);  // round(0.7 * 20)
+  EXPECT_EQ(train_per_class[1], 21);
+  EXPECT_EQ(train_per_class[2], 35);
+}
+
+TEST(Split, RoundsDrawAnewAndTheSameRoundRepeats) {
+  const io::Dataset d = fake_dataset({2, 3}, 10);
+  const auto a = eval::make_split(d, Protocol::Random, 0.7, 7, 0);
+  EXPECT_EQ(a.train, eval::make_split(d, Protocol::Random, 0.7, 7, 0).train);
+  EXPECT_NE(a.train, eval::make_split(d, Protocol::Random, 0.7, 7, 1).train);
+  EXPECT_NE(a.train, eval::make_split(d, Protocol::Random, 0.7, 8, 0).train);
+}
+
+TEST(Split, ObjectHoldsWholeObjectsOutAndKeepsOneOnEachSide) {
+  const io::Dataset d = fake_dataset({2, 3, 5, 10}, 4);
+  for (int round = 0; round < 10; ++round) {
+    const eval::Split split = eval::make_split(d, Protocol::Object, 0.7, 3, round);
+    expect_partition(d, split);
+    std::set<std::string> train_objects, test_objects;
+    for (std::size_t i : split.train) train_objects.insert(d.scans[i].object);
+    for (std::size_t i : split.test) test_objects.insert(d.scans[i].object);
+    for (const auto& o : train_objects) EXPECT_EQ(test_objects.count(o), 0u) << o << " on both sides";
+    std::map<std::string, int> train_per_class, test_per_class;
+    for (const auto& o : train_objects) ++train_per_class[o.substr(0, o.find('/'))];
+    for (const auto& o : test_objects) ++test_per_class[o.substr(0, o.find('/'))];
+    // round(0.7 n) clamped to [1, n - 1]: 2 -> 1, 3 -> 2, 5 -> 4 (3.5 rounds up), 10 -> 7.
+    EXPECT_EQ(train_per_class["class0"], 1);
+    EXPECT_EQ(train_per_class["class1"], 2);
+    EXPECT_EQ(train_per_class["class2"], 4);
+    EXPECT_EQ(train_per_class["class3"], 7);
+    for (const auto& c : d.classes) EXPECT_GE(test_per_class[c], 1) << c;
+  }
+}
+
+TEST(Split, RejectsWhatCannotBeSplit) {
+  EXPECT_THROW(eval::make_split(fake_dataset({1, 3}, 5), Protocol::Object, 0.7, 1, 0), InputError);
+  EXPECT_THROW(eval::make_split(fake_dataset({2, 3}, 5), Protocol::Random, 1.0, 1, 0), InputError);
+  EXPECT_THROW(eval::make_split(fake_dataset({2, 3}, 5), Protocol::Random, 0.0, 1, 0), InputError);
+  EXPECT_THROW(eval::make_split(fake_dataset({1}, 1), Protocol::Random, 0.7, 1, 0), InputError);
+  EXPECT_THROW(eval::protocol_from_string("scans"), InputError);
+}
+
+// ---- confusion matrix ---------------------------------------------------------------------
+
+/// Known a, b; unknown u.  a: 3 a, 1 b, 1 rejected;  b: 1 a, 2 b, 1 failed;  u: 1 a, 3 rejected.
+ConfusionMatrix tiny_matrix() {
+  ConfusionMatrix m({"a", "b"}, {"u"}, true);
+  for (int p : {0, 0, 0, 1, eval::kRejected}) m.add(0, p);
+  for (int p : {0, 1, 1, eval::kFailed}) m.add(1, p);
+  for (int p : {0, eval::kRejected, eval::kRejected, eval::kRejected}) m.add(2, p);
+  return m;
+}
+
+TEST(Confusion, SumsMatchTheClassificationsCounted) {
+  const ConfusionMatrix m = tiny_matrix();
+  EXPECT_EQ(m.total(), 13u);
+  EXPECT_EQ(m.row_total(0), 5u);
+  EXPECT_EQ(m.row_total(1), 4u);
+  EXPECT_EQ(m.row_total(2), 4u);
+  EXPECT_EQ(m.count(2, m.unknown_column()), 3u);
+  EXPECT_EQ(m.failed(1), 1u);
+  EXPECT_EQ(m.column_names(), (std::vector<std::string>{"a", "b", "unknown"}));
+  EXPECT_DOUBLE_EQ(m.row_percent(0, 0), 60.0);
+  EXPECT_DOUBLE_EQ(m.row_percent(2, 2), 75.0);
+  ConfusionMatrix twice = m;
+  twice.merge(m);
+  EXPECT_EQ(twice.total(), 26u);
+  EXPECT_EQ(twice.count(0, 0), 6u);
+}
+
+TEST(Confusion, FiguresMatchHandDerivedValues) {
+  const eval::ConfusionSummary s = eval::summarise(tiny_matrix());
+  ASSERT_EQ(s.class_accuracy.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.class_accuracy[0], 3.0 / 5.0);
+  EXPECT_DOUBLE_EQ(s.class_accuracy[1], 2.0 / 4.0);  // the failed scan counts as wrong
+  EXPECT_DOUBLE_EQ(s.mean_accuracy, (3.0 / 5.0 + 2.0 / 4.0) / 2.0);
+  EXPECT_DOUBLE_EQ(s.overall_accuracy, 5.0 / 9.0);
+  EXPECT_DOUBLE_EQ(s.known_rejection, 1.0 / 9.0);
+  EXPECT_DOUBLE_EQ(s.unknown_rejection, 3.0 / 4.0);
+  ASSERT_EQ(s.unknown_class_rejection.size(), 1u);
+  EXPECT_DOUBLE_EQ(s.unknown_class_rejection[0], 0.75);
+  EXPECT_EQ(s.known_scans, 9u);
+  EXPECT_EQ(s.unknown_scans, 4u);
+  EXPECT_EQ(s.failed, 1u);
+}
+
+TEST(Confusion, RefusesCountsItHasNoPlaceFor) {
+  ConfusionMatrix m({"a", "b"}, {}, false);
+  EXPECT_THROW(m.add(0, eval::kRejected), InputError);
+  EXPECT_THROW(m.add(2, 0), InputError);
+  EXPECT_THROW(m.add(0, 2), InputError);
+  EXPECT_THROW(ConfusionMatrix({"a"}, {"u"}, false), InputError);
+  EXPECT_THROW(m.merge(tiny_matrix()), InputError);
+}
+
+// ---- evaluation on generated data -----------------------------------------------------------
+
+constexpr int kObjects = 3, kScansPerObject = 15;
+constexpr int kRounds = 2;
+
+/// DIR/<shape>/<shape>-<o>/<i>.pcd; every object has its own size so objects really differ.
+void write_shapes(const fs::path& root, const std::vector<sim::Shape>& shapes, int objects, int scans, std::uint64_t seed) {
+  for (std::size_t c = 0; c < shapes.size(); ++c)
+    for (int o = 0; o < objects; ++o) {
+      const fs::path dir = root / sim::to_string(shapes[c]) / (sim::to_string(shapes[c]) + "-" + std::to_string(o));
+      fs::create_directories(dir);
+      sim::ShapeScanOptions options;
+      options.scale = 0.8 + 0.2 * o;
+      for (int i = 0; i < scans; ++i)
+        io::write_pcd((dir / (std::to_string(i) + ".pcd")).string(),
+                      sim::scan_shape(shapes[c], mix64(seed ^ (c * 1000 + static_cast<std::size_t>(o * 100 + i))), options));
+    }
+}
+
+struct GeneratedData {
+  test::TempDir dir{"ironbag-eval"};
+  fs::path known = dir / "known", unknown = dir / "unknown", config = dir / "config.json";
+  GeneratedData() {
+    write_shapes(known, {sim::Shape::Box, sim::Shape::Sphere, sim::Shape::Table}, kObjects, kScansPerObject, 11);
+    write_shapes(unknown, {sim::Shape::Torus}, 2, 10, 12);
+    // K-means bounded so the test stays fast; the rest are the paper's parameters.
+    test::write_file(config, R"({"codebook": {"max_iterations": 30}})");
+  }
+};
+
+const GeneratedData& data() {
+  static const GeneratedData d;
+  return d;
+}
+
+Config fast_config() {
+  Config c;
+  c.codebook.max_iterations = 30;
+  return c;
+}
+
+TEST(Evaluate, RoundsCountEveryTestScanOnceAndClassifyWellAboveChance) {
+  // Rejection off (Table I layout): with ~30 training scans per class in K = 50 dimensions the
+  // class covariances are too rough for rejection to spare known scans (see test_end_to_end).
+  const io::Dataset known = io::list_dataset(data().known.string());
+  eval::EvalOptions options;
+  options.rounds = kRounds;
+  options.timed_scans = 10;
+  const eval::EvalResult r = eval::evaluate(known, nullptr, fast_config(), options);
+  ASSERT_EQ(r.rounds.size(), static_cast<std::size_t>(kRounds));
+  EXPECT_FALSE(r.confusion.has_unknown_column());
+  std::size_t sum = 0;
+  for (const auto& round : r.rounds) {
+    EXPECT_EQ(round.train_scans + round.test_scans, known.scans.size());
+    EXPECT_EQ(round.test_scans, 3u * 14u) << "45 scans per class: 0.7 * 45 is 31.4999... in binary, 31 train";
+    EXPECT_EQ(round.confusion.total(), round.test_scans);
+    EXPECT_LE(round.timing.samples, 10u) << "timed scans";
+    EXPECT_GT(round.timing.samples, 0u) << "timed scans";
+    sum += round.confusion.total();
+  }
+  EXPECT_EQ(r.confusion.total(), sum);
+  EXPECT_GT(r.summary.mean_accuracy, 0.6) << "chance is 1/3";
+  EXPECT_EQ(r.summary.known_rejection, 0.0) << "rejection is off";
+  EXPECT_GT(r.timing.mean_total_seconds, 0.0);
+  EXPECT_FALSE(r.examples.empty());
+  for (const auto& e : r.examples) EXPECT_FALSE(e.cell_means.empty()) << e.path;
+  const std::string html = eval::report_html(r);
+  EXPECT_EQ(html.find("src="), std::string::npos) << "the report must not load anything";
+  EXPECT_EQ(html.find("href="), std::string::npos) << "the report must not link anything";
+}
+
+TEST(Evaluate, CommandWritesJsonAndAReportChromiumRenders) {
+  const fs::path json_path = data().dir / "eval.json", html_path = data().dir / "eval.html",
+                 png_path = data().dir / "eval.png";
+  const test::CommandResult run = test::run_command(
+      test::cli_path().string() + " eval --quiet --protocol object --rounds " + std::to_string(kRounds) + " --data " +
+      data().known.string() + " --unknown " + data().unknown.string() + " --config " + data().config.string() +
+      " --timed-scans 10 --json " + json_path.string() + " --report " + html_path.string());
+  ASSERT_EQ(run.status, 0) << run.err;
+  EXPECT_NE(run.out.find("mean accuracy"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("rejection rate of unknowns"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("one thread"), std::string::npos) << run.out;
+
+  const auto j = nlohmann::json::parse(test::read_file(json_path));
+  EXPECT_EQ(j.at("protocol"), "object");
+  EXPECT_TRUE(j.at("rejection").get<bool>());
+  EXPECT_EQ(j.at("config").at("codebook").at("max_iterations"), 30);
+  EXPECT_EQ(j.at("dataset").at("known").at("classes").size(), 3u);
+  EXPECT_EQ(j.at("dataset").at("known").at("objects_per_class"), (std::vector<int>{kObjects, kObjects, kObjects}));
+  EXPECT_FALSE(j.at("machine").at("cpu_model").get<std::string>().empty());
+  EXPECT_GE(j.at("machine").at("threads_used").get<int>(), 1);
+  ASSERT_EQ(j.at("rounds").size(), static_cast<std::size_t>(kRounds));
+  std::size_t sum = 0;
+  for (const auto& round : j.at("rounds")) {
+    // object protocol, 3 objects per class: 2 train, 1 test -> 15 test scans per class + 20 unknown.
+    EXPECT_EQ(round.at("test_objects"), 3);
+    EXPECT_EQ(round.at("confusion").at("classifications"), 3 * kScansPerObject + 20);
+    EXPECT_TRUE(round.at("training").contains("kmeans_iterations"));
+    EXPECT_TRUE(round.at("classification_timing").at("mean_seconds").contains("ndt_map"));
+    EXPECT_EQ(round.at("classification_timing").at("mean_seconds").size(), eval::kStages);
+    sum += round.at("confusion").at("classifications").get<std::size_t>();
+  }
+  const auto& total = j.at("total");
+  EXPECT_EQ(total.at("confusion").at("classifications").get<std::size_t>(), sum);
+  EXPECT_EQ(total.at("confusion").at("columns").back(), "unknown");
+  EXPECT_EQ(total.at("confusion").at("rows").size(), 4u);  // 3 known + torus
+  for (const char* key : {"mean_accuracy", "class_accuracy", "unknown_rejection", "known_rejection"})
+    EXPECT_TRUE(total.at("summary").contains(key)) << key;
+
+  const test::CommandResult render = test::run_command(std::string(IRONBAG_SOURCE_DIR) + "/scripts/check_report.sh " +
+                                                       html_path.string() + " " + png_path.string());
+  ASSERT_EQ(render.status, 0) << render.out << render.err;
+  ASSERT_TRUE(fs::exists(png_path));
+  EXPECT_GT(fs::file_size(png_path), 20000u) << "a rendered report is not a blank page";
+  // Keep a copy for a look by hand when asked to (IRONBAG_KEEP_REPORT=dir).
+  if (const char* keep = std::getenv("IRONBAG_KEEP_REPORT")) {
+    fs::copy_file(png_path, fs::path(keep) / "eval.png", fs::copy_options::overwrite_existing);
+    fs::copy_file(html_path, fs::path(keep) / "eval.html", fs::copy_options::overwrite_existing);
+  }
+}
+
+}  // namespace
+}  // namespace ironbag

@@ -17,6 +17,8 @@ constexpr std::int64_t kMaxDenseVoxels = std::int64_t{1} << 23;
 // Voxel coordinates are packed into 21 bits each for the sort fallback.
 constexpr std::int64_t kKeyBits = 21;
 constexpr std::int64_t kKeyOffset = std::int64_t{1} << (kKeyBits - 1);
+// Marks a point that is not used (non-finite, out of range, not drawn) in the voxel buffer.
+constexpr int kSkipped = std::numeric_limits<int>::min();
 
 bool keep_point(const Point& p, const NdtConfig& config, std::uint64_t seed, std::size_t i) {
   if (!p.allFinite()) return false;
@@ -29,9 +31,15 @@ bool keep_point(const Point& p, const NdtConfig& config, std::uint64_t seed, std
   return true;
 }
 
+// floor() without a libm call (baseline x86-64 has no SSE4.1 round instruction): truncate,
+// then step down for negative non-integers. Exact for |v| < 2^31.
+inline int floor_int(double v) {
+  const int t = static_cast<int>(v);
+  return t - (v < static_cast<double>(t) ? 1 : 0);
+}
+
 Eigen::Vector3i voxel_of(const Point& p, double inv_cell) {
-  return Eigen::Vector3i(static_cast<int>(std::floor(p.x() * inv_cell)), static_cast<int>(std::floor(p.y() * inv_cell)),
-                         static_cast<int>(std::floor(p.z() * inv_cell)));
+  return Eigen::Vector3i(floor_int(p.x() * inv_cell), floor_int(p.y() * inv_cell), floor_int(p.z() * inv_cell));
 }
 
 std::int64_t pack_key(const Eigen::Vector3i& v) {
@@ -61,12 +69,17 @@ void NdtBuilder::build(const Cloud& cloud, NdtMap& map, std::uint64_t seed) {
   Eigen::Vector3i hi = Eigen::Vector3i::Constant(std::numeric_limits<int>::min());
   std::size_t kept = 0;
   const double limit = static_cast<double>(kKeyOffset - 1) * config_.cell_size_m;
+  voxels_.resize(cloud.size());
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const Point& p = cloud[i];
-    if (!keep_point(p, config_, seed, i)) continue;
+    if (!keep_point(p, config_, seed, i)) {
+      voxels_[i].x() = kSkipped;
+      continue;
+    }
     if (std::abs(p.x()) >= limit || std::abs(p.y()) >= limit || std::abs(p.z()) >= limit)
       throw InputError("point " + std::to_string(i) + " lies too far from the origin for the NDT grid");
     const Eigen::Vector3i v = voxel_of(p, inv_cell);
+    voxels_[i] = v;
     lo = lo.cwiseMin(v);
     hi = hi.cwiseMax(v);
     ++kept;
@@ -92,19 +105,18 @@ void NdtBuilder::build(const Cloud& cloud, NdtMap& map, std::uint64_t seed) {
   if (voxels <= kMaxDenseVoxels) {
     grid_.assign(static_cast<std::size_t>(voxels), -1);
     for (std::size_t i = 0; i < cloud.size(); ++i) {
-      const Point& p = cloud[i];
-      if (!keep_point(p, config_, seed, i)) continue;
-      const Eigen::Vector3i v = voxel_of(p, inv_cell);
+      const Eigen::Vector3i& v = voxels_[i];
+      if (v.x() == kSkipped) continue;
       const Eigen::Vector3i r = v - lo;
-      add(grid_[(std::int64_t{r.x()} * extent.y() + r.y()) * extent.z() + r.z()], p, v);
+      add(grid_[(std::int64_t{r.x()} * extent.y() + r.y()) * extent.z() + r.z()], cloud[i], v);
     }
   } else {
     // Sparse fallback: sort (key, point) pairs so that equal voxels are adjacent; cells are then
     // re-ordered by their first point to match the dense path's order.
     hash_keys_.clear();
     for (std::size_t i = 0; i < cloud.size(); ++i) {
-      if (!keep_point(cloud[i], config_, seed, i)) continue;
-      hash_keys_.push_back(pack_key(voxel_of(cloud[i], inv_cell)));
+      if (voxels_[i].x() == kSkipped) continue;
+      hash_keys_.push_back(pack_key(voxels_[i]));
       hash_keys_.push_back(static_cast<std::int64_t>(i));
     }
     const std::size_t n = hash_keys_.size() / 2;

@@ -42,6 +42,7 @@ class NdtBuilder {
     int count;
   };
   NdtConfig config_;
+  std::vector<Eigen::Vector3i> voxels_;   // voxel of every point of the current cloud
   std::vector<std::int32_t> grid_;        // dense voxel grid over the bounding box -> slot
   std::vector<Accumulator> slots_;
   std::vector<std::int64_t> hash_keys_;   // fallback when the bounding box is too large

@@ -133,9 +133,10 @@ DatasetOptions DatasetOptions::from_preset(DatasetPreset preset) {
   DatasetOptions o;
   o.scans_per_class = preset == DatasetPreset::Paper ? kPaperKnownScans : kQuickScans;
   o.unknown_scans_per_class = preset == DatasetPreset::Paper ? kPaperUnknownScans : kQuickScans;
-  // The sensor's QVGA mode: a quarter of the VGA points (the IRON reference keeps a fifth
-  // anyway), so the paper-scale set renders in 15 minutes on 2 cores and fits in 3 GB (docs/sim.md).
-  o.scan.sensor.intrinsics = CameraIntrinsics::qvga();
+  // Quick: the sensor's VGA mode (640 x 480), as the paper recorded; it is 7 points more accurate
+  // than QVGA on the quick set (docs/evaluation.md). Paper scale: the QVGA mode, a quarter of the
+  // points, so 37,000 scans render in 15 minutes on 2 cores and fit in 3 GB (docs/sim.md).
+  if (preset == DatasetPreset::Paper) o.scan.sensor.intrinsics = CameraIntrinsics::qvga();
   return o;
 }
 

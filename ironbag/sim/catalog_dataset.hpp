@@ -40,9 +40,9 @@ struct DatasetOptions {
   ScanFormat format = ScanFormat::Pcd;
   std::uint64_t seed = 1;
   int threads = 0;                 ///< 0: all cores
-  /// The preset's scan counts (quick: 300 per class; paper: 5000 per known class, 4000 per
-  /// unknown class), both with the sensor's QVGA mode (320 x 240) to meet the time and disk
-  /// budgets of docs/sim.md.
+  /// The preset's scan counts (quick: 300 per class at VGA 640 x 480; paper: 5000 per known
+  /// class, 4000 per unknown class, at the sensor's QVGA mode 320 x 240 to meet the time and
+  /// disk budgets of docs/sim.md).
   static DatasetOptions from_preset(DatasetPreset preset);
 };
 

@@ -16,6 +16,7 @@
 #include "ironbag/core/error.hpp"
 #include "ironbag/io/cloud_io.hpp"
 #include "support/paths.hpp"
+#include "support/expect.hpp"
 
 namespace {
 
@@ -27,6 +28,10 @@ using ironbag::io::PcdEncoding;
 using ironbag::io::read_pcd;
 using ironbag::io::write_pcd;
 using ironbag::test::TempDir;
+using ironbag::test::error_of;
+using ironbag::test::expect_contains;
+using ironbag::test::expect_points;
+using ironbag::test::write;
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
@@ -39,35 +44,9 @@ void put(std::string& out, T value) {
   out.append(bytes, sizeof(T));
 }
 
-std::string write(const TempDir& dir, const std::string& name, const std::string& content) {
-  const std::string path = (dir / name).string();
-  ironbag::test::write_file(path, content);
-  return path;
-}
 
-/// what() of the E that `f` throws; a test failure when it throws nothing or something else.
-template <typename E, typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const E& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "wrong exception type: " << e.what();
-    return {};
-  }
-  ADD_FAILURE() << "no exception";
-  return {};
-}
 
-void expect_contains(const std::string& text, const std::vector<std::string>& parts) {
-  for (const std::string& part : parts) EXPECT_NE(text.find(part), std::string::npos) << "'" << part << "' not in: " << text;
-}
 
-void expect_points(const Cloud& cloud, const std::vector<Point>& expected) {
-  ASSERT_EQ(cloud.size(), expected.size());
-  for (std::size_t i = 0; i < expected.size(); ++i) EXPECT_EQ(cloud[i], expected[i]) << "point " << i;
-}
 
 std::string header(const std::string& fields, const std::string& sizes, const std::string& types,
                    const std::string& counts, int width, int height, const std::string& data) {

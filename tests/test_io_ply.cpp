@@ -15,6 +15,7 @@
 #include "ironbag/core/error.hpp"
 #include "ironbag/io/cloud_io.hpp"
 #include "support/paths.hpp"
+#include "support/expect.hpp"
 
 namespace {
 
@@ -25,6 +26,10 @@ using ironbag::io::PlyEncoding;
 using ironbag::io::read_ply;
 using ironbag::io::write_ply;
 using ironbag::test::TempDir;
+using ironbag::test::error_of;
+using ironbag::test::expect_contains;
+using ironbag::test::expect_points;
+using ironbag::test::write;
 
 /// Appends `value` in byte order `order`.
 template <typename T>
@@ -35,34 +40,9 @@ void put(std::string& out, T value, std::endian order) {
   out.append(bytes, sizeof(T));
 }
 
-std::string write(const TempDir& dir, const std::string& name, const std::string& content) {
-  const std::string path = (dir / name).string();
-  ironbag::test::write_file(path, content);
-  return path;
-}
 
-template <typename E, typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const E& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "wrong exception type: " << e.what();
-    return {};
-  }
-  ADD_FAILURE() << "no exception";
-  return {};
-}
 
-void expect_contains(const std::string& text, const std::vector<std::string>& parts) {
-  for (const std::string& part : parts) EXPECT_NE(text.find(part), std::string::npos) << "'" << part << "' not in: " << text;
-}
 
-void expect_points(const Cloud& cloud, const std::vector<Point>& expected) {
-  ASSERT_EQ(cloud.size(), expected.size());
-  for (std::size_t i = 0; i < expected.size(); ++i) EXPECT_EQ(cloud[i], expected[i]) << "point " << i;
-}
 
 const std::vector<Point> kThree = {{1.5f, -2.25f, 3.0f}, {0.125f, 0.0f, -7.5f}, {1e-3f, 2e3f, 0.5f}};
 

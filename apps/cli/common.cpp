@@ -1,5 +1,7 @@
 #include "common.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
@@ -32,21 +34,27 @@ Cloud DatasetSource::cloud(std::size_t i) const { return io::read_cloud(dataset_
 
 std::function<void(const TrainProgress&)> progress_printer(bool quiet) {
   if (quiet) return {};
-  return [](const TrainProgress& p) {
+  // On a terminal one line is rewritten in place; in a log every line is kept, so K-means
+  // reports only every kLogEvery iterations there.
+  constexpr std::size_t kLogEvery = 25;
+  const bool tty = ::isatty(::fileno(stderr)) != 0;
+  const char* end = tty ? "\r" : "\n";
+  return [tty, end](const TrainProgress& p) {
     switch (p.stage) {
       case TrainStage::Descriptors:
-        std::fprintf(stderr, "\rdescriptors: %zu/%zu clouds read, NDT maps and IRON descriptors done", p.done, p.total);
-        if (p.done == p.total) std::fprintf(stderr, "\n");
+        std::fprintf(stderr, "descriptors: %zu/%zu clouds read, NDT maps and IRON descriptors done%s", p.done, p.total,
+                     p.done == p.total ? "\n" : end);
         break;
       case TrainStage::Whitening:
         if (p.done == p.total) std::fprintf(stderr, "whitening: done\n");
         break;
       case TrainStage::KMeans:
-        std::fprintf(stderr, "\rk-means: iteration %zu, %.3f%% of descriptors changed word   ", p.done,
-                     100.0 * p.changed_fraction);
+        if (tty || p.done % kLogEvery == 0 || p.done == 1)
+          std::fprintf(stderr, "k-means: iteration %zu, %.3f%% of descriptors changed word%s", p.done,
+                       100.0 * p.changed_fraction, tty ? "   \r" : "\n");
         break;
       case TrainStage::Signatures:
-        std::fprintf(stderr, "\nsignatures: %zu done\n", p.done);
+        std::fprintf(stderr, "%ssignatures: %zu done\n", tty ? "\n" : "", p.done);
         break;
       case TrainStage::Outliers: std::fprintf(stderr, "outlier model: done\n"); break;
       case TrainStage::Read: break;

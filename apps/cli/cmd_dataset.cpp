@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "common.hpp"
 #include "ironbag/core/error.hpp"
 #include "ironbag/core/parallel.hpp"
 #include "ironbag/io/cloud_io.hpp"
@@ -20,14 +21,6 @@ namespace {
 
 namespace fs = std::filesystem;
 constexpr double kObjectScales[] = {0.85, 1.0, 1.15};  // one "object" per size variant
-
-std::vector<std::string> split_names(const std::string& list) {
-  std::vector<std::string> out;
-  std::stringstream ss(list);
-  for (std::string item; std::getline(ss, item, ',');)
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
 
 // Writes `per_class` scans of each shape, spread over the size variants.
 void write_shapes(const std::vector<std::string>& names, const std::string& out, std::size_t per_class,
@@ -85,9 +78,9 @@ void add_dataset(CLI::App& app) {
   shapes->add_option("--threads", opt->threads, "Threads (0 = all cores)");
   shapes->add_flag("--quiet", opt->quiet, "No progress output");
   shapes->callback([opt] {
-    write_shapes(split_names(opt->shapes), opt->out, opt->per_class, opt->seed, opt->threads, opt->quiet);
+    write_shapes(split_list(opt->shapes), opt->out, opt->per_class, opt->seed, opt->threads, opt->quiet);
     if (!opt->unknown_out.empty())
-      write_shapes(split_names(opt->unknown_shapes), opt->unknown_out, opt->per_class, mix64(opt->seed + 1),
+      write_shapes(split_list(opt->unknown_shapes), opt->unknown_out, opt->per_class, mix64(opt->seed + 1),
                    opt->threads, opt->quiet);
   });
   add_dataset_sweethome3d(*dataset);

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "common.hpp"
 #include "ironbag/core/error.hpp"
 
 #ifdef IRONBAG_WITH_SIM
@@ -16,14 +17,6 @@ namespace ironbag::cli {
 #ifdef IRONBAG_WITH_SIM
 namespace {
 constexpr int kProgressSteps = 20;  // a progress line every 5 %
-
-std::vector<std::string> split_list(const std::string& list) {
-  std::vector<std::string> out;
-  std::stringstream ss(list);
-  for (std::string item; std::getline(ss, item, ',');)
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
 
 struct Sh3dOptions {
   std::string catalog, out, unknown_out, classes, unknown_classes = "toy,rock,plant", preset = "quick";

@@ -79,6 +79,14 @@ void print_train_summary(const TrainReport& r, const std::vector<std::string>& c
   if (r.skipped_names.size() > 5) std::fprintf(stderr, "warning: ... and %zu more skipped\n", r.skipped_names.size() - 5);
 }
 
+std::vector<std::string> split_list(const std::string& list) {
+  std::vector<std::string> out;
+  std::stringstream ss(list);
+  for (std::string item; std::getline(ss, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
 double median(std::vector<double>& values) {
   if (values.empty()) return 0.0;
   const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);

@@ -32,6 +32,9 @@ std::function<void(const TrainProgress&)> progress_printer(bool quiet);
 /// Prints the training summary (classes, scans per class, descriptors, time per stage).
 void print_train_summary(const TrainReport& report, const std::vector<std::string>& classes);
 
+/// "a,b,,c" -> {"a", "b", "c"}: a comma-separated option value, empty items dropped.
+std::vector<std::string> split_list(const std::string& list);
+
 /// Median and mean of a sample (the sample is reordered).
 double median(std::vector<double>& values);
 

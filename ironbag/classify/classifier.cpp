@@ -52,9 +52,10 @@ Classifier::Classifier(const Model& model, IndexKind index)
       iron_(model.config.iron),
       encoder_(model.codebook, model.config.signature) {}
 
-Classification Classifier::classify(const Cloud& cloud, const ClassifyOptions& options) {
-  Classification result;
-  StageClock clock(options.timed, result);
+// NDT map, IRON, standardise, whiten, signature (paper V-A..V-E) into result; times each stage
+// when `timed`. Throws InputError when the cloud gives no descriptor.
+void Classifier::encode_cloud(const Cloud& cloud, bool timed, Classification& result) {
+  StageClock clock(timed, result);
   ndt_.build(cloud, map_);
   clock.mark(Stage::Ndt);
   iron_.compute(map_, descriptors_);
@@ -71,7 +72,11 @@ Classification Classifier::classify(const Cloud& cloud, const ClassifyOptions& o
   result.signature.resize(encoder_.words());
   encoder_.encode(whitened_, result.signature);
   clock.mark(Stage::Signature);
+}
 
+Classification Classifier::classify(const Cloud& cloud, const ClassifyOptions& options) {
+  Classification result;
+  encode_cloud(cloud, options.timed, result);
   decide(result.signature, options.reject, result);
   return result;
 }
@@ -100,12 +105,9 @@ void Classifier::decide(const Eigen::Ref<const VectorXf>& signature, bool reject
 }
 
 VectorXf Classifier::signature(const Cloud& cloud) {
-  ndt_.build(cloud, map_);
-  iron_.compute(map_, descriptors_);
-  if (descriptors_.rows() == 0) throw InputError("the cloud gives no IRON descriptor");
-  standardise_rows(descriptors_.values);
-  model_.whitening.apply(descriptors_.values, whitened_);
-  return encoder_.encode(whitened_);
+  Classification result;
+  encode_cloud(cloud, false, result);
+  return result.signature;
 }
 
 }  // namespace ironbag

@@ -49,6 +49,7 @@ class Classifier {
   const Model& model() const { return model_; }
 
  private:
+  void encode_cloud(const Cloud& cloud, bool timed, Classification& result);
   void decide(const Eigen::Ref<const VectorXf>& signature, bool reject, Classification& result);
   const Model& model_;
   std::unique_ptr<NeighbourIndex> index_;

@@ -113,15 +113,11 @@ void NdtBuilder::build(const Cloud& cloud, NdtMap& map, std::uint64_t seed) {
   } else {
     // Sparse fallback: sort (key, point) pairs so that equal voxels are adjacent; cells are then
     // re-ordered by their first point to match the dense path's order.
-    hash_keys_.clear();
-    for (std::size_t i = 0; i < cloud.size(); ++i) {
-      if (voxels_[i].x() == kSkipped) continue;
-      hash_keys_.push_back(pack_key(voxels_[i]));
-      hash_keys_.push_back(static_cast<std::int64_t>(i));
-    }
-    const std::size_t n = hash_keys_.size() / 2;
-    std::vector<std::pair<std::int64_t, std::int64_t>> pairs(n);
-    for (std::size_t k = 0; k < n; ++k) pairs[k] = {hash_keys_[2 * k], hash_keys_[2 * k + 1]};
+    sparse_.clear();
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+      if (voxels_[i].x() != kSkipped) sparse_.emplace_back(pack_key(voxels_[i]), static_cast<std::int64_t>(i));
+    auto& pairs = sparse_;
+    const std::size_t n = pairs.size();
     std::sort(pairs.begin(), pairs.end());
     std::vector<std::pair<std::int64_t, std::int32_t>> first_point;  // (first point, slot)
     std::int32_t slot = -1;
@@ -129,9 +125,9 @@ void NdtBuilder::build(const Cloud& cloud, NdtMap& map, std::uint64_t seed) {
       if (k == 0 || pairs[k].first != pairs[k - 1].first) {
         slot = -1;
       }
-      const Point& p = cloud[static_cast<std::size_t>(pairs[k].second)];
+      const auto point = static_cast<std::size_t>(pairs[k].second);
       const bool fresh = slot < 0;
-      add(slot, p, voxel_of(p, inv_cell));
+      add(slot, cloud[point], voxels_[point]);
       if (fresh) first_point.emplace_back(pairs[k].second, slot);
     }
     std::sort(first_point.begin(), first_point.end());

@@ -4,6 +4,7 @@
 // (method.md §1).
 #include <Eigen/Core>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "ironbag/core/config.hpp"
@@ -45,7 +46,7 @@ class NdtBuilder {
   std::vector<Eigen::Vector3i> voxels_;   // voxel of every point of the current cloud
   std::vector<std::int32_t> grid_;        // dense voxel grid over the bounding box -> slot
   std::vector<Accumulator> slots_;
-  std::vector<std::int64_t> hash_keys_;   // fallback when the bounding box is too large
+  std::vector<std::pair<std::int64_t, std::int64_t>> sparse_;  // (voxel key, point) when the box is too large
 };
 
 }  // namespace ironbag

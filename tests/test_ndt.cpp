@@ -1,5 +1,5 @@
 // NDT map (method.md §1): cell geometry against a direct computation, the world-aligned cell
-// index, the point-count limits, non-finite points, the sparse fallback and subsampling.
+// index, the point-count limits, non-finite points, far-apart clusters and subsampling.
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -12,6 +12,7 @@
 
 #include "ironbag/core/error.hpp"
 #include "ironbag/ndt/ndt_map.hpp"
+#include "ironbag/ndt/voxel_table.hpp"
 #include "support/reference.hpp"
 
 namespace ironbag {
@@ -243,8 +244,8 @@ TEST(NdtMap, MaxRangeDropsFarPoints) {
   EXPECT_EQ(points, 300);
 }
 
-/// Two clusters about 200 m apart: their voxel bounding box (2400 x 3200 x 100 and more)
-/// exceeds the 2^23 voxels of the dense grid, so the builder takes its sparse path.
+/// Two clusters about 200 m apart: their voxel bounding box (2400 x 3200 x 100 and more) is far
+/// larger than any grid over the box could be; the voxel table holds only the cells used.
 struct FarClusters {
   Cloud a, b, both;
 };
@@ -263,9 +264,9 @@ FarClusters far_clusters() {
   return f;
 }
 
-TEST(NdtMap, SparsePathGivesTheCellsOfTheDensePath) {
+TEST(NdtMap, FarApartClustersGiveTheCellsOfEachClusterAlone) {
   const FarClusters f = far_clusters();
-  // The combined bounding box is too large for the dense grid (precondition of this test).
+  // The combined bounding box spans more than 2^23 voxels (precondition of this test).
   Eigen::Vector3i lo = Eigen::Vector3i::Constant(std::numeric_limits<int>::max());
   Eigen::Vector3i hi = Eigen::Vector3i::Constant(std::numeric_limits<int>::min());
   for (const Point& p : f.both) {
@@ -278,7 +279,7 @@ TEST(NdtMap, SparsePathGivesTheCellsOfTheDensePath) {
   const NdtConfig config = config_with(5, 100);
   NdtBuilder builder(config);
   const NdtMap both = builder.build(f.both);
-  const NdtMap a = builder.build(f.a);  // dense (small bounding box), same builder reused
+  const NdtMap a = builder.build(f.a);  // small bounding box, same builder reused
   const NdtMap b = builder.build(f.b);
   std::map<Key, const NdtCell*> dense;
   for (const NdtCell& c : a.cells) dense[key_of(c)] = &c;
@@ -289,15 +290,18 @@ TEST(NdtMap, SparsePathGivesTheCellsOfTheDensePath) {
     const auto it = dense.find(key_of(c));
     ASSERT_NE(it, dense.end());
     EXPECT_EQ(c.points, it->second->points);
-    // Each cell sums the same points in the same (input) order: identical values.
-    EXPECT_EQ(c.mean, it->second->mean);
-    EXPECT_EQ(c.covariance, it->second->covariance);
+    // Each cell sums the same points in the same (input) order; only the grouping into runs of
+    // consecutive points differs (interleaved input gives runs of one), so values agree to
+    // rounding: moments are taken from the cell corner, so even 200 m from the origin the
+    // covariance keeps about 14 digits.
+    EXPECT_TRUE(c.mean.isApprox(it->second->mean, 1e-14));
+    EXPECT_TRUE(c.covariance.isApprox(it->second->covariance, 1e-12));
   }
   // And against the direct computation, including order by first point and the cap.
   expect_matches_reference(both, f.both, config, 1e-8);
 }
 
-TEST(NdtMap, BuilderReuseAfterSparsePathMatchesFreshBuilder) {
+TEST(NdtMap, BuilderReuseAfterAHugeBoxMatchesFreshBuilder) {
   const FarClusters f = far_clusters();
   NdtBuilder reused;
   reused.build(f.both);
@@ -346,3 +350,20 @@ TEST(NdtMap, SubsamplingKeepsAboutTheFractionAndIsDeterministic) {
 
 }  // namespace
 }  // namespace ironbag
+
+TEST(VoxelTable, FindsEveryKeyAfterGrowingAndNoOther) {
+  ironbag::detail::VoxelTable table;
+  table.reset(4);  // the minimum capacity; 5000 keys make it grow several times
+  constexpr int kKeys = 5000;
+  auto key = [](int i) { return std::int64_t{i} * 7919 * 1048576 + i; };  // spread, never negative
+  for (int i = 0; i < kKeys; ++i) {
+    ASSERT_EQ(table.find(key(i)), -1);
+    table.insert(key(i), i);
+  }
+  EXPECT_EQ(table.size(), static_cast<std::size_t>(kKeys));
+  for (int i = 0; i < kKeys; ++i) EXPECT_EQ(table.find(key(i)), i);
+  EXPECT_EQ(table.find(key(kKeys)), -1);
+  table.reset(4);
+  EXPECT_EQ(table.size(), 0u);
+  EXPECT_EQ(table.find(key(1)), -1);
+}

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "ironbag/core/error.hpp"
+#include "ironbag/core/simd.hpp"
 
 namespace ironbag {
 
@@ -109,97 +110,143 @@ void IronExtractor::sort_into_buckets() {
 
 namespace {
 
-// Angle bins of a run of |cos| values with E = A - 1 edges known at compile time (the paper's
-// A = 8 -> E = 7), so the compiler vectorises the comparisons; E < 0 means any A.
-template <int E>
-void angle_bins(const float* __restrict c, std::size_t len, const std::vector<float>& edges, int* __restrict bin) {
-  const int count = E >= 0 ? E : static_cast<int>(edges.size());
-  const float* __restrict edge = edges.data();
+// One run of candidate neighbours j (consecutive surfels in SoA arrays) of surfel i.
+struct Run {
+  const float *x, *y, *z, *nx, *ny, *nz;
+  std::size_t len;
+};
+struct Query {
+  float x, y, z, nx, ny, nz;
+};
+// Per-pair output of pair_codes(): histogram bins d * A + a of both angles, and the run
+// positions of the pairs within r, compacted to the front.
+struct Codes {
+  float *d_sq, *c1, *c2i, *c2j;
+  int *code1, *code2i, *code2j, *near;
+};
+struct Binning {
+  int distance_bins, angle_bins;
+  float dist_scale, r_sq;
+  const float* cos_edges;  // angle_bins - 1 descending cosines of the angle bin edges
+};
+
+// method.md §2 for a run of pairs: squared distance bin (linear in |mu_i - mu_j|^2), and the
+// folded angles between the normals (a1) and between each normal and the line joining the
+// means (a2 seen from i and from j). An angle in [0, pi/2] falls in bin b when its |cosine| is
+// at most b edge cosines, so no acos is needed. The loops are written for the vectoriser (no
+// branches, no aliasing) and compiled for AVX2 too (IRONBAG_HOT_LOOP). Returns how many pairs
+// lie within r (excluding coincident means); their run positions are codes.near[0..count).
+// The geometry of one run (see pair_codes). Raw restrict parameters: GCC honours restrict on
+// parameters (also once inlined), not on local copies of struct fields.
+[[gnu::always_inline]] inline void pair_geometry(const float* __restrict px, const float* __restrict py,
+                                                 const float* __restrict pz, const float* __restrict qx,
+                                                 const float* __restrict qy, const float* __restrict qz,
+                                                 std::size_t len, Query q, float dist_scale, int last_row, int A,
+                                                 float* __restrict o_dsq, float* __restrict o_c1,
+                                                 float* __restrict o_c2i, float* __restrict o_c2j,
+                                                 int* __restrict o_code1, int* __restrict o_code2i,
+                                                 int* __restrict o_code2j) {
   for (std::size_t k = 0; k < len; ++k) {
-    int b = 0;
-    for (int e = 0; e < count; ++e) b += c[k] <= edge[e] ? 1 : 0;
-    bin[k] = b;
+    const float dx = q.x - px[k], dy = q.y - py[k], dz = q.z - pz[k];
+    const float d_sq = dx * dx + dy * dy + dz * dz;
+    const float inv_d = 1.0f / std::sqrt(std::max(d_sq, 1e-30f));
+    o_dsq[k] = d_sq;
+    const int base = std::min(last_row, static_cast<int>(d_sq * dist_scale)) * A;
+    o_code1[k] = base, o_code2i[k] = base, o_code2j[k] = base;
+    o_c1[k] = std::abs(q.nx * qx[k] + q.ny * qy[k] + q.nz * qz[k]);
+    o_c2i[k] = std::abs(q.nx * dx + q.ny * dy + q.nz * dz) * inv_d;
+    o_c2j[k] = std::abs(qx[k] * dx + qy[k] * dy + qz[k] * dz) * inv_d;
   }
 }
 
-void angle_bins_any(const float* c, std::size_t len, const std::vector<float>& edges, int* bin) {
-  if (edges.size() == 7) angle_bins<7>(c, len, edges, bin);
-  else angle_bins<-1>(c, len, edges, bin);
+// An angle in [0, pi/2] falls in bin b when its |cosine| is at most b of the edge cosines.
+[[gnu::always_inline]] inline void angle_bins(const float* __restrict c1, const float* __restrict c2i,
+                                              const float* __restrict c2j, std::size_t len,
+                                              const float* __restrict edges, int count, int* __restrict code1,
+                                              int* __restrict code2i, int* __restrict code2j) {
+  for (int e = 0; e < count; ++e) {
+    const float edge = edges[e];
+    for (std::size_t k = 0; k < len; ++k) {
+      code1[k] += c1[k] <= edge ? 1 : 0;
+      code2i[k] += c2i[k] <= edge ? 1 : 0;
+      code2j[k] += c2j[k] <= edge ? 1 : 0;
+    }
+  }
+}
+
+// method.md §2 for a run of pairs: squared distance bin (linear in |mu_i - mu_j|^2), and the
+// folded angles between the normals (a1) and between each normal and the line joining the
+// means (a2 seen from i and from j), binned by cosine so no acos is needed. The loops are
+// written for the vectoriser (no branches, no aliasing) and compiled for AVX2 too
+// (IRONBAG_HOT_LOOP). Returns how many pairs lie within r (excluding coincident means); their
+// run positions are codes.near[0..count).
+IRONBAG_HOT_LOOP
+std::size_t pair_codes(const Query& q, const Run& run, const Binning& bin, const Codes& out) {
+  pair_geometry(run.x, run.y, run.z, run.nx, run.ny, run.nz, run.len, q, bin.dist_scale, bin.distance_bins - 1,
+                bin.angle_bins, out.d_sq, out.c1, out.c2i, out.c2j, out.code1, out.code2i, out.code2j);
+  angle_bins(out.c1, out.c2i, out.c2j, run.len, bin.cos_edges, bin.angle_bins - 1, out.code1, out.code2i, out.code2j);
+  // Branch-free compaction: roughly half the candidates of the 27 buckets lie beyond r.
+  const float r_sq = bin.r_sq;
+  const float* __restrict d_sq = out.d_sq;
+  int* __restrict near = out.near;
+  std::size_t count = 0;
+  for (std::size_t k = 0; k < run.len; ++k) {
+    near[count] = static_cast<int>(k);
+    count += (d_sq[k] <= r_sq && d_sq[k] > 0.0f) ? 1 : 0;
+  }
+  return count;
 }
 
 }  // namespace
 
 // Every unordered pair within r once; both cells' histograms get the pair (method.md §2).
-// The geometry and bins of a run of candidates are computed in loops the compiler vectorises;
-// the histogram increments follow without branches (pairs beyond r go to a scratch row n).
+// For each surfel i, the candidates in the 3 x 3 x 3 buckets around its own come as nine runs of
+// consecutive surfels (the three z buckets of one (x, y) column are adjacent in memory); only
+// surfels after i are taken, so each pair is seen once. Counts are integers: exact, and cheap
+// to increment.
 void IronExtractor::accumulate_pairs() {
   const int D = config_.distance_bins, A = config_.angle_bins, DA = D * A;
   const std::size_t n = cell_.size();
-  const float r_sq = static_cast<float>(config_.radius_m * config_.radius_m);
-  const float dist_scale = static_cast<float>(D / (config_.radius_m * config_.radius_m + kBinEpsilon));
-  hist1_.assign((n + 1) * DA, 0.0f);
-  hist2_.assign((n + 1) * DA, 0.0f);
-  local1_.assign(kLanes * DA, 0.0f);
-  local2_.assign(kLanes * DA, 0.0f);
+  const Binning binning{D, A, static_cast<float>(D / (config_.radius_m * config_.radius_m + kBinEpsilon)),
+                        static_cast<float>(config_.radius_m * config_.radius_m), cos_edges_.data()};
+  hist1_.assign(n * DA, 0);
+  hist2_.assign(n * DA, 0);
+  local1_.resize(kLanes * DA);
+  local2_.resize(kLanes * DA);
+  if (d_sq_.size() < n) {  // a run never holds more than all surfels
+    for (auto* v : {&d_sq_, &c1_, &c2i_, &c2j_}) v->resize(n);
+    for (auto* v : {&code1_, &code2i_, &code2j_, &near_}) v->resize(n);
+  }
+  const Codes codes{d_sq_.data(), c1_.data(), c2i_.data(), c2j_.data(),
+                    code1_.data(), code2i_.data(), code2j_.data(), near_.data()};
   const int dy_stride = bucket_dims_.z(), dx_stride = bucket_dims_.y() * bucket_dims_.z();
   for (std::size_t i = 0; i < n; ++i) {
     const int bi = bucket_of_[i];
     const int bx = bi / dx_stride, by = (bi / dy_stride) % bucket_dims_.y(), bz = bi % bucket_dims_.z();
-    const float xi = mx_[i], yi = my_[i], zi = mz_[i], ux = nx_[i], uy = ny_[i], uz = nz_[i];
-    std::fill(local1_.begin(), local1_.end(), 0.0f);
-    std::fill(local2_.begin(), local2_.end(), 0.0f);
+    const Query q{mx_[i], my_[i], mz_[i], nx_[i], ny_[i], nz_[i]};
+    std::fill(local1_.begin(), local1_.end(), 0);
+    std::fill(local2_.begin(), local2_.end(), 0);
     for (int ox = std::max(0, bx - 1); ox <= std::min(bucket_dims_.x() - 1, bx + 1); ++ox)
       for (int oy = std::max(0, by - 1); oy <= std::min(bucket_dims_.y() - 1, by + 1); ++oy) {
-        // Buckets (ox, oy, bz-1..bz+1) are consecutive in memory: one run of candidates.
         const int row = ox * dx_stride + oy * dy_stride;
         const int z0 = std::max(0, bz - 1), z1 = std::min(bucket_dims_.z() - 1, bz + 1);
         const std::size_t begin = std::max<std::size_t>(i + 1, static_cast<std::size_t>(bucket_start_[static_cast<std::size_t>(row + z0)]));
         const std::size_t end = static_cast<std::size_t>(bucket_start_[static_cast<std::size_t>(row + z1) + 1]);
         if (begin >= end) continue;
-        const std::size_t len = end - begin;
-        if (c1_.size() < len) {
-          for (auto* v : {&d_sq_, &c1_, &c2i_, &c2j_}) v->resize(len);
-          for (auto* v : {&dbin_, &a1_, &a2i_, &a2j_}) v->resize(len);
-        }
-        // Local restrict pointers: the compiler may not assume the member vectors do not alias.
-        const float* __restrict px = mx_.data() + begin;
-        const float* __restrict py = my_.data() + begin;
-        const float* __restrict pz = mz_.data() + begin;
-        const float* __restrict qx = nx_.data() + begin;
-        const float* __restrict qy = ny_.data() + begin;
-        const float* __restrict qz = nz_.data() + begin;
-        float* __restrict o_dsq = d_sq_.data();
-        float* __restrict o_c1 = c1_.data();
-        float* __restrict o_c2i = c2i_.data();
-        float* __restrict o_c2j = c2j_.data();
-        int* __restrict o_dbin = dbin_.data();
-        for (std::size_t k = 0; k < len; ++k) {
-          const float dx = xi - px[k], dy = yi - py[k], dz = zi - pz[k];
-          const float d_sq = dx * dx + dy * dy + dz * dz;
-          const float inv_d = 1.0f / std::sqrt(std::max(d_sq, 1e-30f));
-          o_dsq[k] = d_sq;
-          o_dbin[k] = std::min(D - 1, static_cast<int>(d_sq * dist_scale));
-          o_c1[k] = std::abs(ux * qx[k] + uy * qy[k] + uz * qz[k]);
-          o_c2i[k] = std::abs(ux * dx + uy * dy + uz * dz) * inv_d;
-          o_c2j[k] = std::abs(qx[k] * dx + qy[k] * dy + qz[k] * dz) * inv_d;
-        }
-        angle_bins_any(c1_.data(), len, cos_edges_, a1_.data());
-        angle_bins_any(c2i_.data(), len, cos_edges_, a2i_.data());
-        angle_bins_any(c2j_.data(), len, cos_edges_, a2j_.data());
+        const Run run{&mx_[begin], &my_[begin], &mz_[begin], &nx_[begin], &ny_[begin], &nz_[begin], end - begin};
+        const std::size_t near = pair_codes(q, run, binning, codes);
         // j's rows differ from pair to pair; i's row is the same for the whole run, so its counts
-        // go to kLanes interleaved local copies, which breaks the store-to-load dependency chain.
-        float* h1 = hist1_.data();
-        float* h2 = hist2_.data();
-        for (std::size_t k = 0; k < len; ++k) {
-          const float near = (d_sq_[k] <= r_sq && d_sq_[k] > 0.0f) ? 1.0f : 0.0f;
-          const std::size_t hj_row = near > 0.0f ? begin + k : n;
-          const int base = dbin_[k] * A;
-          float* lane1 = &local1_[(k % kLanes) * DA];
-          float* lane2 = &local2_[(k % kLanes) * DA];
-          lane1[base + a1_[k]] += near;
-          lane2[base + a2i_[k]] += near;
-          h1[hj_row * DA + base + a1_[k]] += 1.0f;
-          h2[hj_row * DA + base + a2j_[k]] += 1.0f;
+        // go to kLanes interleaved copies, which breaks the store-to-load dependency chain.
+        std::int32_t* h1 = hist1_.data() + begin * DA;
+        std::int32_t* h2 = hist2_.data() + begin * DA;
+        for (std::size_t t = 0; t < near; ++t) {
+          const auto k = static_cast<std::size_t>(near_[t]);
+          std::int32_t* lane1 = &local1_[(t % kLanes) * DA];
+          std::int32_t* lane2 = &local2_[(t % kLanes) * DA];
+          ++lane1[code1_[k]];
+          ++lane2[code2i_[k]];
+          ++h1[k * DA + code1_[k]];
+          ++h2[k * DA + code2j_[k]];
         }
       }
     for (std::size_t lane = 0; lane < kLanes; ++lane)
@@ -216,9 +263,9 @@ void IronExtractor::normalise(Descriptors& out) const {
   const std::size_t n = cell_.size();
   // A cell's neighbour count is the total of its first histogram (one entry per neighbour).
   auto neighbours = [&](std::size_t i) {
-    float total = 0.0f;
+    std::int32_t total = 0;
     for (int b = 0; b < DA; ++b) total += hist1_[i * DA + b];
-    return static_cast<int>(total);
+    return total;
   };
   std::size_t rows = 0;
   for (std::size_t i = 0; i < n; ++i) rows += neighbours(i) >= config_.min_neighbours ? 1 : 0;
@@ -228,20 +275,20 @@ void IronExtractor::normalise(Descriptors& out) const {
   float nd[kMaxDistanceBins];
   for (std::size_t i = 0; i < n; ++i) {
     if (neighbours(i) < config_.min_neighbours) continue;
-    const float* h1 = &hist1_[i * DA];
-    const float* h2 = &hist2_[i * DA];
+    const std::int32_t* h1 = &hist1_[i * DA];
+    const std::int32_t* h2 = &hist2_[i * DA];
     int filled = 0;
     for (int d = 0; d < D; ++d) {
       nd[d] = 0.0f;
-      for (int a = 0; a < A; ++a) nd[d] += h1[d * A + a];
+      for (int a = 0; a < A; ++a) nd[d] += static_cast<float>(h1[d * A + a]);
       filled += nd[d] > 0.0f ? 1 : 0;
     }
     float* dst = out.values.row(static_cast<Eigen::Index>(row)).data();
     for (int d = 0; d < D; ++d) {
       const float scale = nd[d] > 0.0f ? 1.0f / (static_cast<float>(filled) * nd[d]) : 0.0f;
       for (int a = 0; a < A; ++a) {
-        dst[d * A + a] = h1[d * A + a] * scale;
-        dst[DA + d * A + a] = h2[d * A + a] * scale;
+        dst[d * A + a] = static_cast<float>(h1[d * A + a]) * scale;
+        dst[DA + d * A + a] = static_cast<float>(h2[d * A + a]) * scale;
       }
     }
     out.cell[row] = cell_[i];

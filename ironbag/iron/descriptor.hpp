@@ -2,6 +2,7 @@
 // IRON descriptors: one per NDT cell with a well-defined normal and enough neighbours
 // (method.md §2). Each descriptor is two D x A histograms side by side (angles between normals,
 // and between a normal and the line to the neighbour), rows normalised so each sums to 1.
+#include <cstdint>
 #include <vector>
 
 #include "ironbag/core/config.hpp"
@@ -40,12 +41,12 @@ class IronExtractor {
   std::vector<int> bucket_of_;
   Eigen::Vector3i bucket_lo_, bucket_dims_;
   std::vector<int> order_;
-  std::vector<float> hist1_, hist2_;   // per surfel D*A counts
-  std::vector<float> local1_, local2_; // the current surfel's counts, in interleaved lanes
+  std::vector<std::int32_t> hist1_, hist2_;   // per surfel D*A counts
+  std::vector<std::int32_t> local1_, local2_; // the current surfel's counts, in interleaved lanes
   std::vector<float> cos_edges_;
   // Per-pair scratch of the vectorised inner loop.
   std::vector<float> d_sq_, c1_, c2i_, c2j_;
-  std::vector<int> dbin_, a1_, a2i_, a2j_;
+  std::vector<int> code1_, code2i_, code2j_, near_;
 };
 
 /// True when a cell passes the eigenvalue filter of method.md §2 (l0/l1 <= 0.9, l1/l2 >= 0.1);

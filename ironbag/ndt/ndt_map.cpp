@@ -6,30 +6,20 @@
 
 #include "ironbag/core/error.hpp"
 #include "ironbag/core/parallel.hpp"
+#include "ironbag/core/simd.hpp"
+#include "ironbag/ndt/voxel_table.hpp"
 
 namespace ironbag {
 
 namespace {
 
-// A dense index grid is used while the bounding box has at most this many voxels (32 MiB of
-// int32); larger boxes (whole rooms at fine cells) fall back to sorting voxel keys.
-constexpr std::int64_t kMaxDenseVoxels = std::int64_t{1} << 23;
-// Voxel coordinates are packed into 21 bits each for the sort fallback.
+// Sizing the voxel table: a cell of a depth image holds about this many points or more.
+constexpr std::size_t kExpectedPointsPerCell = 8;
+// Voxel coordinates are packed into 21 bits each for the voxel table's key.
 constexpr std::int64_t kKeyBits = 21;
 constexpr std::int64_t kKeyOffset = std::int64_t{1} << (kKeyBits - 1);
 // Marks a point that is not used (non-finite, out of range, not drawn) in the voxel buffer.
 constexpr int kSkipped = std::numeric_limits<int>::min();
-
-bool keep_point(const Point& p, const NdtConfig& config, std::uint64_t seed, std::size_t i) {
-  if (!p.allFinite()) return false;
-  if (config.max_range_m > 0.0 && p.cast<double>().squaredNorm() > config.max_range_m * config.max_range_m)
-    return false;
-  if (config.subsample_fraction < 1.0) {
-    const double u = static_cast<double>(mix64(seed ^ mix64(i)) >> 11) * 0x1.0p-53;
-    if (u >= config.subsample_fraction) return false;
-  }
-  return true;
-}
 
 // floor() without a libm call (baseline x86-64 has no SSE4.1 round instruction): truncate,
 // then step down for negative non-integers. Exact for |v| < 2^31.
@@ -38,12 +28,41 @@ inline int floor_int(double v) {
   return t - (v < static_cast<double>(t) ? 1 : 0);
 }
 
-Eigen::Vector3i voxel_of(const Point& p, double inv_cell) {
-  return Eigen::Vector3i(floor_int(p.x() * inv_cell), floor_int(p.y() * inv_cell), floor_int(p.z() * inv_cell));
+// method.md §1: voxel = floor(coordinate / c) of every point. A point with a coordinate that is
+// not finite or not below `limit` in magnitude (its voxel would not fit the table's key) gets
+// kSkipped; returns how many. Two loops, each of a shape GCC vectorises (in the AVX2 version of
+// IRONBAG_HOT_LOOP): selects and floors in double, then the mask in float.
+IRONBAG_HOT_LOOP
+std::size_t voxelise(const float* __restrict xyz, std::size_t n, double inv_cell, float limit, int* __restrict vx,
+                     int* __restrict vy, int* __restrict vz) {
+  const double bound = limit;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = xyz[3 * i], y = xyz[3 * i + 1], z = xyz[3 * i + 2];
+    // |v| < bound is false for NaN and infinities, so the floors never see them.
+    const double xs = std::abs(x) < bound ? x : 0.0, ys = std::abs(y) < bound ? y : 0.0,
+                 zs = std::abs(z) < bound ? z : 0.0;
+    vx[i] = floor_int(xs * inv_cell);
+    vy[i] = floor_int(ys * inv_cell);
+    vz[i] = floor_int(zs * inv_cell);
+  }
+  std::size_t skipped = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const float x = xyz[3 * i], y = xyz[3 * i + 1], z = xyz[3 * i + 2];
+    const bool use = (std::abs(x) < limit) & (std::abs(y) < limit) & (std::abs(z) < limit);
+    vx[i] = use ? vx[i] : kSkipped;
+    skipped += use ? 0 : 1;
+  }
+  return skipped;
 }
 
-std::int64_t pack_key(const Eigen::Vector3i& v) {
-  return ((v.x() + kKeyOffset) << (2 * kKeyBits)) | ((v.y() + kKeyOffset) << kKeyBits) | (v.z() + kKeyOffset);
+// Packed key of every used point's voxel; kEmpty for the others. Vectorised in the AVX2 version.
+IRONBAG_HOT_LOOP
+void voxel_keys(const int* __restrict vx, const int* __restrict vy, const int* __restrict vz, std::size_t n,
+                std::int64_t* __restrict key) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int64_t k = ((vx[i] + kKeyOffset) << (2 * kKeyBits)) | ((vy[i] + kKeyOffset) << kKeyBits) | (vz[i] + kKeyOffset);
+    key[i] = vx[i] == kSkipped ? detail::VoxelTable::kEmpty : k;
+  }
 }
 
 }  // namespace
@@ -58,83 +77,81 @@ NdtMap NdtBuilder::build(const Cloud& cloud, std::uint64_t seed) {
   return map;
 }
 
+// The optional filters of method.md §1 (range clipping, random subsampling): off by default.
+bool NdtBuilder::passes_filters(const Point& p, std::size_t i, std::uint64_t seed) const {
+  if (config_.max_range_m > 0.0 && p.cast<double>().squaredNorm() > config_.max_range_m * config_.max_range_m)
+    return false;
+  if (config_.subsample_fraction < 1.0)
+    return static_cast<double>(mix64(seed ^ mix64(i)) >> 11) * 0x1.0p-53 < config_.subsample_fraction;
+  return true;
+}
+
+void NdtBuilder::apply_filters(const Cloud& cloud, std::uint64_t seed) {
+  if (config_.max_range_m <= 0.0 && config_.subsample_fraction >= 1.0) return;
+  for (std::size_t i = 0; i < cloud.size(); ++i)
+    if (vx_[i] != kSkipped && !passes_filters(cloud[i], i, seed)) vx_[i] = kSkipped;
+}
+
+// Adds points [begin, end) of one run of a cell to its accumulator, respecting the cell's cap
+// (the first max_points_per_cell points in input order count). The run's sums stay in
+// registers: consecutive points of a depth image mostly share a cell. Coordinates are taken
+// relative to the cell's corner, so the moments stay small and the covariance does not lose
+// digits to cancellation far from the origin.
+void NdtBuilder::add_run(Accumulator& a, const Cloud& cloud, std::size_t begin, std::size_t end, std::int64_t key) {
+  double sx = 0, sy = 0, sz = 0, xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
+  const Eigen::Vector3d corner = a.index.cast<double>() * config_.cell_size_m;
+  int room = config_.max_points_per_cell - a.count, taken = 0;
+  for (std::size_t i = begin; i < end && taken < room; ++i) {
+    if (keys_[i] != key) continue;
+    const double x = cloud[i].x() - corner.x(), y = cloud[i].y() - corner.y(), z = cloud[i].z() - corner.z();
+    sx += x, sy += y, sz += z;
+    xx += x * x, xy += x * y, xz += x * z, yy += y * y, yz += y * z, zz += z * z;
+    ++taken;
+  }
+  a.sum[0] += sx, a.sum[1] += sy, a.sum[2] += sz;
+  a.sq[0] += xx, a.sq[1] += xy, a.sq[2] += xz, a.sq[3] += yy, a.sq[4] += yz, a.sq[5] += zz;
+  a.count += taken;
+}
+
 void NdtBuilder::build(const Cloud& cloud, NdtMap& map, std::uint64_t seed) {
   const double inv_cell = 1.0 / config_.cell_size_m;
   map.cell_size_m = config_.cell_size_m;
   map.cells.clear();
   slots_.clear();
+  const std::size_t n = cloud.size();
+  if (n == 0) return;
 
-  // Pass 1: voxel bounding box of the kept points (method.md §1: index = floor(x / c)).
-  Eigen::Vector3i lo = Eigen::Vector3i::Constant(std::numeric_limits<int>::max());
-  Eigen::Vector3i hi = Eigen::Vector3i::Constant(std::numeric_limits<int>::min());
-  std::size_t kept = 0;
-  const double limit = static_cast<double>(kKeyOffset - 1) * config_.cell_size_m;
-  voxels_.resize(cloud.size());
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const Point& p = cloud[i];
-    if (!keep_point(p, config_, seed, i)) {
-      voxels_[i].x() = kSkipped;
-      continue;
-    }
-    if (std::abs(p.x()) >= limit || std::abs(p.y()) >= limit || std::abs(p.z()) >= limit)
-      throw InputError("point " + std::to_string(i) + " lies too far from the origin for the NDT grid");
-    const Eigen::Vector3i v = voxel_of(p, inv_cell);
-    voxels_[i] = v;
-    lo = lo.cwiseMin(v);
-    hi = hi.cwiseMax(v);
-    ++kept;
+  // Voxels (method.md §1: index = floor(x / c)), then the optional filters.
+  for (auto* v : {&vx_, &vy_, &vz_}) v->resize(n);
+  // Two cells of margin below the key range, so float rounding of the limit cannot matter.
+  const auto limit = static_cast<float>(static_cast<double>(kKeyOffset - 2) * config_.cell_size_m);
+  if (voxelise(cloud.data()->data(), n, inv_cell, limit, vx_.data(), vy_.data(), vz_.data()) > 0) {
+    // Non-finite points are skipped (method.md §1); a finite one beyond the limit is an error.
+    for (std::size_t i = 0; i < n; ++i)
+      if (cloud[i].allFinite() && cloud[i].cwiseAbs().maxCoeff() >= limit && passes_filters(cloud[i], i, seed))
+        throw InputError("point " + std::to_string(i) + " lies too far from the origin for the NDT grid");
   }
-  if (kept == 0) return;
+  apply_filters(cloud, seed);
+  keys_.resize(n);
+  voxel_keys(vx_.data(), vy_.data(), vz_.data(), n, keys_.data());
 
-  const Eigen::Vector3i extent = hi - lo + Eigen::Vector3i::Ones();
-  const std::int64_t voxels = std::int64_t{extent.x()} * extent.y() * extent.z();
-
-  auto add = [&](std::int32_t& slot, const Point& p, const Eigen::Vector3i& v) {
+  // Runs of consecutive points in one voxel (unused points in between allowed): one table
+  // lookup per run. Slots are created in order of first point, the order of map.cells.
+  table_.reset(n / kExpectedPointsPerCell);
+  std::size_t i = 0;
+  while (i < n) {
+    const std::int64_t key = keys_[i];
+    if (key == detail::VoxelTable::kEmpty) { ++i; continue; }
+    std::size_t end = i + 1;
+    while (end < n && (keys_[end] == key || keys_[end] == detail::VoxelTable::kEmpty)) ++end;
+    std::int32_t slot = table_.find(key);
     if (slot < 0) {
       slot = static_cast<std::int32_t>(slots_.size());
-      slots_.push_back(Accumulator{{0, 0, 0}, {0, 0, 0, 0, 0, 0}, v, 0});
+      slots_.push_back(Accumulator{{0, 0, 0}, {0, 0, 0, 0, 0, 0}, Eigen::Vector3i(vx_[i], vy_[i], vz_[i]), 0});
+      table_.insert(key, slot);
     }
-    Accumulator& a = slots_[slot];
-    if (a.count >= config_.max_points_per_cell) return;
-    const double x = p.x(), y = p.y(), z = p.z();
-    a.sum[0] += x, a.sum[1] += y, a.sum[2] += z;
-    a.sq[0] += x * x, a.sq[1] += x * y, a.sq[2] += x * z, a.sq[3] += y * y, a.sq[4] += y * z, a.sq[5] += z * z;
-    ++a.count;
-  };
-
-  if (voxels <= kMaxDenseVoxels) {
-    grid_.assign(static_cast<std::size_t>(voxels), -1);
-    for (std::size_t i = 0; i < cloud.size(); ++i) {
-      const Eigen::Vector3i& v = voxels_[i];
-      if (v.x() == kSkipped) continue;
-      const Eigen::Vector3i r = v - lo;
-      add(grid_[(std::int64_t{r.x()} * extent.y() + r.y()) * extent.z() + r.z()], cloud[i], v);
-    }
-  } else {
-    // Sparse fallback: sort (key, point) pairs so that equal voxels are adjacent; cells are then
-    // re-ordered by their first point to match the dense path's order.
-    sparse_.clear();
-    for (std::size_t i = 0; i < cloud.size(); ++i)
-      if (voxels_[i].x() != kSkipped) sparse_.emplace_back(pack_key(voxels_[i]), static_cast<std::int64_t>(i));
-    auto& pairs = sparse_;
-    const std::size_t n = pairs.size();
-    std::sort(pairs.begin(), pairs.end());
-    std::vector<std::pair<std::int64_t, std::int32_t>> first_point;  // (first point, slot)
-    std::int32_t slot = -1;
-    for (std::size_t k = 0; k < n; ++k) {
-      if (k == 0 || pairs[k].first != pairs[k - 1].first) {
-        slot = -1;
-      }
-      const auto point = static_cast<std::size_t>(pairs[k].second);
-      const bool fresh = slot < 0;
-      add(slot, cloud[point], voxels_[point]);
-      if (fresh) first_point.emplace_back(pairs[k].second, slot);
-    }
-    std::sort(first_point.begin(), first_point.end());
-    std::vector<Accumulator> ordered;
-    ordered.reserve(slots_.size());
-    for (const auto& fp : first_point) ordered.push_back(slots_[fp.second]);
-    slots_.swap(ordered);
+    add_run(slots_[static_cast<std::size_t>(slot)], cloud, i, end, key);
+    i = end;
   }
 
   // Mean and covariance (divided by N, as the IRON reference) of every cell with enough points.
@@ -143,8 +160,8 @@ void NdtBuilder::build(const Cloud& cloud, NdtMap& map, std::uint64_t seed) {
     if (a.count < config_.min_points_per_cell) continue;
     const double inv_n = 1.0 / a.count;
     NdtCell cell;
-    cell.mean = Eigen::Vector3d(a.sum[0], a.sum[1], a.sum[2]) * inv_n;
-    const Eigen::Vector3d& m = cell.mean;
+    const Eigen::Vector3d m = Eigen::Vector3d(a.sum[0], a.sum[1], a.sum[2]) * inv_n;  // from the corner
+    cell.mean = a.index.cast<double>() * config_.cell_size_m + m;
     Eigen::Matrix3d& c = cell.covariance;
     c(0, 0) = a.sq[0] * inv_n - m.x() * m.x();
     c(0, 1) = c(1, 0) = a.sq[1] * inv_n - m.x() * m.y();

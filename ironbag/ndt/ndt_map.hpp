@@ -9,6 +9,7 @@
 
 #include "ironbag/core/config.hpp"
 #include "ironbag/core/types.hpp"
+#include "ironbag/ndt/voxel_table.hpp"
 
 namespace ironbag {
 
@@ -42,11 +43,15 @@ class NdtBuilder {
     Eigen::Vector3i index;
     int count;
   };
+  bool passes_filters(const Point& p, std::size_t i, std::uint64_t seed) const;
+  void apply_filters(const Cloud& cloud, std::uint64_t seed);
+  void add_run(Accumulator& a, const Cloud& cloud, std::size_t begin, std::size_t end, std::int64_t key);
+
   NdtConfig config_;
-  std::vector<Eigen::Vector3i> voxels_;   // voxel of every point of the current cloud
-  std::vector<std::int32_t> grid_;        // dense voxel grid over the bounding box -> slot
+  std::vector<int> vx_, vy_, vz_;         // voxel of every point of the current cloud (x = kSkipped: unused)
+  std::vector<std::int64_t> keys_;        // packed voxel key of every point (VoxelTable::kEmpty: unused)
+  detail::VoxelTable table_;              // voxel key -> slot
   std::vector<Accumulator> slots_;
-  std::vector<std::pair<std::int64_t, std::int64_t>> sparse_;  // (voxel key, point) when the box is too large
 };
 
 }  // namespace ironbag

@@ -1,0 +1,72 @@
+#pragma once
+// Voxel key -> cell slot, for building one NDT map (ndt_map.cpp). Open addressing with linear
+// probing in two flat arrays, sized to the cloud and grown at half load. Written here because
+// Debian 12's Boost (1.74) predates boost::unordered_flat_map and std::unordered_map allocates a
+// node per cell; a dense grid over the cloud's bounding box costs a cache miss per lookup on
+// typical scans (stray points make the box metres wide: hundreds of thousands of voxels for a
+// few hundred cells).
+#include <cstdint>
+#include <vector>
+
+namespace ironbag::detail {
+
+class VoxelTable {
+ public:
+  static constexpr std::int64_t kEmpty = -1;  ///< packed voxel keys are never negative
+
+  /// Empties the table, with room for about `expected` keys before it grows.
+  void reset(std::size_t expected) {
+    std::size_t capacity = kMinCapacity;
+    while (capacity < 2 * expected && capacity < kMaxInitialCapacity) capacity *= 2;
+    keys_.assign(capacity, kEmpty);
+    slots_.resize(capacity);
+    size_ = 0;
+  }
+
+  /// The slot stored for `key`, or -1 when absent.
+  std::int32_t find(std::int64_t key) const {
+    for (std::size_t i = home(key);; i = (i + 1) & mask()) {
+      if (keys_[i] == key) return slots_[i];
+      if (keys_[i] == kEmpty) return -1;
+    }
+  }
+
+  /// Stores `slot` for a key that is not in the table yet.
+  void insert(std::int64_t key, std::int32_t slot) {
+    if (2 * (size_ + 1) > keys_.size()) grow();
+    place(key, slot);
+    ++size_;
+  }
+
+  std::size_t size() const { return size_; }
+
+ private:
+  static constexpr std::size_t kMinCapacity = 1024;
+  static constexpr std::size_t kMaxInitialCapacity = std::size_t{1} << 20;
+
+  std::size_t mask() const { return keys_.size() - 1; }
+  // Fibonacci hashing: the key's bits mixed by a multiply, the top bits index the table.
+  std::size_t home(std::int64_t key) const {
+    return static_cast<std::size_t>((static_cast<std::uint64_t>(key) * 0x9E3779B97F4A7C15ULL) >> 32) & mask();
+  }
+  void place(std::int64_t key, std::int32_t slot) {
+    std::size_t i = home(key);
+    while (keys_[i] != kEmpty) i = (i + 1) & mask();
+    keys_[i] = key;
+    slots_[i] = slot;
+  }
+  void grow() {
+    std::vector<std::int64_t> keys(keys_.size() * 2, kEmpty);
+    std::vector<std::int32_t> slots(keys.size());
+    keys.swap(keys_);
+    slots.swap(slots_);
+    for (std::size_t i = 0; i < keys.size(); ++i)
+      if (keys[i] != kEmpty) place(keys[i], slots[i]);
+  }
+
+  std::vector<std::int64_t> keys_;
+  std::vector<std::int32_t> slots_;
+  std::size_t size_ = 0;
+};
+
+}  // namespace ironbag::detail

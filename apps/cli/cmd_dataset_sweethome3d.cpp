@@ -20,7 +20,8 @@ constexpr int kProgressSteps = 20;  // a progress line every 5 %
 
 struct Sh3dOptions {
   std::string catalog, out, unknown_out, classes, unknown_classes = "toy,rock,plant", preset = "quick";
-  std::string furniture = sim::kDefaultFurnitureDir, format = "pcd", resolution;
+  std::string furniture = sim::kDefaultFurnitureDir, format = "pcd", resolution, capture;  // empty: the preset's
+  double frame_rate_hz = 0;  // 0: the preset's
   int scans_per_class = 0;
   std::uint64_t seed = 1;
   int threads = 0;
@@ -42,12 +43,17 @@ sim::DatasetProgressCallback progress_printer(bool quiet) {
   };
 }
 
-void print_summary(const sim::DatasetSummary& s) {
+void print_summary(const sim::DatasetSummary& s, const sim::ViewConfig& views) {
   std::printf("objects: %d, scans: %zu, %.1f MB, %.1f s\n", s.objects, s.scans, static_cast<double>(s.bytes) / 1e6, s.seconds);
+  if (views.capture == sim::Capture::Walk) std::printf("capture: walk at %g Hz\n", views.frame_rate_hz);
+  else std::printf("capture: independent views\n");
   for (const auto& c : s.classes)
     std::printf("  %-12s %s %3d objects %6zu scans\n", c.name.c_str(), c.unknown ? "(unknown)" : "         ", c.objects, c.scans);
   std::printf("points per scan: min %zu, median %zu, max %zu\n", s.points_min, s.points_median, s.points_max);
-  if (s.dropped_views > 0) std::printf("views dropped (too few points after redrawing): %d\n", s.dropped_views);
+  if (s.dropped_views > 0 && views.capture == sim::Capture::Walk)
+    std::printf("walk frames dropped (too few points): %d\n", s.dropped_views);
+  else if (s.dropped_views > 0)
+    std::printf("views dropped (too few points after redrawing): %d\n", s.dropped_views);
   std::printf("skipped models: %zu\n", s.skipped.size());
   for (const auto& k : s.skipped) std::printf("  %s/%s: %s\n", k.class_name.c_str(), k.instance.c_str(), k.reason.c_str());
 }
@@ -64,9 +70,11 @@ void run(const Sh3dOptions& o) {
   if (o.resolution == "qvga") d.scan.sensor.intrinsics = sim::CameraIntrinsics::qvga();
   else if (o.resolution == "vga") d.scan.sensor.intrinsics = sim::CameraIntrinsics::vga();
   else if (!o.resolution.empty()) throw InputError("--resolution must be vga or qvga, not '" + o.resolution + "'");
+  if (!o.capture.empty()) d.scan.views.capture = sim::capture_from_string(o.capture);
+  if (o.frame_rate_hz > 0) d.scan.views.frame_rate_hz = o.frame_rate_hz;
   d.seed = o.seed;
   d.threads = o.threads;
-  print_summary(sim::build_catalog_dataset(sim::read_catalog(o.catalog), d, progress_printer(o.quiet)));
+  print_summary(sim::build_catalog_dataset(sim::read_catalog(o.catalog), d, progress_printer(o.quiet)), d.scan.views);
 }
 }  // namespace
 
@@ -77,8 +85,8 @@ void add_dataset_sweethome3d(CLI::App& dataset) {
   cmd->add_option("--catalog", opt->catalog, "Catalog TSV (e.g. ../shared/data/sweethome3d-classes.tsv)")->required();
   cmd->add_option("--out", opt->out, "Folder for the known classes: OUT/<class>/<object>/<scan>")->required();
   cmd->add_option("--unknown-out", opt->unknown_out, "Folder for the unknown classes (not rendered without it)");
-  cmd->add_option("--preset", opt->preset, "quick (~300 scans per class) or paper (5000 per known class, "
-                                           "4000 per unknown class)")->capture_default_str();
+  cmd->add_option("--preset", opt->preset, "quick (~300 scans per class, views) or paper (5000 per known "
+                                           "class, 4000 per unknown class, 30 Hz walks)")->capture_default_str();
   cmd->add_option("--scans-per-class", opt->scans_per_class, "Scans per class, known and unknown (overrides the preset)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--classes", opt->classes, "Only these classes, comma-separated (default: all)");
@@ -86,6 +94,12 @@ void add_dataset_sweethome3d(CLI::App& dataset) {
   cmd->add_option("--format", opt->format, "pcd (binary, float x y z) or png (16-bit mm + JSON intrinsics)")->capture_default_str();
   cmd->add_option("--resolution", opt->resolution, "vga (640x480) or qvga (320x240, the sensor's other mode; "
                                                    "the presets' choice, see docs/sim.md)");
+  cmd->add_option("--capture", opt->capture, "views (independent random poses; quick's choice) or walk (each object's "
+                                             "scans one walk around it, as the paper recorded; paper's choice)")
+      ->check(CLI::IsMember({"views", "walk"}));
+  cmd->add_option("--frame-rate", opt->frame_rate_hz, "Frames per second of a walk [Hz] (default 30, the Xtion's; "
+                                                      "ignored for views)")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--furniture-dir", opt->furniture, "Folder of the .sh3f archives")->capture_default_str();
   cmd->add_option("--seed", opt->seed, "Random seed (same seed, same data set)")->capture_default_str();
   cmd->add_option("--threads", opt->threads, "Threads (0 = all cores)")->capture_default_str();

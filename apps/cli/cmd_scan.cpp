@@ -24,7 +24,8 @@ constexpr double kCmToM = 0.01;
 constexpr int kProgressSteps = 10;
 
 struct ScanOptions {
-  std::string mesh, out, up = "y", format = "pcd", resolution = "vga";
+  std::string mesh, out, up = "y", format = "pcd", resolution = "vga", capture = "views";
+  double frame_rate_hz = sim::ViewConfig{}.frame_rate_hz;
   int views = 0;
   std::vector<double> size_cm;
   std::uint64_t seed = 1;
@@ -45,6 +46,8 @@ void run(const ScanOptions& o) {
   job.format = sim::scan_format_from_string(o.format);
   if (o.resolution == "qvga") job.config.sensor.intrinsics = sim::CameraIntrinsics::qvga();
   else if (o.resolution != "vga") throw InputError("--resolution must be vga or qvga, not '" + o.resolution + "'");
+  job.config.views.capture = sim::capture_from_string(o.capture);
+  job.config.views.frame_rate_hz = o.frame_rate_hz;
   job.seed = o.seed;
   int done = 0;
   auto progress = [&] {
@@ -60,6 +63,8 @@ void run(const ScanOptions& o) {
   const Eigen::Vector3d size = sim::bounding_box(mesh).size();
   std::printf("object: %s, %.3f x %.3f x %.3f m\n", job.object.c_str(), size.x(), size.y(), size.z());
   std::printf("scans: %zu in %s (%.1f MB), dropped views: %d\n", pts.size(), o.out.c_str(), static_cast<double>(r.bytes) / 1e6, r.dropped);
+  if (job.config.views.capture == sim::Capture::Walk)
+    std::printf("capture: walk at %g Hz, %.1f s\n", o.frame_rate_hz, o.views / o.frame_rate_hz);
   if (!pts.empty())
     std::printf("points per scan: min %zu, median %zu, max %zu\n", pts.front(), pts[pts.size() / 2], pts.back());
 }
@@ -80,6 +85,12 @@ void add_scan(CLI::App& app) {
       ->capture_default_str()->check(CLI::IsMember({"pcd", "png"}));
   cmd->add_option("--resolution", opt->resolution, "vga (640x480) or qvga (320x240)")
       ->capture_default_str()->check(CLI::IsMember({"vga", "qvga"}));
+  cmd->add_option("--capture", opt->capture, "views (each scan an independent random pose) or walk (scans are the "
+                                             "consecutive frames of one walk around the object)")
+      ->capture_default_str()->check(CLI::IsMember({"views", "walk"}));
+  cmd->add_option("--frame-rate", opt->frame_rate_hz, "Frames per second of a walk [Hz] (the Xtion's 30; "
+                                                      "ignored for views)")
+      ->capture_default_str()->check(CLI::PositiveNumber);
   cmd->add_option("--threads", opt->threads, "Threads (0 = all cores)")->capture_default_str();
   cmd->add_flag("--quiet", opt->quiet, "No progress lines");
   cmd->callback([opt] { run(*opt); });

@@ -22,8 +22,9 @@ inline constexpr const char* kFurnitureInstallHint =
     "install it with: apt-get install sweethome3d-furniture (or run scripts/setup.sh)";
 
 enum class DatasetPreset {
-  Quick,  ///< about 300 scans per class (tests, CI, the README's demo)
-  Paper   ///< about 5,000 scans per known class and 12,000 unknown scans, as in the paper
+  Quick,  ///< about 300 scans per class (tests, CI, the README's demo), independent views
+  Paper   ///< about 5,000 scans per known class and 12,000 unknown scans, as in the paper,
+          ///< each object's scans the consecutive 30 Hz frames of one walk around it
 };
 /// Throws InputError unless `name` is "quick" or "paper".
 DatasetPreset preset_from_string(const std::string& name);
@@ -36,13 +37,14 @@ struct DatasetOptions {
   std::vector<std::string> unknown_classes = {"toy", "rock", "plant"};
   int scans_per_class = 300;       ///< per known class
   int unknown_scans_per_class = 300;
-  ScanConfig scan;
+  ScanConfig scan;                 ///< sensor, floor removal, views (scan.views.capture: views or walk)
   ScanFormat format = ScanFormat::Pcd;
   std::uint64_t seed = 1;
   int threads = 0;                 ///< 0: all cores
-  /// The preset's scan counts (quick: 300 per class at VGA 640 x 480; paper: 5000 per known
-  /// class, 4000 per unknown class, at the sensor's QVGA mode 320 x 240 to meet the time and
-  /// disk budgets of docs/sim.md).
+  /// The preset's scan counts and capture (quick: 300 per class at VGA 640 x 480, independent
+  /// views; paper: 5000 per known class, 4000 per unknown class, at the sensor's QVGA mode
+  /// 320 x 240 to meet the time and disk budgets of docs/sim.md, recorded as the paper recorded:
+  /// Capture::Walk at 30 Hz, every object's scans one continuous walk around it).
   static DatasetOptions from_preset(DatasetPreset preset);
 };
 
@@ -69,6 +71,7 @@ struct DatasetSummary {
   int objects = 0;                     ///< objects rendered
   std::size_t scans = 0;               ///< scans written
   int dropped_views = 0;               ///< views keeping too few points even after redrawing
+                                       ///< (walk: frames keeping too few, never redrawn)
   std::size_t points_min = 0, points_median = 0, points_max = 0;  ///< points per written scan
   std::uintmax_t bytes = 0;            ///< bytes written
   double seconds = 0.0;                ///< wall time

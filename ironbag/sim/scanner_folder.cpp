@@ -32,6 +32,7 @@ std::string scan_stem(int index) {
 }
 
 FolderScanResult scan_into_folder(const Mesh& placed, const FolderScanJob& job, const std::function<void()>& on_scan) {
+  if (job.config.views.capture == Capture::Walk) job.config.views.validate_walk();  // before any file is touched
   const fs::path folder(job.folder);
   std::error_code ec;
   fs::create_directories(folder, ec);
@@ -46,8 +47,8 @@ FolderScanResult scan_into_folder(const Mesh& placed, const FolderScanJob& job, 
   std::mutex progress;
   tbb::parallel_for(std::size_t{0}, records.size(), [&](std::size_t i) {  // one view per task
     ScanRecord& r = records[i];
-    r.seed = hash_combine(job.seed, i);
-    r.scan = scan_object(scene, job.config, r.seed);
+    r.seed = hash_combine(job.seed, i);  // the render seed scan_recording uses
+    r.scan = scan_recording(scene, job.config, job.seed, static_cast<int>(i));
     r.file = scan_stem(static_cast<int>(i)) + extension(job.format);
     r.points = r.scan.points.size();
     if (r.scan.points.size() >= static_cast<std::size_t>(job.config.min_points)) {

@@ -56,12 +56,25 @@ nlohmann::json sensor_json(const SensorConfig& s) {
                      {"projector_baseline_m", n.projector_baseline_m}}}};
 }
 
-nlohmann::json scan_json(const ScanRecord& r) {
+// Walk: the recording's rate, speed and drift periods (scanner.hpp ViewConfig); views: the mode only.
+nlohmann::json capture_json(const ViewConfig& v) {
+  nlohmann::json j = {{"mode", to_string(v.capture)}};
+  if (v.capture != Capture::Walk) return j;
+  j.update({{"frame_rate_hz", v.frame_rate_hz}, {"walk_speed_mps", v.walk_speed_mps},
+            {"distance_period_s", v.distance_period_s}, {"height_period_s", v.height_period_s},
+            {"aim_period_s", v.aim_period_s}, {"roll_period_s", v.roll_period_s}, {"cut_episode_s", v.cut_episode_s}});
+  return j;
+}
+
+nlohmann::json scan_json(const ScanRecord& r, Capture capture) {
   const Scan& s = r.scan;
-  return {{"file", r.file}, {"seed", r.seed}, {"camera_to_world", pose_json(s.view.pose)}, {"cut", s.view.cut},
-          {"attempts", s.attempts}, {"points", r.points}, {"floor_found", s.floor_found},
-          {"floor_removed", s.floor_removed}, {"object_pixels_rendered", s.object_rendered},
-          {"object_points_kept", s.object_kept}, {"floor_pixels_rendered", s.floor_rendered}, {"floor_points_left", s.floor_left}};
+  nlohmann::json j = {{"file", r.file}, {"seed", r.seed}, {"camera_to_world", pose_json(s.view.pose)}, {"cut", s.view.cut},
+                      {"attempts", s.attempts}, {"points", r.points}, {"floor_found", s.floor_found},
+                      {"floor_removed", s.floor_removed}, {"object_pixels_rendered", s.object_rendered},
+                      {"object_points_kept", s.object_kept}, {"floor_pixels_rendered", s.floor_rendered},
+                      {"floor_points_left", s.floor_left}};
+  if (capture == Capture::Walk) j["time_s"] = s.view.time_s;
+  return j;
 }
 }  // namespace
 
@@ -87,11 +100,11 @@ std::uintmax_t write_scan(const std::string& stem, const Scan& scan, const Camer
 
 void write_manifest(const std::string& path, const ObjectManifest& m) {
   nlohmann::json scans = nlohmann::json::array();
-  for (const auto& r : m.scans) scans.push_back(scan_json(r));
+  for (const auto& r : m.scans) scans.push_back(scan_json(r, m.config.views.capture));
   const nlohmann::json j = {
       {"class", m.class_name}, {"object", m.object}, {"source", m.source},
       {"size_m", {m.size_m.x(), m.size_m.y(), m.size_m.z()}}, {"seed", m.seed},
-      {"format", extension(m.format).substr(1)},
+      {"format", extension(m.format).substr(1)}, {"capture", capture_json(m.config.views)},
       {"frames", {{"points", "camera: x right, y down, z forward [m]"},
                   {"world", "z up, floor z = 0, object centred on the z axis [m]"}}},
       {"sensor", sensor_json(m.config.sensor)},

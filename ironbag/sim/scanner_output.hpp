@@ -1,6 +1,7 @@
 #pragma once
 // Writing scans in the data set layout of the core (DIR/<class>/<object>/<scan>.<ext>) and the
-// manifest.json of each object folder (camera poses, sensor parameters, points kept).
+// manifest.json of each object folder (capture mode, camera poses, sensor parameters, points
+// kept; walk captures add the frame rate and drift periods, and per scan its time t).
 #include <cstdint>
 #include <string>
 #include <vector>

@@ -6,7 +6,6 @@ option(IRONBAG_BUILD_SIM "Build the virtual depth sensor (Embree, assimp, libzip
 option(IRONBAG_BUILD_CLI "Build the ironbag command" ON)
 option(IRONBAG_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(IRONBAG_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
-option(IRONBAG_NATIVE "Optimise for this machine's CPU (-march=native, passed on to consumers): not portable" OFF)
 
 if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   # A default for direct `cmake -B build` use; a parent project's choice is never overridden.
@@ -44,7 +43,6 @@ target_link_libraries(ironbag
 target_compile_definitions(ironbag PRIVATE IRONBAG_VERSION="${PROJECT_VERSION}")
 ironbag_warnings(ironbag)
 ironbag_optimise(ironbag)
-ironbag_native(ironbag)
 
 # ---- the virtual sensor (issue 3): heavy dependencies stay outside the core ------------------
 if(IRONBAG_BUILD_SIM)

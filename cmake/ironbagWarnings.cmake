@@ -14,13 +14,3 @@ function(ironbag_optimise target)
     target_compile_options(${target} PRIVATE -fno-math-errno -fno-trapping-math -ffp-contract=off)
   endif()
 endfunction()
-
-# IRONBAG_NATIVE: this CPU's whole instruction set (-march=native), also inside Eigen. It changes
-# the alignment of Eigen types in our public headers, so it must reach every translation unit
-# that includes them: it is a PUBLIC option of the library, passed on to the command, the tests
-# and, through the exported target, to consumers (a mix of flags would corrupt memory).
-function(ironbag_native target)
-  if(IRONBAG_NATIVE AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-    target_compile_options(${target} PUBLIC -march=native)
-  endif()
-endfunction()

@@ -367,6 +367,26 @@ TEST(Signature, FarDescriptorsGiveAFiniteSignature) {
   EXPECT_LT((s.cast<double>() - expected).cwiseAbs().maxCoeff(), 1e-3);
 }
 
+TEST(Signature, WhiteningFoldedIntoTheCodeBookGivesTheSameSignature) {
+  // Raw descriptors with a mean and correlated coordinates, their whitening, a code book in the
+  // whitened space: encoding raw rows with the folded encoder equals encoding whitened rows.
+  RowMatrixf raw = gaussian_matrix(400, 6, 17) * gaussian_matrix(6, 6, 18);
+  raw.rowwise() += Eigen::RowVectorXf::LinSpaced(6, -2.0f, 3.0f);
+  const Whitening w = fit_whitening(raw);
+  RowMatrixf white;
+  w.apply(raw, white);
+  const RowMatrixf codebook = gaussian_matrix(7, w.output_dim(), 19);
+  for (double gamma : {0.01, 0.5}) {
+    SignatureEncoder plain(codebook, SignatureConfig{gamma});
+    SignatureEncoder folded(w, codebook, SignatureConfig{gamma});
+    for (Eigen::Index first : {0, 100, 390}) {
+      const RowMatrixf rows = raw.middleRows(first, 10), white_rows = white.middleRows(first, 10);
+      EXPECT_LT((folded.encode(rows) - plain.encode(white_rows)).cwiseAbs().maxCoeff(), 2e-6) << "gamma " << gamma;
+    }
+  }
+  EXPECT_THROW(SignatureEncoder(w, gaussian_matrix(7, w.output_dim() + 1, 20), SignatureConfig{}), InputError);
+}
+
 TEST(Signature, EmptyInputThrowsInputError) {
   const RowMatrixf codebook = gaussian_matrix(3, 2, 16);
   SignatureEncoder encoder(codebook, SignatureConfig{});

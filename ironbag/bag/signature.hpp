@@ -3,25 +3,29 @@
 // of one map to the K code words with an RBF kernel, each assignment L1-normalised, averaged
 // over the map's descriptors. A signature has K values summing to 1.
 #include "ironbag/core/config.hpp"
+#include "ironbag/bag/whitening.hpp"
 #include "ironbag/core/types.hpp"
 
 namespace ironbag {
 
 /// Computes signatures against a fixed code book. Keeps buffers; one instance per thread.
-/// The code book is referenced, not copied: it must outlive the encoder.
 class SignatureEncoder {
  public:
+  /// Encodes whitened descriptors.
   SignatureEncoder(const RowMatrixf& codebook, SignatureConfig config);
-  /// `whitened` holds one map's whitened descriptors (at least one row).
-  void encode(const RowMatrixf& whitened, Eigen::Ref<VectorXf> signature);
-  VectorXf encode(const RowMatrixf& whitened);
-  int words() const { return static_cast<int>(codebook_.rows()); }
-
+  /// Encodes standardised descriptors that are not whitened yet: the whitening is folded into
+  /// the code book (see signature.cpp), so classification skips the whitening product.
+  SignatureEncoder(const Whitening& whitening, const RowMatrixf& codebook, SignatureConfig config);
+  /// `descriptors` holds one map's descriptors (at least one row), whitened or not as the
+  /// constructor chose.
+  void encode(const RowMatrixf& descriptors, Eigen::Ref<VectorXf> signature);
+  VectorXf encode(const RowMatrixf& descriptors);
+  int words() const { return static_cast<int>(offset_.size()); }
  private:
-  const RowMatrixf& codebook_;
-  VectorXf codebook_sq_norms_;
+  // Squared distance to word k, up to a per-descriptor constant: offset_k - 2 x . projection_k.
+  RowMatrixf projection_;  ///< input dimension x K
+  VectorXf offset_;        ///< K
   SignatureConfig config_;
   RowMatrixf dist_;
 };
-
 }  // namespace ironbag

@@ -50,9 +50,9 @@ Classifier::Classifier(const Model& model, IndexKind index)
       index_(make_index(model.signatures, index)),
       ndt_(model.config.ndt),
       iron_(model.config.iron),
-      encoder_(model.codebook, model.config.signature) {}
+      encoder_(model.whitening, model.codebook, model.config.signature) {}
 
-// NDT map, IRON, standardise, whiten, signature (paper V-A..V-E) into result; times each stage
+// NDT map, IRON, standardise, whiten + signature (paper V-A..V-E) into result; times each stage
 // when `timed`. Throws InputError when the cloud gives no descriptor.
 void Classifier::encode_cloud(const Cloud& cloud, bool timed, Classification& result) {
   StageClock clock(timed, result);
@@ -67,10 +67,11 @@ void Classifier::encode_cloud(const Cloud& cloud, bool timed, Classification& re
                      std::to_string(map_.cells.size()) + " NDT cells): too few points or too small an object");
   standardise_rows(descriptors_.values);
   clock.mark(Stage::Standardise);
-  model_.whitening.apply(descriptors_.values, whitened_);
+  // The whitening is folded into the encoder's code book (bag/signature.cpp): no product of
+  // its own, so the whiten stage is empty and its time is part of the signature's.
   clock.mark(Stage::Whiten);
   result.signature.resize(encoder_.words());
-  encoder_.encode(whitened_, result.signature);
+  encoder_.encode(descriptors_.values, result.signature);
   clock.mark(Stage::Signature);
 }
 

@@ -58,7 +58,6 @@ class Classifier {
   SignatureEncoder encoder_;
   NdtMap map_;
   Descriptors descriptors_;
-  RowMatrixf whitened_;
   Neighbours neighbours_;
 };
 

@@ -4,6 +4,7 @@
 #include <nanoflann.hpp>
 
 #include "ironbag/core/error.hpp"
+#include "ironbag/core/simd.hpp"
 
 namespace ironbag {
 
@@ -14,9 +15,38 @@ namespace {
 constexpr int kTieMargin = 4;
 constexpr std::size_t kLeafSize = 16;
 
-// The one distance both implementations rank by: L2 of the difference, summed by Eigen.
+// The one distance both implementations rank by: the squared L2 distance summed over the
+// dimensions in order (a plain loop, so that the scan's column-wise sums below give the same
+// float result for every row, and ties stay ties in both implementations).
 inline float sq_distance(const RowMatrixf& points, Eigen::Index row, const Eigen::Ref<const VectorXf>& q) {
-  return (points.row(row).transpose() - q).squaredNorm();
+  const float* p = points.row(row).data();
+  float sum = 0.0f;
+  for (Eigen::Index d = 0; d < q.size(); ++d) {
+    const float diff = p[d] - q(d);
+    sum += diff * diff;
+  }
+  return sum;
+}
+
+// Rows per block of the scan's layout: the block's running sums stay in L1 while its K
+// dimension slices stream by.
+constexpr std::size_t kScanBlock = 64;
+
+// Squared distances of one block of rows: block holds K slices of kScanBlock values (dimension
+// d of every row of the block), sum receives kScanBlock distances. Rows are independent, so the
+// loop vectorises across rows (AVX2 through IRONBAG_HOT_LOOP) without reordering any row's own
+// sum, which stays the dimension-ordered sum of sq_distance.
+IRONBAG_HOT_LOOP
+void block_distances(const float* __restrict block, const float* __restrict q, std::size_t dims, float* __restrict sum) {
+  for (std::size_t i = 0; i < kScanBlock; ++i) sum[i] = 0.0f;
+  for (std::size_t d = 0; d < dims; ++d) {
+    const float* __restrict slice = block + d * kScanBlock;
+    const float qd = q[d];
+    for (std::size_t i = 0; i < kScanBlock; ++i) {
+      const float diff = slice[i] - qd;
+      sum[i] += diff * diff;
+    }
+  }
 }
 
 // Keeps the k smallest (distance, index) pairs, ordered; ties by lower index.
@@ -31,27 +61,41 @@ void keep_smallest(std::vector<std::pair<float, int>>& candidates, int k, Neighb
   }
 }
 
-// Vectorised exact scan over all rows.
+// Exact scan over all rows. The signatures are kept in blocks of kScanBlock rows, each block
+// stored dimension by dimension (one contiguous chunk), so the distances are summed in
+// vectorised, streaming passes; the k best are then picked in one pass over the distances.
 class ScanIndex final : public NeighbourIndex {
  public:
-  explicit ScanIndex(const RowMatrixf& points) : points_(points) {}
+  explicit ScanIndex(const RowMatrixf& points)
+      : rows_(static_cast<std::size_t>(points.rows())), dims_(static_cast<std::size_t>(points.cols())),
+        blocks_((rows_ + kScanBlock - 1) / kScanBlock * kScanBlock * dims_, 0.0f) {
+    for (std::size_t r = 0; r < rows_; ++r)
+      for (std::size_t d = 0; d < dims_; ++d)
+        blocks_[(r / kScanBlock) * kScanBlock * dims_ + d * kScanBlock + r % kScanBlock] =
+            points(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(d));
+  }
   void query(const Eigen::Ref<const VectorXf>& q, int k, Neighbours& out) const override {
-    const Eigen::Index n = points_.rows();
-    const std::size_t keep = std::min<std::size_t>(static_cast<std::size_t>(std::max(k, 0)), static_cast<std::size_t>(n));
+    const std::size_t keep = std::min<std::size_t>(static_cast<std::size_t>(std::max(k, 0)), rows_);
     auto& best = thread_best();
     best.clear();
     if (keep == 0) {
       keep_smallest(best, 0, out);
       return;
     }
-    // A sorted array of the best `keep` so far; most rows fail the first comparison.
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const float d = sq_distance(points_, i, q);
-      if (best.size() == keep && !(std::pair<float, int>(d, static_cast<int>(i)) < best.back())) continue;
-      const std::pair<float, int> item(d, static_cast<int>(i));
-      auto pos = std::upper_bound(best.begin(), best.end(), item);
-      if (best.size() == keep) best.pop_back();
-      best.insert(pos, item);
+    std::vector<float>& sum = out.scratch;
+    sum.resize(kScanBlock);
+    for (std::size_t b = 0; b * kScanBlock < rows_; ++b) {
+      // Ref<const VectorXf> has inner stride 1: q.data() is contiguous.
+      block_distances(&blocks_[b * kScanBlock * dims_], q.data(), dims_, sum.data());
+      const std::size_t first = b * kScanBlock, count = std::min(kScanBlock, rows_ - first);
+      // A sorted array of the best `keep` so far; most rows fail the first comparison.
+      for (std::size_t i = 0; i < count; ++i) {
+        const std::pair<float, int> item(sum[i], static_cast<int>(first + i));
+        if (best.size() == keep && !(item < best.back())) continue;
+        auto pos = std::upper_bound(best.begin(), best.end(), item);
+        if (best.size() == keep) best.pop_back();
+        best.insert(pos, item);
+      }
     }
     keep_smallest(best, static_cast<int>(keep), out);
   }
@@ -62,7 +106,8 @@ class ScanIndex final : public NeighbourIndex {
     thread_local std::vector<std::pair<float, int>> best;
     return best;
   }
-  const RowMatrixf& points_;
+  std::size_t rows_, dims_;
+  std::vector<float> blocks_;  // block b, dimension d, row i of the block: [(b * dims + d) * kScanBlock + i]
 };
 
 // nanoflann adaptor: a view over the contiguous row-major signature matrix (style habit 12).

@@ -29,7 +29,8 @@ class NeighbourIndex {
   virtual IndexKind kind() const = 0;
 };
 
-/// `points` must outlive the index (it is a view, not a copy).
+/// `points` must outlive the index (the k-d tree is a view of it; the scan keeps a re-ordered
+/// copy).
 std::unique_ptr<NeighbourIndex> make_index(const RowMatrixf& points, IndexKind kind);
 
 }  // namespace ironbag

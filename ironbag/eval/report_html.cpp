@@ -15,7 +15,7 @@ namespace {
 // ---- layout (pixels) ---------------------------------------------------------------------
 constexpr int kCell = 64;          ///< heat-map cell of the summed matrix
 constexpr int kSmallCell = 18;     ///< heat-map cell of a per-round matrix
-constexpr int kLabelWidth = 110;   ///< row labels left of a heat map
+constexpr int kLabelWidth = 150;   ///< row labels left of a heat map ("container (14970)" fits)
 constexpr int kHeaderHeight = 70;  ///< column labels above a heat map
 constexpr int kBarHeight = 22;
 constexpr int kBarWidth = 520;     ///< longest bar

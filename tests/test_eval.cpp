@@ -220,6 +220,26 @@ TEST(Evaluate, RoundsCountEveryTestScanOnceAndClassifyWellAboveChance) {
   EXPECT_GT(r.timing.mean_total_seconds, 0.0);
   EXPECT_FALSE(r.examples.empty());
   for (const auto& e : r.examples) EXPECT_FALSE(e.cell_means.empty()) << e.path;
+  // Per object: every object of the data set is tested in some round (random split), and the
+  // objects' counts add up to the matrix: scans to the total, right ones to the diagonal,
+  // failed ones to the failed column, what they were called to each cell of their row.
+  EXPECT_EQ(r.objects.size(), 3u * static_cast<std::size_t>(kObjects));
+  std::size_t scans = 0, right = 0, failed = 0, diagonal = 0, failed_total = 0;
+  std::vector<std::vector<std::size_t>> said(r.confusion.rows(), std::vector<std::size_t>(r.confusion.columns(), 0));
+  for (const auto& o : r.objects) {
+    scans += o.scans, right += o.right, failed += o.failed;
+    EXPECT_EQ(o.said.size(), r.confusion.columns());
+    for (std::size_t c = 0; c < o.said.size(); ++c) said[static_cast<std::size_t>(o.row)][c] += o.said[c];
+    EXPECT_NEAR(o.accuracy(), static_cast<double>(o.right) / static_cast<double>(o.scans), 1e-12);
+  }
+  for (std::size_t row = 0; row < r.confusion.rows(); ++row) {
+    diagonal += r.confusion.count(row, row);
+    failed_total += r.confusion.failed(row);
+    for (std::size_t c = 0; c < r.confusion.columns(); ++c) EXPECT_EQ(said[row][c], r.confusion.count(row, c));
+  }
+  EXPECT_EQ(scans, r.confusion.total());
+  EXPECT_EQ(right, diagonal);
+  EXPECT_EQ(failed, failed_total);
   const std::string html = eval::report_html(r);
   EXPECT_EQ(html.find("src="), std::string::npos) << "the report must not load anything";
   EXPECT_EQ(html.find("href="), std::string::npos) << "the report must not link anything";
@@ -262,6 +282,19 @@ TEST(Evaluate, CommandWritesJsonAndAReportChromiumRenders) {
   EXPECT_EQ(total.at("confusion").at("rows").size(), 4u);  // 3 known + torus
   for (const char* key : {"mean_accuracy", "class_accuracy", "unknown_rejection", "known_rejection"})
     EXPECT_TRUE(total.at("summary").contains(key)) << key;
+  // Per object: the 2 torus objects are tested every round (10 scans each); an unknown object is
+  // right when rejected, so its right count is its "unknown" column.
+  EXPECT_NE(run.out.find("objects with the lowest accuracy"), std::string::npos) << run.out;
+  std::size_t torus = 0, object_scans = 0;
+  for (const auto& o : j.at("objects")) {
+    object_scans += o.at("scans").get<std::size_t>();
+    if (o.at("class") != "torus") continue;
+    ++torus;
+    EXPECT_EQ(o.at("scans"), kRounds * 10);
+    EXPECT_EQ(o.at("right"), o.at("said").at("unknown"));
+  }
+  EXPECT_EQ(torus, 2u);
+  EXPECT_EQ(object_scans, sum);
 
   const test::CommandResult render = test::run_command(std::string(IRONBAG_SOURCE_DIR) + "/scripts/check_report.sh " +
                                                        html_path.string() + " " + png_path.string());

@@ -65,6 +65,27 @@ void print_round(const eval::RoundResult& r, int rounds) {
   print_stage_times(r.timing);
 }
 
+// The objects with the lowest accuracy (every object is in the JSON): what lowers the figure.
+void print_worst_objects(const eval::EvalResult& r) {
+  constexpr std::size_t kShown = 10;
+  std::vector<const eval::ObjectResult*> order;
+  for (const auto& o : r.objects) order.push_back(&o);
+  std::stable_sort(order.begin(), order.end(), [](const auto* a, const auto* b) { return a->accuracy() < b->accuracy(); });
+  if (order.size() > kShown) order.resize(kShown);
+  if (order.empty()) return;
+  std::printf("objects with the lowest accuracy (all %zu in --json):\n", r.objects.size());
+  const auto& columns = r.confusion.column_names();
+  for (const auto* o : order) {
+    std::size_t top = 0;
+    for (std::size_t c = 1; c < o->said.size(); ++c) top = o->said[c] > o->said[top] ? c : top;
+    std::printf("  %-10s %-28s %7s of %zu scans", r.confusion.row_names()[static_cast<std::size_t>(o->row)].c_str(),
+                o->object.c_str(), pct(o->accuracy()).c_str(), o->scans);
+    if (!o->said.empty() && o->said[top] > 0) std::printf(", mostly said %s", columns[top].c_str());
+    if (o->failed) std::printf(", %zu gave no descriptor", o->failed);
+    std::printf("\n");
+  }
+}
+
 void print_result(const eval::EvalResult& r) {
   std::printf("\n%s protocol, %zu rounds, rejection %s: confusion matrix of all rounds, row %% (count)\n",
               eval::to_string(r.options.protocol), r.rounds.size(), r.rejection ? "on" : "off");
@@ -81,6 +102,7 @@ void print_result(const eval::EvalResult& r) {
     std::printf("), of knowns %s\n", pct(r.summary.known_rejection).c_str());
   }
   if (r.summary.failed) std::printf("%zu scans gave no descriptor (counted as failed, i.e. wrong)\n", r.summary.failed);
+  print_worst_objects(r);
   std::printf("classification ms per stage, all rounds:");
   print_stage_times(r.timing);
   std::printf("machine: %s, %d thread(s) used for training and parallel classification; timing on one thread\n",

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <map>
 #include <set>
 #include <thread>
 
@@ -40,6 +41,7 @@ class ScanListSource : public TrainingSource {
 struct TestItem {
   const std::string* path;
   int true_row;
+  const std::string* object;
 };
 
 struct Outcome {
@@ -61,10 +63,10 @@ Outcome classify_item(Classifier& classifier, const TestItem& item, bool reject,
 
 std::vector<TestItem> test_items(const io::Dataset& known, const Split& split, const io::Dataset* unknown) {
   std::vector<TestItem> items;
-  for (std::size_t i : split.test) items.push_back({&known.scans[i].path, known.scans[i].class_index});
+  for (std::size_t i : split.test) items.push_back({&known.scans[i].path, known.scans[i].class_index, &known.scans[i].object});
   if (unknown) {
     const int offset = static_cast<int>(known.classes.size());
-    for (const auto& scan : unknown->scans) items.push_back({&scan.path, offset + scan.class_index});
+    for (const auto& scan : unknown->scans) items.push_back({&scan.path, offset + scan.class_index, &scan.object});
   }
   return items;
 }
@@ -164,9 +166,28 @@ std::vector<ExampleScan> pick_examples(const std::vector<TestItem>& items, const
   return out;
 }
 
+// Adds one round's outcomes to the per-object tally (keyed by row and object name).
+void tally_objects(const std::vector<TestItem>& items, const std::vector<Outcome>& outcomes, int known,
+                   std::size_t columns, std::map<std::pair<int, std::string>, ObjectResult>& tally) {
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    ObjectResult& o = tally[{items[i].true_row, *items[i].object}];
+    if (o.said.empty()) {
+      o.row = items[i].true_row;
+      o.object = *items[i].object;
+      o.said.assign(columns, 0);
+    }
+    const int p = outcomes[i].predicted;
+    ++o.scans;
+    if (p == kFailed) { ++o.failed; continue; }
+    const bool right = items[i].true_row < known ? p == items[i].true_row : p == kRejected;
+    o.right += right ? 1 : 0;
+    ++o.said[p == kRejected ? columns - 1 : static_cast<std::size_t>(p)];
+  }
+}
+
 RoundResult run_round(const io::Dataset& known, const io::Dataset* unknown, const Config& config,
                       const EvalOptions& options, int round, const EvalProgressFn& progress,
-                      std::vector<ExampleScan>* examples) {
+                      std::vector<ExampleScan>* examples, std::map<std::pair<int, std::string>, ObjectResult>& objects) {
   RoundResult r;
   r.round = round;
   const Split split = make_split(known, options.protocol, options.train_fraction, options.seed, round);
@@ -190,6 +211,7 @@ RoundResult run_round(const io::Dataset& known, const io::Dataset* unknown, cons
   r.confusion = ConfusionMatrix(known.classes, unknown ? unknown->classes : std::vector<std::string>{}, reject);
   for (std::size_t i = 0; i < items.size(); ++i) r.confusion.add(items[i].true_row, outcomes[i].predicted);
   r.summary = summarise(r.confusion);
+  tally_objects(items, outcomes, static_cast<int>(known.classes.size()), r.confusion.columns(), objects);
   if (examples)
     *examples = pick_examples(items, outcomes, r.confusion.rows(), static_cast<int>(known.classes.size()),
                               options.examples_per_row, config.ndt);
@@ -230,8 +252,10 @@ EvalResult evaluate(const io::Dataset& known, const io::Dataset* unknown, const 
   result.machine = machine_info(options.threads);
   result.confusion = ConfusionMatrix(known.classes, unknown ? unknown->classes : std::vector<std::string>{},
                                      result.rejection);
+  std::map<std::pair<int, std::string>, ObjectResult> objects;
   for (int round = 0; round < options.rounds; ++round) {
-    RoundResult r = run_round(known, unknown, config, options, round, progress, round == 0 ? &result.examples : nullptr);
+    RoundResult r = run_round(known, unknown, config, options, round, progress,
+                              round == 0 ? &result.examples : nullptr, objects);
     result.confusion.merge(r.confusion);
     std::array<double, kStages> sums{};
     for (std::size_t s = 0; s < kStages; ++s) sums[s] = r.timing.mean_seconds[s] * static_cast<double>(r.timing.samples);
@@ -239,6 +263,7 @@ EvalResult evaluate(const io::Dataset& known, const io::Dataset* unknown, const 
     result.rounds.push_back(std::move(r));
   }
   result.summary = summarise(result.confusion);
+  for (auto& [key, o] : objects) result.objects.push_back(std::move(o));
   result.seconds_total = seconds_since(t0);
   return result;
 }

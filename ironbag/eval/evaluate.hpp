@@ -82,6 +82,18 @@ struct MachineInfo {
   int threads_used = 0;
 };
 
+/// How the scans of one object fared, summed over every round that tested it (issue 4: which
+/// objects lower the accuracy). Unknown objects count as right when rejected.
+struct ObjectResult {
+  int row = 0;                  ///< confusion-matrix row of its class (unknown classes after the known)
+  std::string object;
+  std::size_t scans = 0;        ///< classifications of its scans
+  std::size_t right = 0;
+  std::size_t failed = 0;       ///< scans that gave no descriptor
+  std::vector<std::size_t> said;  ///< per confusion-matrix column: how often it was called that
+  double accuracy() const { return scans ? static_cast<double>(right) / static_cast<double>(scans) : 0.0; }
+};
+
 struct EvalResult {
   Config config;
   EvalOptions options;
@@ -93,6 +105,7 @@ struct EvalResult {
   ConfusionSummary summary;   ///< of the summed matrix
   StageTimes timing;          ///< over every timed classification of every round
   std::vector<ExampleScan> examples;
+  std::vector<ObjectResult> objects;  ///< every tested object, by row then name
   double seconds_total = 0;
 };
 

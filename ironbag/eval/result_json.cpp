@@ -110,6 +110,19 @@ std::string to_json(const EvalResult& result) {
   j["total"] = {{"confusion", confusion_json(result.confusion)},
                 {"summary", summary_json(result.summary)},
                 {"classification_timing", timing_json(result.timing)}};
+  json objects = json::array();
+  for (const ObjectResult& o : result.objects) {
+    json said = json::object();
+    for (std::size_t c = 0; c < o.said.size(); ++c) said[result.confusion.column_names()[c]] = o.said[c];
+    objects.push_back({{"class", result.confusion.row_names()[static_cast<std::size_t>(o.row)]},
+                       {"object", o.object},
+                       {"scans", o.scans},
+                       {"right", o.right},
+                       {"failed", o.failed},
+                       {"accuracy", o.accuracy()},
+                       {"said", said}});
+  }
+  j["objects"] = objects;
   j["seconds_total"] = result.seconds_total;
   return j.dump(kIndent);
 }

@@ -61,6 +61,32 @@ void keep_smallest(std::vector<std::pair<float, int>>& candidates, int k, Neighb
   }
 }
 
+// The sorted array of the best `keep` (distance, row) pairs so far takes `item` if it is better
+// than the worst of them; most rows of a scan fail that first comparison.
+inline void offer(std::vector<std::pair<float, int>>& best, std::size_t keep, const std::pair<float, int>& item) {
+  if (best.size() == keep && !(item < best.back())) return;
+  auto pos = std::upper_bound(best.begin(), best.end(), item);
+  if (best.size() == keep) best.pop_back();
+  best.insert(pos, item);
+}
+
+std::vector<std::pair<float, int>>& thread_best() {
+  thread_local std::vector<std::pair<float, int>> best;
+  return best;
+}
+
+// The exact scan straight over the row-major signatures: the k-d tree's fallback for queries
+// with more ties than its margin. Same distances and selection as ScanIndex, so the same result,
+// without ScanIndex's re-ordered copy of every signature.
+void scan_rows(const RowMatrixf& points, const Eigen::Ref<const VectorXf>& q, int k, Neighbours& out) {
+  const std::size_t keep = std::min<std::size_t>(static_cast<std::size_t>(std::max(k, 0)), static_cast<std::size_t>(points.rows()));
+  auto& best = thread_best();
+  best.clear();
+  if (keep > 0)
+    for (Eigen::Index i = 0; i < points.rows(); ++i) offer(best, keep, {sq_distance(points, i, q), static_cast<int>(i)});
+  keep_smallest(best, static_cast<int>(keep), out);
+}
+
 // Exact scan over all rows. The signatures are kept in blocks of kScanBlock rows, each block
 // stored dimension by dimension (one contiguous chunk), so the distances are summed in
 // vectorised, streaming passes; the k best are then picked in one pass over the distances.
@@ -88,24 +114,13 @@ class ScanIndex final : public NeighbourIndex {
       // Ref<const VectorXf> has inner stride 1: q.data() is contiguous.
       block_distances(&blocks_[b * kScanBlock * dims_], q.data(), dims_, sum.data());
       const std::size_t first = b * kScanBlock, count = std::min(kScanBlock, rows_ - first);
-      // A sorted array of the best `keep` so far; most rows fail the first comparison.
-      for (std::size_t i = 0; i < count; ++i) {
-        const std::pair<float, int> item(sum[i], static_cast<int>(first + i));
-        if (best.size() == keep && !(item < best.back())) continue;
-        auto pos = std::upper_bound(best.begin(), best.end(), item);
-        if (best.size() == keep) best.pop_back();
-        best.insert(pos, item);
-      }
+      for (std::size_t i = 0; i < count; ++i) offer(best, keep, {sum[i], static_cast<int>(first + i)});
     }
     keep_smallest(best, static_cast<int>(keep), out);
   }
   IndexKind kind() const override { return IndexKind::Scan; }
 
  private:
-  static std::vector<std::pair<float, int>>& thread_best() {
-    thread_local std::vector<std::pair<float, int>> best;
-    return best;
-  }
   std::size_t rows_, dims_;
   std::vector<float> blocks_;  // block b, dimension d, row i of the block: [(b * dims + d) * kScanBlock + i]
 };
@@ -151,7 +166,7 @@ class KdTreeIndex final : public NeighbourIndex {
     std::sort(candidates.begin(), candidates.end());
     const std::size_t kk = std::min<std::size_t>(static_cast<std::size_t>(std::max(k, 0)), candidates.size());
     if (kk > 0 && candidates.size() == fetch && fetch < n && candidates.back().first == candidates[kk - 1].first) {
-      ScanIndex(points_).query(q, k, out);
+      scan_rows(points_, q, k, out);
       return;
     }
     keep_smallest(candidates, k, out);

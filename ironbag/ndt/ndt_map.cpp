@@ -92,17 +92,20 @@ void NdtBuilder::apply_filters(const Cloud& cloud, std::uint64_t seed) {
     if (vx_[i] != kSkipped && !passes_filters(cloud[i], i, seed)) vx_[i] = kSkipped;
 }
 
-// Adds points [begin, end) of one run of a cell to its accumulator, respecting the cell's cap
-// (the first max_points_per_cell points in input order count). The run's sums stay in
-// registers: consecutive points of a depth image mostly share a cell. Coordinates are taken
-// relative to the cell's corner, so the moments stay small and the covariance does not lose
-// digits to cancellation far from the origin.
-void NdtBuilder::add_run(Accumulator& a, const Cloud& cloud, std::size_t begin, std::size_t end, std::int64_t key) {
+// Adds the run of points starting at `begin` to its cell's accumulator and returns where the
+// run ends: the run is the points of voxel `key` from `begin` on, unused points in between
+// allowed. The cell's cap is respected (the first max_points_per_cell points in input order
+// count). The run's sums stay in registers: consecutive points of a depth image mostly share a
+// cell. Coordinates are taken relative to the cell's corner, so the moments stay small and the
+// covariance does not lose digits to cancellation far from the origin.
+std::size_t NdtBuilder::add_run(Accumulator& a, const Cloud& cloud, std::size_t begin, std::int64_t key) {
   double sx = 0, sy = 0, sz = 0, xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
   const Eigen::Vector3d corner = a.index.cast<double>() * config_.cell_size_m;
-  int room = config_.max_points_per_cell - a.count, taken = 0;
-  for (std::size_t i = begin; i < end && taken < room; ++i) {
-    if (keys_[i] != key) continue;
+  const int room = config_.max_points_per_cell - a.count;
+  int taken = 0;
+  std::size_t i = begin;
+  for (; i < keys_.size() && (keys_[i] == key || keys_[i] == detail::VoxelTable::kEmpty); ++i) {
+    if (keys_[i] != key || taken >= room) continue;
     const double x = cloud[i].x() - corner.x(), y = cloud[i].y() - corner.y(), z = cloud[i].z() - corner.z();
     sx += x, sy += y, sz += z;
     xx += x * x, xy += x * y, xz += x * z, yy += y * y, yz += y * z, zz += z * z;
@@ -111,6 +114,7 @@ void NdtBuilder::add_run(Accumulator& a, const Cloud& cloud, std::size_t begin, 
   a.sum[0] += sx, a.sum[1] += sy, a.sum[2] += sz;
   a.sq[0] += xx, a.sq[1] += xy, a.sq[2] += xz, a.sq[3] += yy, a.sq[4] += yz, a.sq[5] += zz;
   a.count += taken;
+  return i;
 }
 
 void NdtBuilder::build(const Cloud& cloud, NdtMap& map, std::uint64_t seed) {
@@ -142,16 +146,13 @@ void NdtBuilder::build(const Cloud& cloud, NdtMap& map, std::uint64_t seed) {
   while (i < n) {
     const std::int64_t key = keys_[i];
     if (key == detail::VoxelTable::kEmpty) { ++i; continue; }
-    std::size_t end = i + 1;
-    while (end < n && (keys_[end] == key || keys_[end] == detail::VoxelTable::kEmpty)) ++end;
     std::int32_t slot = table_.find(key);
     if (slot < 0) {
       slot = static_cast<std::int32_t>(slots_.size());
       slots_.push_back(Accumulator{{0, 0, 0}, {0, 0, 0, 0, 0, 0}, Eigen::Vector3i(vx_[i], vy_[i], vz_[i]), 0});
       table_.insert(key, slot);
     }
-    add_run(slots_[static_cast<std::size_t>(slot)], cloud, i, end, key);
-    i = end;
+    i = add_run(slots_[static_cast<std::size_t>(slot)], cloud, i, key);
   }
 
   // Mean and covariance (divided by N, as the IRON reference) of every cell with enough points.

@@ -45,7 +45,7 @@ class NdtBuilder {
   };
   bool passes_filters(const Point& p, std::size_t i, std::uint64_t seed) const;
   void apply_filters(const Cloud& cloud, std::uint64_t seed);
-  void add_run(Accumulator& a, const Cloud& cloud, std::size_t begin, std::size_t end, std::int64_t key);
+  std::size_t add_run(Accumulator& a, const Cloud& cloud, std::size_t begin, std::int64_t key);
 
   NdtConfig config_;
   std::vector<int> vx_, vy_, vz_;         // voxel of every point of the current cloud (x = kSkipped: unused)

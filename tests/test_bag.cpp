@@ -338,6 +338,28 @@ TEST(Signature, EqualsDirectEvaluationAndSumsToOne) {
   }
 }
 
+TEST(Signature, PaperSizesMatchDirectEvaluationWordByWord) {
+  // K = 50 words (not a multiple of the 8 vector lanes: padded), 48 dimensions, 37 rows (not a
+  // multiple of the 4-row block), and distances that put the soft weights across many decades:
+  // every word's value against the double-precision evaluation with std::exp. The tolerance is
+  // the float distances' own: squared distances near 200 carry about 1e-4 of rounding, times
+  // gamma in the exponent.
+  const RowMatrixf codebook = gaussian_matrix(50, 48, 21) * 1.5f;
+  const RowMatrixf x = gaussian_matrix(37, 48, 22) * 1.5f;
+  for (double gamma : {0.01, 0.05, 0.2}) {
+    SignatureEncoder encoder(codebook, SignatureConfig{gamma});
+    const VectorXf s = encoder.encode(x);
+    const Eigen::VectorXd expected = test::reference_signature(x, codebook, gamma, /*stable=*/true);
+    ASSERT_EQ(s.size(), 50);
+    for (Eigen::Index k = 0; k < 50; ++k)
+      EXPECT_NEAR(s(k), expected(k), 2e-5 * expected(k) + 1e-9) << "gamma " << gamma << " word " << k;
+    // One row alone goes through the single-row path.
+    const VectorXf one = encoder.encode(x.middleRows(36, 1));
+    const Eigen::VectorXd one_expected = test::reference_signature(x.middleRows(36, 1), codebook, gamma, true);
+    EXPECT_LT((one.cast<double>() - one_expected).cwiseAbs().maxCoeff(), 1e-6);
+  }
+}
+
 TEST(Signature, DescriptorOnACodeWordWithLargeGamma) {
   RowMatrixf codebook(4, 2);
   codebook << 0, 0, 1, 0, 0, 1, 2, 2;

@@ -6,6 +6,8 @@
 #include "ironbag/bag/whitening.hpp"
 #include "ironbag/core/types.hpp"
 
+#include <vector>
+
 namespace ironbag {
 
 /// Computes signatures against a fixed code book. Keeps buffers; one instance per thread.
@@ -20,12 +22,15 @@ class SignatureEncoder {
   /// constructor chose.
   void encode(const RowMatrixf& descriptors, Eigen::Ref<VectorXf> signature);
   VectorXf encode(const RowMatrixf& descriptors);
-  int words() const { return static_cast<int>(offset_.size()); }
+  int words() const { return words_; }
  private:
+  void set_words(const RowMatrixf& projection, const VectorXf& offset);
   // Squared distance to word k, up to a per-descriptor constant: offset_k - 2 x . projection_k.
-  RowMatrixf projection_;  ///< input dimension x K
-  VectorXf offset_;        ///< K
+  // The word axis is padded to a multiple of 8 (zero columns, huge offsets) for the vector loops.
+  int words_;
   SignatureConfig config_;
-  RowMatrixf dist_;
+  RowMatrixf projection_;       ///< input dimension x padded K
+  VectorXf offset_;             ///< padded K
+  std::vector<float> scratch_;  ///< the running sum, then every descriptor's distances (padded K each)
 };
 }  // namespace ironbag

@@ -65,7 +65,26 @@ void voxel_keys(const int* __restrict vx, const int* __restrict vy, const int* _
   }
 }
 
+// Each point's offset from the corner of its voxel, in double (vectorised in the AVX2 version).
+// Unused points get meaningless offsets that nothing reads.
+IRONBAG_HOT_LOOP
+void corner_offsets(const float* __restrict xyz, const int* __restrict vx, const int* __restrict vy,
+                    const int* __restrict vz, std::size_t n, double cell, double* __restrict rx,
+                    double* __restrict ry, double* __restrict rz) {
+  for (std::size_t i = 0; i < n; ++i) {
+    rx[i] = static_cast<double>(xyz[3 * i]) - static_cast<double>(vx[i]) * cell;
+    ry[i] = static_cast<double>(xyz[3 * i + 1]) - static_cast<double>(vy[i]) * cell;
+    rz[i] = static_cast<double>(xyz[3 * i + 2]) - static_cast<double>(vz[i]) * cell;
+  }
+}
+
 }  // namespace
+
+void NdtBuilder::Moments::merge(const Moments& other) {
+  for (int k = 0; k < 3; ++k) sum[k] += other.sum[k];
+  for (int k = 0; k < 6; ++k) sq[k] += other.sq[k];
+  count += other.count;
+}
 
 NdtBuilder::NdtBuilder(NdtConfig config) : config_(config) {
   if (!(config_.cell_size_m > 0.0)) throw ConfigError("ndt.cell_size_m must be > 0");
@@ -92,36 +111,11 @@ void NdtBuilder::apply_filters(const Cloud& cloud, std::uint64_t seed) {
     if (vx_[i] != kSkipped && !passes_filters(cloud[i], i, seed)) vx_[i] = kSkipped;
 }
 
-// Adds the run of points starting at `begin` to its cell's accumulator and returns where the
-// run ends: the run is the points of voxel `key` from `begin` on, unused points in between
-// allowed. The cell's cap is respected (the first max_points_per_cell points in input order
-// count). The run's sums stay in registers: consecutive points of a depth image mostly share a
-// cell. Coordinates are taken relative to the cell's corner, so the moments stay small and the
-// covariance does not lose digits to cancellation far from the origin.
-std::size_t NdtBuilder::add_run(Accumulator& a, const Cloud& cloud, std::size_t begin, std::int64_t key) {
-  double sx = 0, sy = 0, sz = 0, xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
-  const Eigen::Vector3d corner = a.index.cast<double>() * config_.cell_size_m;
-  const int room = config_.max_points_per_cell - a.count;
-  int taken = 0;
-  std::size_t i = begin;
-  for (; i < keys_.size() && (keys_[i] == key || keys_[i] == detail::VoxelTable::kEmpty); ++i) {
-    if (keys_[i] != key || taken >= room) continue;
-    const double x = cloud[i].x() - corner.x(), y = cloud[i].y() - corner.y(), z = cloud[i].z() - corner.z();
-    sx += x, sy += y, sz += z;
-    xx += x * x, xy += x * y, xz += x * z, yy += y * y, yz += y * z, zz += z * z;
-    ++taken;
-  }
-  a.sum[0] += sx, a.sum[1] += sy, a.sum[2] += sz;
-  a.sq[0] += xx, a.sq[1] += xy, a.sq[2] += xz, a.sq[3] += yy, a.sq[4] += yz, a.sq[5] += zz;
-  a.count += taken;
-  return i;
-}
-
 void NdtBuilder::build(const Cloud& cloud, NdtMap& map, std::uint64_t seed) {
   const double inv_cell = 1.0 / config_.cell_size_m;
   map.cell_size_m = config_.cell_size_m;
   map.cells.clear();
-  slots_.clear();
+  index_.clear();
   const std::size_t n = cloud.size();
   if (n == 0) return;
 
@@ -139,30 +133,48 @@ void NdtBuilder::build(const Cloud& cloud, NdtMap& map, std::uint64_t seed) {
   keys_.resize(n);
   voxel_keys(vx_.data(), vy_.data(), vz_.data(), n, keys_.data());
 
-  // Runs of consecutive points in one voxel (unused points in between allowed): one table
-  // lookup per run. Slots are created in order of first point, the order of map.cells.
+  // Every used point's offset from its cell's corner: the moments stay small, and the covariance
+  // does not lose digits to cancellation far from the origin.
+  for (auto* v : {&rx_, &ry_, &rz_}) v->resize(n);
+  corner_offsets(cloud.data()->data(), vx_.data(), vy_.data(), vz_.data(), n, config_.cell_size_m, rx_.data(),
+                 ry_.data(), rz_.data());
+
+  // One table lookup per point (the first probe nearly always decides: the table is sparse), its
+  // moments added to its cell's. Slots are created in order of first point, the order of
+  // map.cells. Consecutive points of a depth image mostly share a cell, so even and odd points
+  // sum into two banks: a point's additions then do not wait for its predecessor's stores.
   table_.reset(n / kExpectedPointsPerCell);
-  std::size_t i = 0;
-  while (i < n) {
+  for (auto* bank : {&even_, &odd_}) bank->clear();
+  counts_.clear();
+  const int cap = config_.max_points_per_cell;  // the first `cap` points of a cell count
+  for (std::size_t i = 0; i < n; ++i) {
     const std::int64_t key = keys_[i];
-    if (key == detail::VoxelTable::kEmpty) { ++i; continue; }
+    if (key == detail::VoxelTable::kEmpty) continue;
     std::int32_t slot = table_.find(key);
     if (slot < 0) {
-      slot = static_cast<std::int32_t>(slots_.size());
-      slots_.push_back(Accumulator{{0, 0, 0}, {0, 0, 0, 0, 0, 0}, Eigen::Vector3i(vx_[i], vy_[i], vz_[i]), 0});
+      slot = static_cast<std::int32_t>(index_.size());
+      index_.emplace_back(vx_[i], vy_[i], vz_[i]);
+      even_.emplace_back();
+      odd_.emplace_back();
+      counts_.push_back(0);
       table_.insert(key, slot);
     }
-    i = add_run(slots_[static_cast<std::size_t>(slot)], cloud, i, key);
+    const auto s = static_cast<std::size_t>(slot);
+    if (counts_[s] >= cap) continue;
+    ++counts_[s];
+    ((i & 1) != 0 ? odd_ : even_)[s].add(rx_[i], ry_[i], rz_[i]);
   }
+  for (std::size_t c = 0; c < index_.size(); ++c) even_[c].merge(odd_[c]);
 
   // Mean and covariance (divided by N, as the IRON reference) of every cell with enough points.
-  map.cells.reserve(slots_.size());
-  for (const Accumulator& a : slots_) {
+  map.cells.reserve(index_.size());
+  for (std::size_t slot = 0; slot < index_.size(); ++slot) {
+    const Moments& a = even_[slot];
     if (a.count < config_.min_points_per_cell) continue;
     const double inv_n = 1.0 / a.count;
     NdtCell cell;
     const Eigen::Vector3d m = Eigen::Vector3d(a.sum[0], a.sum[1], a.sum[2]) * inv_n;  // from the corner
-    cell.mean = a.index.cast<double>() * config_.cell_size_m + m;
+    cell.mean = index_[slot].cast<double>() * config_.cell_size_m + m;
     Eigen::Matrix3d& c = cell.covariance;
     c(0, 0) = a.sq[0] * inv_n - m.x() * m.x();
     c(0, 1) = c(1, 0) = a.sq[1] * inv_n - m.x() * m.y();
@@ -170,7 +182,7 @@ void NdtBuilder::build(const Cloud& cloud, NdtMap& map, std::uint64_t seed) {
     c(1, 1) = a.sq[3] * inv_n - m.y() * m.y();
     c(1, 2) = c(2, 1) = a.sq[4] * inv_n - m.y() * m.z();
     c(2, 2) = a.sq[5] * inv_n - m.z() * m.z();
-    cell.index = a.index;
+    cell.index = index_[slot];
     cell.points = a.count;
     map.cells.push_back(cell);
   }

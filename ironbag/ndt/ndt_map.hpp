@@ -37,21 +37,29 @@ class NdtBuilder {
   const NdtConfig& config() const { return config_; }
 
  private:
-  struct Accumulator {
-    double sum[3];
-    double sq[6];  // xx xy xz yy yz zz
-    Eigen::Vector3i index;
-    int count;
+  // Point count and sums of one cell's point offsets from the cell's corner.
+  struct Moments {
+    double sum[3] = {0, 0, 0};
+    double sq[6] = {0, 0, 0, 0, 0, 0};  // xx xy xz yy yz zz
+    int count = 0;
+    void add(double x, double y, double z) {
+      sum[0] += x, sum[1] += y, sum[2] += z;
+      sq[0] += x * x, sq[1] += x * y, sq[2] += x * z, sq[3] += y * y, sq[4] += y * z, sq[5] += z * z;
+      ++count;
+    }
+    void merge(const Moments& other);
   };
   bool passes_filters(const Point& p, std::size_t i, std::uint64_t seed) const;
   void apply_filters(const Cloud& cloud, std::uint64_t seed);
-  std::size_t add_run(Accumulator& a, const Cloud& cloud, std::size_t begin, std::int64_t key);
 
   NdtConfig config_;
   std::vector<int> vx_, vy_, vz_;         // voxel of every point of the current cloud (x = kSkipped: unused)
   std::vector<std::int64_t> keys_;        // packed voxel key of every point (VoxelTable::kEmpty: unused)
+  std::vector<double> rx_, ry_, rz_;      // every point's offset from its voxel's corner
   detail::VoxelTable table_;              // voxel key -> slot
-  std::vector<Accumulator> slots_;
+  std::vector<Eigen::Vector3i> index_;    // voxel of every slot, in order of first point
+  std::vector<Moments> even_, odd_;       // moments of every slot: even and odd points; then all
+  std::vector<int> counts_;               // points counted per slot (at most max_points_per_cell)
 };
 
 }  // namespace ironbag

@@ -20,6 +20,7 @@ class VoxelTable {
     while (capacity < 2 * expected && capacity < kMaxInitialCapacity) capacity *= 2;
     keys_.assign(capacity, kEmpty);
     slots_.resize(capacity);
+    shift_ = shift_for(capacity);
     size_ = 0;
   }
 
@@ -45,9 +46,15 @@ class VoxelTable {
   static constexpr std::size_t kMaxInitialCapacity = std::size_t{1} << 20;
 
   std::size_t mask() const { return keys_.size() - 1; }
-  // Fibonacci hashing: the key's bits mixed by a multiply, the top bits index the table.
+  // Fibonacci hashing: the key's bits mixed by a multiply, the top bits index the table. (Only the
+  // top bits depend on every bit of the key: x sits in the key's bits 42-62.)
   std::size_t home(std::int64_t key) const {
-    return static_cast<std::size_t>((static_cast<std::uint64_t>(key) * 0x9E3779B97F4A7C15ULL) >> 32) & mask();
+    return static_cast<std::size_t>((static_cast<std::uint64_t>(key) * 0x9E3779B97F4A7C15ULL) >> shift_);
+  }
+  static int shift_for(std::size_t capacity) {
+    int bits = 0;
+    while ((std::size_t{1} << bits) < capacity) ++bits;
+    return 64 - bits;
   }
   void place(std::int64_t key, std::int32_t slot) {
     std::size_t i = home(key);
@@ -60,12 +67,14 @@ class VoxelTable {
     std::vector<std::int32_t> slots(keys.size());
     keys.swap(keys_);
     slots.swap(slots_);
+    shift_ = shift_for(keys_.size());
     for (std::size_t i = 0; i < keys.size(); ++i)
       if (keys[i] != kEmpty) place(keys[i], slots[i]);
   }
 
   std::vector<std::int64_t> keys_;
   std::vector<std::int32_t> slots_;
+  int shift_ = 63;
   std::size_t size_ = 0;
 };
 

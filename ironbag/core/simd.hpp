@@ -11,7 +11,12 @@
 // -ffp-contract=off (cmake/ironbagWarnings.cmake), so no multiply-add is fused in one version and
 // not in the other, and the hot loops use no reductions whose order could change.
 #if defined(__GNUC__) && defined(__x86_64__) && defined(__ELF__) && !defined(IRONBAG_NO_DISPATCH)
+#define IRONBAG_HAVE_DISPATCH 1
 #define IRONBAG_HOT_LOOP __attribute__((target_clones("arch=x86-64-v3", "default")))
 #else
+#define IRONBAG_HAVE_DISPATCH 0
 #define IRONBAG_HOT_LOOP
 #endif
+// Where a loop needs intrinsics, IRONBAG_HAVE_DISPATCH guards a pair of functions of one name,
+// __attribute__((target("avx2"))) and __attribute__((target("default"))), which the loader
+// chooses between in the same way.

@@ -2,12 +2,17 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
 
 #include "ironbag/core/error.hpp"
 #include "ironbag/core/simd.hpp"
+
+#if IRONBAG_HAVE_DISPATCH
+#include <immintrin.h>
+#endif
 
 namespace ironbag {
 
@@ -174,6 +179,62 @@ struct Binning {
   }
 }
 
+// The positions k < len with 0 < d_sq[k] <= r_sq, in order, into near[0..count); returns count.
+// About a third of the candidates of the 27 buckets lie beyond r. The scalar version is
+// branch-free; the AVX2 version compacts eight positions at a time with a permutation looked up
+// by their mask (this needs intrinsics, so it is a function of its own per instruction set,
+// chosen at load time like IRONBAG_HOT_LOOP). `near` has room for len + 8 entries.
+[[gnu::always_inline]] inline std::size_t compact_within_scalar(const float* __restrict d_sq, std::size_t begin,
+                                                                std::size_t len, float r_sq,
+                                                                int* __restrict near, std::size_t count) {
+  for (std::size_t k = begin; k < len; ++k) {
+    near[count] = static_cast<int>(k);
+    count += (d_sq[k] <= r_sq && d_sq[k] > 0.0f) ? 1 : 0;
+  }
+  return count;
+}
+
+#if IRONBAG_HAVE_DISPATCH
+// For each 8-bit mask, the positions of its set bits packed from the low byte up.
+constexpr std::array<std::uint64_t, 256> compaction_table() {
+  std::array<std::uint64_t, 256> table{};
+  for (unsigned mask = 0; mask < 256; ++mask) {
+    std::uint64_t packed = 0;
+    int out = 0;
+    for (unsigned bit = 0; bit < 8; ++bit)
+      if ((mask >> bit) & 1U) packed |= std::uint64_t{bit} << (8 * out++);
+    table[mask] = packed;
+  }
+  return table;
+}
+constexpr std::array<std::uint64_t, 256> kCompaction = compaction_table();
+
+__attribute__((target("default"))) std::size_t compact_within(const float* __restrict d_sq, std::size_t len,
+                                                               float r_sq, int* __restrict near) {
+  return compact_within_scalar(d_sq, 0, len, r_sq, near, 0);
+}
+
+__attribute__((target("avx2"))) std::size_t compact_within(const float* __restrict d_sq, std::size_t len,
+                                                            float r_sq, int* __restrict near) {
+  const __m256 limit = _mm256_set1_ps(r_sq), zero = _mm256_setzero_ps();
+  std::size_t count = 0, k = 0;
+  for (; k + 8 <= len; k += 8) {
+    const __m256 d = _mm256_loadu_ps(d_sq + k);
+    const __m256 in = _mm256_and_ps(_mm256_cmp_ps(d, limit, _CMP_LE_OQ), _mm256_cmp_ps(d, zero, _CMP_GT_OQ));
+    const auto mask = static_cast<unsigned>(_mm256_movemask_ps(in));
+    const __m256i offsets = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(static_cast<long long>(kCompaction[mask])));
+    const __m256i positions = _mm256_add_epi32(offsets, _mm256_set1_epi32(static_cast<int>(k)));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(near + count), positions);
+    count += static_cast<std::size_t>(__builtin_popcount(mask));
+  }
+  return compact_within_scalar(d_sq, k, len, r_sq, near, count);
+}
+#else
+std::size_t compact_within(const float* __restrict d_sq, std::size_t len, float r_sq, int* __restrict near) {
+  return compact_within_scalar(d_sq, 0, len, r_sq, near, 0);
+}
+#endif
+
 // method.md §2 for a run of pairs: squared distance bin (linear in |mu_i - mu_j|^2), and the
 // folded angles between the normals (a1) and between each normal and the line joining the
 // means (a2 seen from i and from j), binned by cosine so no acos is needed. The loops are
@@ -185,16 +246,7 @@ std::size_t pair_codes(const Query& q, const Run& run, const Binning& bin, const
   pair_geometry(run.x, run.y, run.z, run.nx, run.ny, run.nz, run.len, q, bin.dist_scale, bin.distance_bins - 1,
                 bin.angle_bins, out.d_sq, out.c1, out.c2i, out.c2j, out.code1, out.code2i, out.code2j);
   angle_bins(out.c1, out.c2i, out.c2j, run.len, bin.cos_edges, bin.angle_bins - 1, out.code1, out.code2i, out.code2j);
-  // Branch-free compaction: roughly half the candidates of the 27 buckets lie beyond r.
-  const float r_sq = bin.r_sq;
-  const float* __restrict d_sq = out.d_sq;
-  int* __restrict near = out.near;
-  std::size_t count = 0;
-  for (std::size_t k = 0; k < run.len; ++k) {
-    near[count] = static_cast<int>(k);
-    count += (d_sq[k] <= r_sq && d_sq[k] > 0.0f) ? 1 : 0;
-  }
-  return count;
+  return compact_within(out.d_sq, run.len, bin.r_sq, out.near);
 }
 
 }  // namespace
@@ -215,7 +267,8 @@ void IronExtractor::accumulate_pairs() {
   local2_.resize(kLanes * DA);
   if (d_sq_.size() < n) {  // a run never holds more than all surfels
     for (auto* v : {&d_sq_, &c1_, &c2i_, &c2j_}) v->resize(n);
-    for (auto* v : {&code1_, &code2i_, &code2j_, &near_}) v->resize(n);
+    for (auto* v : {&code1_, &code2i_, &code2j_}) v->resize(n);
+    near_.resize(n + 8);  // compact_within stores eight positions at a time
   }
   const Codes codes{d_sq_.data(), c1_.data(), c2i_.data(), c2j_.data(),
                     code1_.data(), code2i_.data(), code2j_.data(), near_.data()};

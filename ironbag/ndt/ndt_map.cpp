@@ -14,7 +14,7 @@ namespace ironbag {
 namespace {
 
 // Sizing the voxel table: a cell of a depth image holds about this many points or more.
-constexpr std::size_t kExpectedPointsPerCell = 8;
+constexpr std::size_t kExpectedPointsPerCell = 16;
 // Voxel coordinates are packed into 21 bits each for the voxel table's key.
 constexpr std::int64_t kKeyBits = 21;
 constexpr std::int64_t kKeyOffset = std::int64_t{1} << (kKeyBits - 1);

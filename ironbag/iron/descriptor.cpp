@@ -28,14 +28,25 @@ constexpr std::size_t kLanes = 4;  // interleaved local histograms of the curren
 
 }  // namespace
 
+// Eigen gives the eigenvalues (closed form); the normal is then the null vector of
+// C - l0 I, the largest cross product of two of its rows. Eigen's own eigenvectors cost as much
+// again, for all three; only cells that pass the filter need one, and for those l0 is well
+// apart from l1 (l0 / l1 <= max_planarity_ratio < 1), so the cross product is well conditioned.
 bool cell_normal(const Eigen::Matrix3d& covariance, const IronConfig& config, Eigen::Vector3d& normal) {
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
-  solver.computeDirect(covariance);
+  solver.computeDirect(covariance, Eigen::EigenvaluesOnly);
   const Eigen::Vector3d l = solver.eigenvalues().cwiseMax(0.0);  // ascending: l0 <= l1 <= l2
   if (!(l(2) > 0.0) || !(l(1) > 0.0)) return false;
   if (l(0) / l(1) > config.max_planarity_ratio) return false;   // nearly spherical
   if (l(1) / l(2) < config.min_linearity_ratio) return false;   // needle-like
-  normal = solver.eigenvectors().col(0);
+  const Eigen::Matrix3d m = covariance - solver.eigenvalues()(0) * Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d c01 = m.row(0).cross(m.row(1)), c02 = m.row(0).cross(m.row(2)),
+                        c12 = m.row(1).cross(m.row(2));
+  const double n01 = c01.squaredNorm(), n02 = c02.squaredNorm(), n12 = c12.squaredNorm();
+  const Eigen::Vector3d& best = n01 >= n02 ? (n01 >= n12 ? c01 : c12) : (n02 >= n12 ? c02 : c12);
+  const double norm_sq = std::max({n01, n02, n12});
+  if (!(norm_sq > 0.0)) return false;
+  normal = best / std::sqrt(norm_sq);
   return normal.allFinite();
 }
 
@@ -290,23 +301,45 @@ void IronExtractor::accumulate_pairs() {
         const std::size_t near = pair_codes(q, run, binning, codes);
         // j's rows differ from pair to pair; i's row is the same for the whole run, so its counts
         // go to kLanes interleaved copies, which breaks the store-to-load dependency chain.
-        std::int32_t* h1 = hist1_.data() + begin * DA;
-        std::int32_t* h2 = hist2_.data() + begin * DA;
-        for (std::size_t t = 0; t < near; ++t) {
-          const auto k = static_cast<std::size_t>(near_[t]);
-          std::int32_t* lane1 = &local1_[(t % kLanes) * DA];
-          std::int32_t* lane2 = &local2_[(t % kLanes) * DA];
-          ++lane1[code1_[k]];
-          ++lane2[code2i_[k]];
-          ++h1[k * DA + code1_[k]];
-          ++h2[k * DA + code2j_[k]];
-        }
+        count_pairs(near, hist1_.data() + begin * DA, hist2_.data() + begin * DA);
       }
     for (std::size_t lane = 0; lane < kLanes; ++lane)
       for (int b = 0; b < DA; ++b) {
         hist1_[i * DA + b] += local1_[lane * DA + b];
         hist2_[i * DA + b] += local2_[lane * DA + b];
       }
+  }
+}
+
+// The four histogram increments of the `near` pairs of one run (their positions in near_, their
+// bins in code1_, code2i_, code2j_): j's rows (h1, h2 point at the run's first row) and surfel
+// i's kLanes interleaved local copies, pair t going to copy t % kLanes. Unrolled by kLanes so
+// each copy is a fixed pointer.
+void IronExtractor::count_pairs(std::size_t near, std::int32_t* h1, std::int32_t* h2) {
+  const int DA = config_.distance_bins * config_.angle_bins;
+  const int* __restrict pos = near_.data();
+  const int *__restrict c1 = code1_.data(), *__restrict c2i = code2i_.data(), *__restrict c2j = code2j_.data();
+  std::int32_t* lanes1[kLanes];
+  std::int32_t* lanes2[kLanes];
+  for (std::size_t lane = 0; lane < kLanes; ++lane) {
+    lanes1[lane] = local1_.data() + lane * static_cast<std::size_t>(DA);
+    lanes2[lane] = local2_.data() + lane * static_cast<std::size_t>(DA);
+  }
+  std::size_t t = 0;
+  for (; t + kLanes <= near; t += kLanes)
+    for (std::size_t lane = 0; lane < kLanes; ++lane) {
+      const int k = pos[t + lane];
+      ++lanes1[lane][c1[k]];
+      ++lanes2[lane][c2i[k]];
+      ++h1[k * DA + c1[k]];
+      ++h2[k * DA + c2j[k]];
+    }
+  for (; t < near; ++t) {
+    const int k = pos[t];
+    ++lanes1[0][c1[k]];
+    ++lanes2[0][c2i[k]];
+    ++h1[k * DA + c1[k]];
+    ++h2[k * DA + c2j[k]];
   }
 }
 

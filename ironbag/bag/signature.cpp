@@ -86,9 +86,10 @@ void add_soft_assignments(const float* __restrict x, std::size_t rows, std::size
                           const float* __restrict projection, const float* __restrict offset, int words, int kp,
                           float gamma, float* __restrict d, float* __restrict sum) {
   const auto k_end = static_cast<std::size_t>(kp);
-  constexpr std::size_t kBlock = 4;
+  // Eight rows at a time: eight independent sums hide the latency of the additions.
   std::size_t r = 0;
-  for (; r + kBlock <= rows; r += kBlock) distance_rows<kBlock>(x + r * dim, dim, projection, offset, k_end, d + r * k_end);
+  for (; r + 8 <= rows; r += 8) distance_rows<8>(x + r * dim, dim, projection, offset, k_end, d + r * k_end);
+  for (; r + 4 <= rows; r += 4) distance_rows<4>(x + r * dim, dim, projection, offset, k_end, d + r * k_end);
   for (; r < rows; ++r) distance_rows<1>(x + r * dim, dim, projection, offset, k_end, d + r * k_end);
   for (r = 0; r < rows; ++r) {
     float* __restrict dr = d + r * k_end;

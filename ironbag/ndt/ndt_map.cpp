@@ -55,23 +55,16 @@ std::size_t voxelise(const float* __restrict xyz, std::size_t n, double inv_cell
   return skipped;
 }
 
-// Packed key of every used point's voxel; kEmpty for the others. Vectorised in the AVX2 version.
+// Packed key of every used point's voxel (kEmpty for the others) and every point's offset from
+// the corner of its voxel, in double (unused points get offsets that nothing reads). One pass,
+// vectorised in the AVX2 version.
 IRONBAG_HOT_LOOP
-void voxel_keys(const int* __restrict vx, const int* __restrict vy, const int* __restrict vz, std::size_t n,
-                std::int64_t* __restrict key) {
+void keys_and_offsets(const float* __restrict xyz, const int* __restrict vx, const int* __restrict vy,
+                      const int* __restrict vz, std::size_t n, double cell, std::int64_t* __restrict key,
+                      double* __restrict rx, double* __restrict ry, double* __restrict rz) {
   for (std::size_t i = 0; i < n; ++i) {
     const std::int64_t k = ((vx[i] + kKeyOffset) << (2 * kKeyBits)) | ((vy[i] + kKeyOffset) << kKeyBits) | (vz[i] + kKeyOffset);
     key[i] = vx[i] == kSkipped ? detail::VoxelTable::kEmpty : k;
-  }
-}
-
-// Each point's offset from the corner of its voxel, in double (vectorised in the AVX2 version).
-// Unused points get meaningless offsets that nothing reads.
-IRONBAG_HOT_LOOP
-void corner_offsets(const float* __restrict xyz, const int* __restrict vx, const int* __restrict vy,
-                    const int* __restrict vz, std::size_t n, double cell, double* __restrict rx,
-                    double* __restrict ry, double* __restrict rz) {
-  for (std::size_t i = 0; i < n; ++i) {
     rx[i] = static_cast<double>(xyz[3 * i]) - static_cast<double>(vx[i]) * cell;
     ry[i] = static_cast<double>(xyz[3 * i + 1]) - static_cast<double>(vy[i]) * cell;
     rz[i] = static_cast<double>(xyz[3 * i + 2]) - static_cast<double>(vz[i]) * cell;
@@ -130,14 +123,12 @@ void NdtBuilder::build(const Cloud& cloud, NdtMap& map, std::uint64_t seed) {
         throw InputError("point " + std::to_string(i) + " lies too far from the origin for the NDT grid");
   }
   apply_filters(cloud, seed);
+  // Keys, and every used point's offset from its cell's corner: the moments stay small, and the
+  // covariance does not lose digits to cancellation far from the origin.
   keys_.resize(n);
-  voxel_keys(vx_.data(), vy_.data(), vz_.data(), n, keys_.data());
-
-  // Every used point's offset from its cell's corner: the moments stay small, and the covariance
-  // does not lose digits to cancellation far from the origin.
   for (auto* v : {&rx_, &ry_, &rz_}) v->resize(n);
-  corner_offsets(cloud.data()->data(), vx_.data(), vy_.data(), vz_.data(), n, config_.cell_size_m, rx_.data(),
-                 ry_.data(), rz_.data());
+  keys_and_offsets(cloud.data()->data(), vx_.data(), vy_.data(), vz_.data(), n, config_.cell_size_m, keys_.data(),
+                   rx_.data(), ry_.data(), rz_.data());
 
   // One table lookup per point (the first probe nearly always decides: the table is sparse), its
   // moments added to its cell's. Slots are created in order of first point, the order of

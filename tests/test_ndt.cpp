@@ -290,10 +290,10 @@ TEST(NdtMap, FarApartClustersGiveTheCellsOfEachClusterAlone) {
     const auto it = dense.find(key_of(c));
     ASSERT_NE(it, dense.end());
     EXPECT_EQ(c.points, it->second->points);
-    // Each cell sums the same points in the same (input) order; only the grouping into runs of
-    // consecutive points differs (interleaved input gives runs of one), so values agree to
-    // rounding: moments are taken from the cell corner, so even 200 m from the origin the
-    // covariance keeps about 14 digits.
+    // Each cell sums the same points in the same (input) order; only their split into the
+    // builder's even and odd banks differs (interleaving moves points between positions), so
+    // values agree to rounding: moments are taken from the cell corner, so even 200 m from the
+    // origin the covariance keeps about 14 digits.
     EXPECT_TRUE(c.mean.isApprox(it->second->mean, 1e-14));
     EXPECT_TRUE(c.covariance.isApprox(it->second->covariance, 1e-12));
   }

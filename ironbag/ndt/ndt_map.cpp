@@ -18,8 +18,6 @@ constexpr std::size_t kExpectedPointsPerCell = 16;
 // Voxel coordinates are packed into 21 bits each for the voxel table's key.
 constexpr std::int64_t kKeyBits = 21;
 constexpr std::int64_t kKeyOffset = std::int64_t{1} << (kKeyBits - 1);
-// Marks a point that is not used (non-finite, out of range, not drawn) in the voxel buffer.
-constexpr int kSkipped = std::numeric_limits<int>::min();
 
 // floor() without a libm call (baseline x86-64 has no SSE4.1 round instruction): truncate,
 // then step down for negative non-integers. Exact for |v| < 2^31.
@@ -28,47 +26,37 @@ inline int floor_int(double v) {
   return t - (v < static_cast<double>(t) ? 1 : 0);
 }
 
-// method.md §1: voxel = floor(coordinate / c) of every point. A point with a coordinate that is
-// not finite or not below `limit` in magnitude (its voxel would not fit the table's key) gets
-// kSkipped; returns how many. Two loops, each of a shape GCC vectorises (in the AVX2 version of
-// IRONBAG_HOT_LOOP): selects and floors in double, then the mask in float.
+// method.md §1: voxel = floor(coordinate / c) of every point, with the point's offset from the
+// voxel's corner (in double) and the voxel's packed key. A point with a coordinate that is not
+// finite or not below `limit` in magnitude (its voxel would not fit the key) gets key kEmpty
+// (its voxel and offsets are meaningless and never read); returns how many. Two loops, each
+// of a shape GCC vectorises (in the AVX2 version of IRONBAG_HOT_LOOP): floors and offsets in
+// double, then the mask in float and the keys.
 IRONBAG_HOT_LOOP
-std::size_t voxelise(const float* __restrict xyz, std::size_t n, double inv_cell, float limit, int* __restrict vx,
-                     int* __restrict vy, int* __restrict vz) {
-  const double bound = limit;
+std::size_t voxelise(const float* __restrict xyz, std::size_t n, double cell, float limit, int* __restrict vx,
+                     int* __restrict vy, int* __restrict vz, double* __restrict rx, double* __restrict ry,
+                     double* __restrict rz, std::int64_t* __restrict key) {
+  const double bound = limit, inv_cell = 1.0 / cell;
   for (std::size_t i = 0; i < n; ++i) {
     const double x = xyz[3 * i], y = xyz[3 * i + 1], z = xyz[3 * i + 2];
     // |v| < bound is false for NaN and infinities, so the floors never see them.
     const double xs = std::abs(x) < bound ? x : 0.0, ys = std::abs(y) < bound ? y : 0.0,
                  zs = std::abs(z) < bound ? z : 0.0;
-    vx[i] = floor_int(xs * inv_cell);
-    vy[i] = floor_int(ys * inv_cell);
-    vz[i] = floor_int(zs * inv_cell);
+    const int ix = floor_int(xs * inv_cell), iy = floor_int(ys * inv_cell), iz = floor_int(zs * inv_cell);
+    vx[i] = ix, vy[i] = iy, vz[i] = iz;
+    rx[i] = xs - static_cast<double>(ix) * cell;
+    ry[i] = ys - static_cast<double>(iy) * cell;
+    rz[i] = zs - static_cast<double>(iz) * cell;
   }
   std::size_t skipped = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const float x = xyz[3 * i], y = xyz[3 * i + 1], z = xyz[3 * i + 2];
     const bool use = (std::abs(x) < limit) & (std::abs(y) < limit) & (std::abs(z) < limit);
-    vx[i] = use ? vx[i] : kSkipped;
+    const std::int64_t k = ((vx[i] + kKeyOffset) << (2 * kKeyBits)) | ((vy[i] + kKeyOffset) << kKeyBits) | (vz[i] + kKeyOffset);
+    key[i] = use ? k : detail::VoxelTable::kEmpty;
     skipped += use ? 0 : 1;
   }
   return skipped;
-}
-
-// Packed key of every used point's voxel (kEmpty for the others) and every point's offset from
-// the corner of its voxel, in double (unused points get offsets that nothing reads). One pass,
-// vectorised in the AVX2 version.
-IRONBAG_HOT_LOOP
-void keys_and_offsets(const float* __restrict xyz, const int* __restrict vx, const int* __restrict vy,
-                      const int* __restrict vz, std::size_t n, double cell, std::int64_t* __restrict key,
-                      double* __restrict rx, double* __restrict ry, double* __restrict rz) {
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::int64_t k = ((vx[i] + kKeyOffset) << (2 * kKeyBits)) | ((vy[i] + kKeyOffset) << kKeyBits) | (vz[i] + kKeyOffset);
-    key[i] = vx[i] == kSkipped ? detail::VoxelTable::kEmpty : k;
-    rx[i] = static_cast<double>(xyz[3 * i]) - static_cast<double>(vx[i]) * cell;
-    ry[i] = static_cast<double>(xyz[3 * i + 1]) - static_cast<double>(vy[i]) * cell;
-    rz[i] = static_cast<double>(xyz[3 * i + 2]) - static_cast<double>(vz[i]) * cell;
-  }
 }
 
 }  // namespace
@@ -76,7 +64,6 @@ void keys_and_offsets(const float* __restrict xyz, const int* __restrict vx, con
 void NdtBuilder::Moments::merge(const Moments& other) {
   for (int k = 0; k < 3; ++k) sum[k] += other.sum[k];
   for (int k = 0; k < 6; ++k) sq[k] += other.sq[k];
-  count += other.count;
 }
 
 NdtBuilder::NdtBuilder(NdtConfig config) : config_(config) {
@@ -101,34 +88,32 @@ bool NdtBuilder::passes_filters(const Point& p, std::size_t i, std::uint64_t see
 void NdtBuilder::apply_filters(const Cloud& cloud, std::uint64_t seed) {
   if (config_.max_range_m <= 0.0 && config_.subsample_fraction >= 1.0) return;
   for (std::size_t i = 0; i < cloud.size(); ++i)
-    if (vx_[i] != kSkipped && !passes_filters(cloud[i], i, seed)) vx_[i] = kSkipped;
+    if (keys_[i] != detail::VoxelTable::kEmpty && !passes_filters(cloud[i], i, seed)) keys_[i] = detail::VoxelTable::kEmpty;
 }
 
 void NdtBuilder::build(const Cloud& cloud, NdtMap& map, std::uint64_t seed) {
-  const double inv_cell = 1.0 / config_.cell_size_m;
   map.cell_size_m = config_.cell_size_m;
   map.cells.clear();
   index_.clear();
   const std::size_t n = cloud.size();
   if (n == 0) return;
 
-  // Voxels (method.md §1: index = floor(x / c)), then the optional filters.
+  // Voxels (method.md §1: index = floor(x / c)), offsets from the cells' corners (so the moments
+  // stay small and the covariance does not lose digits to cancellation far from the origin) and
+  // keys; then the optional filters.
   for (auto* v : {&vx_, &vy_, &vz_}) v->resize(n);
+  for (auto* v : {&rx_, &ry_, &rz_}) v->resize(n);
+  keys_.resize(n);
   // Two cells of margin below the key range, so float rounding of the limit cannot matter.
   const auto limit = static_cast<float>(static_cast<double>(kKeyOffset - 2) * config_.cell_size_m);
-  if (voxelise(cloud.data()->data(), n, inv_cell, limit, vx_.data(), vy_.data(), vz_.data()) > 0) {
+  if (voxelise(cloud.data()->data(), n, config_.cell_size_m, limit, vx_.data(), vy_.data(), vz_.data(), rx_.data(),
+               ry_.data(), rz_.data(), keys_.data()) > 0) {
     // Non-finite points are skipped (method.md §1); a finite one beyond the limit is an error.
     for (std::size_t i = 0; i < n; ++i)
       if (cloud[i].allFinite() && cloud[i].cwiseAbs().maxCoeff() >= limit && passes_filters(cloud[i], i, seed))
         throw InputError("point " + std::to_string(i) + " lies too far from the origin for the NDT grid");
   }
   apply_filters(cloud, seed);
-  // Keys, and every used point's offset from its cell's corner: the moments stay small, and the
-  // covariance does not lose digits to cancellation far from the origin.
-  keys_.resize(n);
-  for (auto* v : {&rx_, &ry_, &rz_}) v->resize(n);
-  keys_and_offsets(cloud.data()->data(), vx_.data(), vy_.data(), vz_.data(), n, config_.cell_size_m, keys_.data(),
-                   rx_.data(), ry_.data(), rz_.data());
 
   // One table lookup per point (the first probe nearly always decides: the table is sparse), its
   // moments added to its cell's. Slots are created in order of first point, the order of
@@ -161,8 +146,9 @@ void NdtBuilder::build(const Cloud& cloud, NdtMap& map, std::uint64_t seed) {
   map.cells.reserve(index_.size());
   for (std::size_t slot = 0; slot < index_.size(); ++slot) {
     const Moments& a = even_[slot];
-    if (a.count < config_.min_points_per_cell) continue;
-    const double inv_n = 1.0 / a.count;
+    const int count = counts_[slot];
+    if (count < config_.min_points_per_cell) continue;
+    const double inv_n = 1.0 / count;
     NdtCell cell;
     const Eigen::Vector3d m = Eigen::Vector3d(a.sum[0], a.sum[1], a.sum[2]) * inv_n;  // from the corner
     cell.mean = index_[slot].cast<double>() * config_.cell_size_m + m;
@@ -174,7 +160,7 @@ void NdtBuilder::build(const Cloud& cloud, NdtMap& map, std::uint64_t seed) {
     c(1, 2) = c(2, 1) = a.sq[4] * inv_n - m.y() * m.z();
     c(2, 2) = a.sq[5] * inv_n - m.z() * m.z();
     cell.index = index_[slot];
-    cell.points = a.count;
+    cell.points = count;
     map.cells.push_back(cell);
   }
 }

@@ -37,15 +37,13 @@ class NdtBuilder {
   const NdtConfig& config() const { return config_; }
 
  private:
-  // Point count and sums of one cell's point offsets from the cell's corner.
+  // Sums of one cell's point offsets from the cell's corner (the count is kept apart, in counts_).
   struct Moments {
     double sum[3] = {0, 0, 0};
     double sq[6] = {0, 0, 0, 0, 0, 0};  // xx xy xz yy yz zz
-    int count = 0;
     void add(double x, double y, double z) {
       sum[0] += x, sum[1] += y, sum[2] += z;
       sq[0] += x * x, sq[1] += x * y, sq[2] += x * z, sq[3] += y * y, sq[4] += y * z, sq[5] += z * z;
-      ++count;
     }
     void merge(const Moments& other);
   };
@@ -53,7 +51,7 @@ class NdtBuilder {
   void apply_filters(const Cloud& cloud, std::uint64_t seed);
 
   NdtConfig config_;
-  std::vector<int> vx_, vy_, vz_;         // voxel of every point of the current cloud (x = kSkipped: unused)
+  std::vector<int> vx_, vy_, vz_;         // voxel of every point of the current cloud (used points only)
   std::vector<std::int64_t> keys_;        // packed voxel key of every point (VoxelTable::kEmpty: unused)
   std::vector<double> rx_, ry_, rz_;      // every point's offset from its voxel's corner
   detail::VoxelTable table_;              // voxel key -> slot

@@ -367,3 +367,21 @@ TEST(VoxelTable, FindsEveryKeyAfterGrowingAndNoOther) {
   EXPECT_EQ(table.size(), 0u);
   EXPECT_EQ(table.find(key(1)), -1);
 }
+
+TEST(VoxelTable, ResetToTheSameCapacityForgetsEveryKey) {
+  // The second reset keeps the capacity and empties only the used entries: nothing of the first
+  // fill may remain, including keys that collided and were placed away from their home.
+  ironbag::detail::VoxelTable table;
+  auto key = [](int i, int round) { return std::int64_t{i} * 2097152 + round; };  // x-like stride
+  for (int round = 0; round < 3; ++round) {
+    table.reset(400);  // the same capacity every round; 400 keys do not make it grow
+    for (int i = 0; i < 400; ++i) {
+      ASSERT_EQ(table.find(key(i, round)), -1) << "round " << round;
+      if (round > 0) {
+        ASSERT_EQ(table.find(key(i, round - 1)), -1) << "round " << round;
+      }
+      table.insert(key(i, round), i);
+    }
+    for (int i = 0; i < 400; ++i) ASSERT_EQ(table.find(key(i, round)), i);
+  }
+}

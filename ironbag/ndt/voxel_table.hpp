@@ -14,13 +14,19 @@ class VoxelTable {
  public:
   static constexpr std::int64_t kEmpty = -1;  ///< packed voxel keys are never negative
 
-  /// Empties the table, with room for about `expected` keys before it grows.
+  /// Empties the table, with room for about `expected` keys before it grows. A table of the
+  /// same capacity as before is emptied entry by entry (only the used ones), not rewritten.
   void reset(std::size_t expected) {
     std::size_t capacity = kMinCapacity;
     while (capacity < 2 * expected && capacity < kMaxInitialCapacity) capacity *= 2;
-    keys_.assign(capacity, kEmpty);
-    slots_.resize(capacity);
-    shift_ = shift_for(capacity);
+    if (capacity == keys_.size()) {
+      for (std::uint32_t i : used_) keys_[i] = kEmpty;
+    } else {
+      keys_.assign(capacity, kEmpty);
+      slots_.resize(capacity);
+      shift_ = shift_for(capacity);
+    }
+    used_.clear();
     size_ = 0;
   }
 
@@ -61,6 +67,7 @@ class VoxelTable {
     while (keys_[i] != kEmpty) i = (i + 1) & mask();
     keys_[i] = key;
     slots_[i] = slot;
+    used_.push_back(static_cast<std::uint32_t>(i));
   }
   void grow() {
     std::vector<std::int64_t> keys(keys_.size() * 2, kEmpty);
@@ -68,12 +75,14 @@ class VoxelTable {
     keys.swap(keys_);
     slots.swap(slots_);
     shift_ = shift_for(keys_.size());
+    used_.clear();
     for (std::size_t i = 0; i < keys.size(); ++i)
       if (keys[i] != kEmpty) place(keys[i], slots[i]);
   }
 
   std::vector<std::int64_t> keys_;
   std::vector<std::int32_t> slots_;
+  std::vector<std::uint32_t> used_;  // positions of the stored keys, to empty them again
   int shift_ = 63;
   std::size_t size_ = 0;
 };

@@ -134,11 +134,14 @@ struct Run {
 struct Query {
   float x, y, z, nx, ny, nz;
 };
-// Per-pair output of pair_codes(): histogram bins d * A + a of both angles, and the run
-// positions of the pairs within r, compacted to the front.
+// Per-pair output of pair_codes(): histogram bins d * A + a of both angles for every candidate,
+// then, compacted to the front for the pairs within r only, the bins of surfel i's histograms
+// (lane1: a1, lane2: a2 seen from i) and the entries of j's rows relative to the run's first row
+// (row1 = k * D * A + a1 bin, row2 = k * D * A + a2 bin seen from j, k the run position).
 struct Codes {
   float *d_sq, *c1, *c2i, *c2j;
-  int *code1, *code2i, *code2j, *near;
+  int *code1, *code2i, *code2j;
+  int *lane1, *lane2, *row1, *row2;
 };
 struct Binning {
   int distance_bins, angle_bins;
@@ -146,12 +149,6 @@ struct Binning {
   const float* cos_edges;  // angle_bins - 1 descending cosines of the angle bin edges
 };
 
-// method.md §2 for a run of pairs: squared distance bin (linear in |mu_i - mu_j|^2), and the
-// folded angles between the normals (a1) and between each normal and the line joining the
-// means (a2 seen from i and from j). An angle in [0, pi/2] falls in bin b when its |cosine| is
-// at most b edge cosines, so no acos is needed. The loops are written for the vectoriser (no
-// branches, no aliasing) and compiled for AVX2 too (IRONBAG_HOT_LOOP). Returns how many pairs
-// lie within r (excluding coincident means); their run positions are codes.near[0..count).
 // The geometry of one run (see pair_codes). Raw restrict parameters: GCC honours restrict on
 // parameters (also once inlined), not on local copies of struct fields.
 [[gnu::always_inline]] inline void pair_geometry(const float* __restrict px, const float* __restrict py,
@@ -190,16 +187,21 @@ struct Binning {
   }
 }
 
-// The positions k < len with 0 < d_sq[k] <= r_sq, in order, into near[0..count); returns count.
-// About a third of the candidates of the 27 buckets lie beyond r. The scalar version is
-// branch-free; the AVX2 version compacts eight positions at a time with a permutation looked up
-// by their mask (this needs intrinsics, so it is a function of its own per instruction set,
-// chosen at load time like IRONBAG_HOT_LOOP). `near` has room for len + 8 entries.
-[[gnu::always_inline]] inline std::size_t compact_within_scalar(const float* __restrict d_sq, std::size_t begin,
-                                                                std::size_t len, float r_sq,
-                                                                int* __restrict near, std::size_t count) {
+// The pairs k < len with 0 < d_sq[k] <= r_sq, in order, into out.lane1, lane2, row1, row2
+// [0..count) (see Codes; da = D * A); returns count. About a third of the candidates of the 27
+// buckets lie beyond r. The scalar version is branch-free; the AVX2 version compacts eight pairs
+// at a time with a permutation looked up by their mask (this needs intrinsics, so it is a
+// function of its own per instruction set, chosen at load time like IRONBAG_HOT_LOOP). The
+// output arrays have room for len + 8 entries.
+[[gnu::always_inline]] inline std::size_t compact_within_scalar(const Codes& c, std::size_t begin, std::size_t len,
+                                                                float r_sq, int da, std::size_t count) {
+  const float* __restrict d_sq = c.d_sq;
+  const int *__restrict code1 = c.code1, *__restrict code2i = c.code2i, *__restrict code2j = c.code2j;
+  int *__restrict lane1 = c.lane1, *__restrict lane2 = c.lane2, *__restrict row1 = c.row1, *__restrict row2 = c.row2;
   for (std::size_t k = begin; k < len; ++k) {
-    near[count] = static_cast<int>(k);
+    const int row = static_cast<int>(k) * da;
+    lane1[count] = code1[k], lane2[count] = code2i[k];
+    row1[count] = row + code1[k], row2[count] = row + code2j[k];
     count += (d_sq[k] <= r_sq && d_sq[k] > 0.0f) ? 1 : 0;
   }
   return count;
@@ -220,29 +222,38 @@ constexpr std::array<std::uint64_t, 256> compaction_table() {
 }
 constexpr std::array<std::uint64_t, 256> kCompaction = compaction_table();
 
-__attribute__((target("default"))) std::size_t compact_within(const float* __restrict d_sq, std::size_t len,
-                                                               float r_sq, int* __restrict near) {
-  return compact_within_scalar(d_sq, 0, len, r_sq, near, 0);
+__attribute__((target("default"))) std::size_t compact_within(const Codes& c, std::size_t len, float r_sq, int da) {
+  return compact_within_scalar(c, 0, len, r_sq, da, 0);
 }
 
-__attribute__((target("avx2"))) std::size_t compact_within(const float* __restrict d_sq, std::size_t len,
-                                                            float r_sq, int* __restrict near) {
+__attribute__((target("avx2"))) std::size_t compact_within(const Codes& c, std::size_t len, float r_sq, int da) {
   const __m256 limit = _mm256_set1_ps(r_sq), zero = _mm256_setzero_ps();
+  const __m256i step = _mm256_set1_epi32(8 * da), lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  __m256i rows = _mm256_mullo_epi32(lanes, _mm256_set1_epi32(da));  // k * da for the current eight k
   std::size_t count = 0, k = 0;
-  for (; k + 8 <= len; k += 8) {
-    const __m256 d = _mm256_loadu_ps(d_sq + k);
+  for (; k + 8 <= len; k += 8, rows = _mm256_add_epi32(rows, step)) {
+    const __m256 d = _mm256_loadu_ps(c.d_sq + k);
     const __m256 in = _mm256_and_ps(_mm256_cmp_ps(d, limit, _CMP_LE_OQ), _mm256_cmp_ps(d, zero, _CMP_GT_OQ));
     const auto mask = static_cast<unsigned>(_mm256_movemask_ps(in));
-    const __m256i offsets = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(static_cast<long long>(kCompaction[mask])));
-    const __m256i positions = _mm256_add_epi32(offsets, _mm256_set1_epi32(static_cast<int>(k)));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(near + count), positions);
+    const __m256i order = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(static_cast<long long>(kCompaction[mask])));
+    const __m256i code1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.code1 + k));
+    const __m256i code2i = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.code2i + k));
+    const __m256i code2j = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.code2j + k));
+    const __m256i lane1 = _mm256_permutevar8x32_epi32(code1, order);
+    const __m256i lane2 = _mm256_permutevar8x32_epi32(code2i, order);
+    const __m256i row1 = _mm256_permutevar8x32_epi32(_mm256_add_epi32(rows, code1), order);
+    const __m256i row2 = _mm256_permutevar8x32_epi32(_mm256_add_epi32(rows, code2j), order);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(c.lane1 + count), lane1);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(c.lane2 + count), lane2);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(c.row1 + count), row1);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(c.row2 + count), row2);
     count += static_cast<std::size_t>(__builtin_popcount(mask));
   }
-  return compact_within_scalar(d_sq, k, len, r_sq, near, count);
+  return compact_within_scalar(c, k, len, r_sq, da, count);
 }
 #else
-std::size_t compact_within(const float* __restrict d_sq, std::size_t len, float r_sq, int* __restrict near) {
-  return compact_within_scalar(d_sq, 0, len, r_sq, near, 0);
+std::size_t compact_within(const Codes& c, std::size_t len, float r_sq, int da) {
+  return compact_within_scalar(c, 0, len, r_sq, da, 0);
 }
 #endif
 
@@ -251,13 +262,13 @@ std::size_t compact_within(const float* __restrict d_sq, std::size_t len, float 
 // means (a2 seen from i and from j), binned by cosine so no acos is needed. The loops are
 // written for the vectoriser (no branches, no aliasing) and compiled for AVX2 too
 // (IRONBAG_HOT_LOOP). Returns how many pairs lie within r (excluding coincident means); their
-// run positions are codes.near[0..count).
+// bins are out.lane1, lane2, row1, row2 [0..count).
 IRONBAG_HOT_LOOP
 std::size_t pair_codes(const Query& q, const Run& run, const Binning& bin, const Codes& out) {
   pair_geometry(run.x, run.y, run.z, run.nx, run.ny, run.nz, run.len, q, bin.dist_scale, bin.distance_bins - 1,
                 bin.angle_bins, out.d_sq, out.c1, out.c2i, out.c2j, out.code1, out.code2i, out.code2j);
   angle_bins(out.c1, out.c2i, out.c2j, run.len, bin.cos_edges, bin.angle_bins - 1, out.code1, out.code2i, out.code2j);
-  return compact_within(out.d_sq, run.len, bin.r_sq, out.near);
+  return compact_within(out, run.len, bin.r_sq, bin.distance_bins * bin.angle_bins);
 }
 
 }  // namespace
@@ -279,10 +290,11 @@ void IronExtractor::accumulate_pairs() {
   if (d_sq_.size() < n) {  // a run never holds more than all surfels
     for (auto* v : {&d_sq_, &c1_, &c2i_, &c2j_}) v->resize(n);
     for (auto* v : {&code1_, &code2i_, &code2j_}) v->resize(n);
-    near_.resize(n + 8);  // compact_within stores eight positions at a time
+    for (auto* v : {&lane1_, &lane2_, &row1_, &row2_}) v->resize(n + 8);  // compaction stores eight at a time
   }
   const Codes codes{d_sq_.data(), c1_.data(), c2i_.data(), c2j_.data(),
-                    code1_.data(), code2i_.data(), code2j_.data(), near_.data()};
+                    code1_.data(), code2i_.data(), code2j_.data(),
+                    lane1_.data(), lane2_.data(),  row1_.data(),   row2_.data()};
   const int dy_stride = bucket_dims_.z(), dx_stride = bucket_dims_.y() * bucket_dims_.z();
   for (std::size_t i = 0; i < n; ++i) {
     const int bi = bucket_of_[i];
@@ -311,14 +323,14 @@ void IronExtractor::accumulate_pairs() {
   }
 }
 
-// The four histogram increments of the `near` pairs of one run (their positions in near_, their
-// bins in code1_, code2i_, code2j_): j's rows (h1, h2 point at the run's first row) and surfel
-// i's kLanes interleaved local copies, pair t going to copy t % kLanes. Unrolled by kLanes so
-// each copy is a fixed pointer.
+// The four histogram increments of the `near` pairs of one run (their bins in lane1_, lane2_,
+// row1_, row2_; see Codes): j's rows (h1, h2 point at the run's first row) and surfel i's kLanes
+// interleaved local copies, pair t going to copy t % kLanes. Unrolled by kLanes so each copy is
+// a fixed pointer.
 void IronExtractor::count_pairs(std::size_t near, std::int32_t* h1, std::int32_t* h2) {
   const int DA = config_.distance_bins * config_.angle_bins;
-  const int* __restrict pos = near_.data();
-  const int *__restrict c1 = code1_.data(), *__restrict c2i = code2i_.data(), *__restrict c2j = code2j_.data();
+  const int *__restrict l1 = lane1_.data(), *__restrict l2 = lane2_.data();
+  const int *__restrict r1 = row1_.data(), *__restrict r2 = row2_.data();
   std::int32_t* lanes1[kLanes];
   std::int32_t* lanes2[kLanes];
   for (std::size_t lane = 0; lane < kLanes; ++lane) {
@@ -328,18 +340,16 @@ void IronExtractor::count_pairs(std::size_t near, std::int32_t* h1, std::int32_t
   std::size_t t = 0;
   for (; t + kLanes <= near; t += kLanes)
     for (std::size_t lane = 0; lane < kLanes; ++lane) {
-      const int k = pos[t + lane];
-      ++lanes1[lane][c1[k]];
-      ++lanes2[lane][c2i[k]];
-      ++h1[k * DA + c1[k]];
-      ++h2[k * DA + c2j[k]];
+      ++lanes1[lane][l1[t + lane]];
+      ++lanes2[lane][l2[t + lane]];
+      ++h1[r1[t + lane]];
+      ++h2[r2[t + lane]];
     }
   for (; t < near; ++t) {
-    const int k = pos[t];
-    ++lanes1[0][c1[k]];
-    ++lanes2[0][c2i[k]];
-    ++h1[k * DA + c1[k]];
-    ++h2[k * DA + c2j[k]];
+    ++lanes1[0][l1[t]];
+    ++lanes2[0][l2[t]];
+    ++h1[r1[t]];
+    ++h2[r2[t]];
   }
 }
 

@@ -59,6 +59,11 @@ std::size_t voxelise(const float* __restrict xyz, std::size_t n, double cell, fl
   return skipped;
 }
 
+template <typename... Vectors>
+void grow_to(std::size_t n, Vectors&... vectors) {
+  ((vectors.size() < n ? vectors.resize(n) : void()), ...);
+}
+
 }  // namespace
 
 void NdtBuilder::Moments::merge(const Moments& other) {
@@ -101,9 +106,9 @@ void NdtBuilder::build(const Cloud& cloud, NdtMap& map, std::uint64_t seed) {
   // Voxels (method.md §1: index = floor(x / c)), offsets from the cells' corners (so the moments
   // stay small and the covariance does not lose digits to cancellation far from the origin) and
   // keys; then the optional filters.
-  for (auto* v : {&vx_, &vy_, &vz_}) v->resize(n);
-  for (auto* v : {&rx_, &ry_, &rz_}) v->resize(n);
-  keys_.resize(n);
+  // The buffers only grow: shrinking and growing again would zero-fill them every time scan
+  // sizes vary (megabytes for a large scan after a small one). Only [0, n) is used.
+  grow_to(n, vx_, vy_, vz_, rx_, ry_, rz_, keys_);
   // Two cells of margin below the key range, so float rounding of the limit cannot matter.
   const auto limit = static_cast<float>(static_cast<double>(kKeyOffset - 2) * config_.cell_size_m);
   if (voxelise(cloud.data()->data(), n, config_.cell_size_m, limit, vx_.data(), vy_.data(), vz_.data(), rx_.data(),

@@ -14,12 +14,13 @@ class VoxelTable {
  public:
   static constexpr std::int64_t kEmpty = -1;  ///< packed voxel keys are never negative
 
-  /// Empties the table, with room for about `expected` keys before it grows. A table of the
-  /// same capacity as before is emptied entry by entry (only the used ones), not rewritten.
+  /// Empties the table, with room for about `expected` keys before it grows. When the current
+  /// capacity is enough and at most four times what is needed, the table is kept and emptied
+  /// entry by entry (only the used ones), not rewritten.
   void reset(std::size_t expected) {
     std::size_t capacity = kMinCapacity;
     while (capacity < 2 * expected && capacity < kMaxInitialCapacity) capacity *= 2;
-    if (capacity == keys_.size()) {
+    if (keys_.size() >= capacity && keys_.size() <= 4 * capacity) {
       for (std::uint32_t i : used_) keys_[i] = kEmpty;
     } else {
       keys_.assign(capacity, kEmpty);

@@ -32,6 +32,30 @@ if(TARGET ironbag_sim)
   endforeach()
 endif()
 
+# Results must not depend on the instruction set the hot loops run on (ironbag/core/simd.hpp):
+# the stages' sources are built a second time with runtime dispatch off, and one program prints
+# every hot-loop result with each build (tests/isa).
+file(GLOB IRONBAG_STAGE_SOURCES CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/ironbag/core/*.cpp ${PROJECT_SOURCE_DIR}/ironbag/ndt/*.cpp
+     ${PROJECT_SOURCE_DIR}/ironbag/iron/*.cpp ${PROJECT_SOURCE_DIR}/ironbag/bag/*.cpp)
+add_library(ironbag_baseline STATIC ${IRONBAG_STAGE_SOURCES}
+            ${PROJECT_SOURCE_DIR}/ironbag/classify/neighbour_index.cpp ${PROJECT_SOURCE_DIR}/ironbag/sim/shapes.cpp)
+target_include_directories(ironbag_baseline PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_features(ironbag_baseline PUBLIC cxx_std_20)
+target_compile_definitions(ironbag_baseline PUBLIC IRONBAG_NO_DISPATCH PRIVATE IRONBAG_VERSION="${PROJECT_VERSION}")
+target_link_libraries(ironbag_baseline PUBLIC Eigen3::Eigen TBB::tbb PRIVATE nanoflann::nanoflann Boost::headers nlohmann_json::nlohmann_json)
+ironbag_optimise(ironbag_baseline)
+foreach(variant IN ITEMS dispatched baseline)
+  add_executable(isa_dump_${variant} isa/isa_dump.cpp)
+  ironbag_warnings(isa_dump_${variant})
+endforeach()
+target_link_libraries(isa_dump_dispatched PRIVATE ironbag)
+target_link_libraries(isa_dump_baseline PRIVATE ironbag_baseline)
+add_test(NAME results_do_not_depend_on_the_instruction_set
+         COMMAND ${CMAKE_COMMAND} -DDISPATCHED=$<TARGET_FILE:isa_dump_dispatched>
+                 -DBASELINE=$<TARGET_FILE:isa_dump_baseline> -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/isa/compare.cmake)
+
 # The library installs and a find_package consumer builds against it (style habit 8).
 add_test(NAME install_and_consume
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR}

@@ -188,7 +188,7 @@ struct Binning {
 }
 
 // The pairs k < len with 0 < d_sq[k] <= r_sq, in order, into out.lane1, lane2, row1, row2
-// [0..count) (see Codes; da = D * A); returns count. About a third of the candidates of the 27
+// [0..count) (see Codes; da = D * A); returns count. About half of the candidates of the 27
 // buckets lie beyond r. The scalar version is branch-free; the AVX2 version compacts eight pairs
 // at a time with a permutation looked up by their mask (this needs intrinsics, so it is a
 // function of its own per instruction set, chosen at load time like IRONBAG_HOT_LOOP). The

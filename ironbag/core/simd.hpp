@@ -1,18 +1,20 @@
 #pragma once
 // Runtime instruction-set dispatch for the few hot loops (IRON pairs, NDT accumulation, signature
-// distances). IRONBAG_HOT_LOOP compiles a function twice, for the x86-64-v3 level (AVX2, FMA) and
-// for the baseline, and the loader picks the one the CPU runs (GCC/Clang function multiversioning
-// through an ifunc). The default build therefore runs on every x86-64 CPU and still uses AVX2
-// where it exists, without -march=native and without changing any type's layout: Eigen's
+// distances). IRONBAG_HOT_LOOP compiles a function three times, for the x86-64-v4 level (AVX-512),
+// the x86-64-v3 level (AVX2, FMA) and the baseline, and the loader picks the best one the CPU
+// runs (GCC/Clang function multiversioning through an ifunc). The default build therefore runs on
+// every x86-64 CPU and still uses AVX2 or AVX-512 where they exist, without -march=native and
+// without changing any type's layout: Eigen's
 // alignment follows the baseline in every translation unit, so the library's ABI is the same for
 // every consumer. Elsewhere (other compilers, other architectures) the attribute is empty.
 //
 // Results do not depend on the version that runs: the library is compiled with
 // -ffp-contract=off (cmake/ironbagWarnings.cmake), so no multiply-add is fused in one version and
-// not in the other, and the hot loops use no reductions whose order could change.
+// not in the other, and the hot loops use no reductions whose order could change
+// (tests/isa checks the dispatched build against one with dispatch off).
 #if defined(__GNUC__) && defined(__x86_64__) && defined(__ELF__) && !defined(IRONBAG_NO_DISPATCH)
 #define IRONBAG_HAVE_DISPATCH 1
-#define IRONBAG_HOT_LOOP __attribute__((target_clones("arch=x86-64-v3", "default")))
+#define IRONBAG_HOT_LOOP __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else
 #define IRONBAG_HAVE_DISPATCH 0
 #define IRONBAG_HOT_LOOP

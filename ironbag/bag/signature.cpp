@@ -80,7 +80,7 @@ template <int R>
 // t_k = exp(-gamma (d_k - min_j d_j)), L1-normalised per descriptor (paper V-E). Subtracting each
 // row's smallest distance changes nothing after normalisation and keeps exp() from underflowing
 // for descriptors far from every word. No loop reorders a sum (each runs element by element, or
-// in kLanes fixed partial sums), so the AVX2 and the baseline versions give identical results.
+// in kLanes fixed partial sums), so every version (AVX-512, AVX2, baseline) gives the same bits.
 IRONBAG_HOT_LOOP
 void add_soft_assignments(const float* __restrict x, std::size_t rows, std::size_t dim,
                           const float* __restrict projection, const float* __restrict offset, int words, int kp,

@@ -30,8 +30,8 @@ inline int floor_int(double v) {
 // voxel's corner (in double) and the voxel's packed key. A point with a coordinate that is not
 // finite or not below `limit` in magnitude (its voxel would not fit the key) gets key kEmpty
 // (its voxel and offsets are meaningless and never read); returns how many. Two loops, each
-// of a shape GCC vectorises (in the AVX2 version of IRONBAG_HOT_LOOP): floors and offsets in
-// double, then the mask in float and the keys.
+// of a shape GCC vectorises (in the AVX2 and AVX-512 versions of IRONBAG_HOT_LOOP): floors and
+// offsets in double, then the mask in float and the keys.
 IRONBAG_HOT_LOOP
 std::size_t voxelise(const float* __restrict xyz, std::size_t n, double cell, float limit, int* __restrict vx,
                      int* __restrict vy, int* __restrict vz, double* __restrict rx, double* __restrict ry,

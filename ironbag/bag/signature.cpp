@@ -56,7 +56,7 @@ using Lanes = float __attribute__((vector_size(kLanes * sizeof(float))));
 // to a per-descriptor constant. The R partial sums of kLanes words stay in registers while the
 // inner dimension runs (a register-blocked product); each one sums in the order of j.
 template <int R>
-[[gnu::always_inline]] inline void distance_rows(const float* __restrict x, std::size_t dim,
+[[gnu::always_inline]] inline void distance_rows(const float* __restrict x, std::size_t stride, std::size_t dim,
                                                  const float* __restrict projection,
                                                  const float* __restrict offset, std::size_t kp,
                                                  float* __restrict d) {
@@ -65,7 +65,7 @@ template <int R>
     for (std::size_t j = 0; j < dim; ++j) {
       Lanes p;
       std::memcpy(&p, projection + j * kp + kb, sizeof p);
-      for (int i = 0; i < R; ++i) acc[i] += x[static_cast<std::size_t>(i) * dim + j] * p;
+      for (int i = 0; i < R; ++i) acc[i] += x[static_cast<std::size_t>(i) * stride + j] * p;
     }
     Lanes o;
     std::memcpy(&o, offset + kb, sizeof o);
@@ -76,21 +76,22 @@ template <int R>
   }
 }
 
-// Adds one map's soft assignments to `sum` (padded length kp, K = `words` real words):
+// Adds one map's soft assignments to `sum` (padded length kp, K = `words` real words); row r of
+// the descriptors starts at x + r * stride.
 // t_k = exp(-gamma (d_k - min_j d_j)), L1-normalised per descriptor (paper V-E). Subtracting each
 // row's smallest distance changes nothing after normalisation and keeps exp() from underflowing
 // for descriptors far from every word. No loop reorders a sum (each runs element by element, or
 // in kLanes fixed partial sums), so every version (AVX-512, AVX2, baseline) gives the same bits.
 IRONBAG_HOT_LOOP
-void add_soft_assignments(const float* __restrict x, std::size_t rows, std::size_t dim,
+void add_soft_assignments(const float* __restrict x, std::size_t rows, std::size_t stride, std::size_t dim,
                           const float* __restrict projection, const float* __restrict offset, int words, int kp,
                           float gamma, float* __restrict d, float* __restrict sum) {
   const auto k_end = static_cast<std::size_t>(kp);
   // Eight rows at a time: eight independent sums hide the latency of the additions.
   std::size_t r = 0;
-  for (; r + 8 <= rows; r += 8) distance_rows<8>(x + r * dim, dim, projection, offset, k_end, d + r * k_end);
-  for (; r + 4 <= rows; r += 4) distance_rows<4>(x + r * dim, dim, projection, offset, k_end, d + r * k_end);
-  for (; r < rows; ++r) distance_rows<1>(x + r * dim, dim, projection, offset, k_end, d + r * k_end);
+  for (; r + 8 <= rows; r += 8) distance_rows<8>(x + r * stride, stride, dim, projection, offset, k_end, d + r * k_end);
+  for (; r + 4 <= rows; r += 4) distance_rows<4>(x + r * stride, stride, dim, projection, offset, k_end, d + r * k_end);
+  for (; r < rows; ++r) distance_rows<1>(x + r * stride, stride, dim, projection, offset, k_end, d + r * k_end);
   for (r = 0; r < rows; ++r) {
     float* __restrict dr = d + r * k_end;
     float lane[kLanes];
@@ -137,13 +138,13 @@ void SignatureEncoder::set_words(const RowMatrixf& projection, const VectorXf& o
   offset_.head(words_) = offset;
 }
 
-VectorXf SignatureEncoder::encode(const RowMatrixf& descriptors) {
+VectorXf SignatureEncoder::encode(const Eigen::Ref<const RowMatrixf>& descriptors) {
   VectorXf s(words());
   encode(descriptors, s);
   return s;
 }
 
-void SignatureEncoder::encode(const RowMatrixf& descriptors, Eigen::Ref<VectorXf> signature) {
+void SignatureEncoder::encode(const Eigen::Ref<const RowMatrixf>& descriptors, Eigen::Ref<VectorXf> signature) {
   if (descriptors.rows() == 0) throw InputError("a signature needs at least one descriptor");
   if (descriptors.cols() != projection_.rows()) throw InputError("descriptor dimension does not match the code book");
   const int kp = static_cast<int>(offset_.size());
@@ -153,8 +154,8 @@ void SignatureEncoder::encode(const RowMatrixf& descriptors, Eigen::Ref<VectorXf
   float* d = sum + kp;
   std::fill(sum, sum + kp, 0.0f);
   add_soft_assignments(descriptors.data(), static_cast<std::size_t>(descriptors.rows()),
-                       static_cast<std::size_t>(descriptors.cols()), projection_.data(), offset_.data(), words_, kp,
-                       static_cast<float>(config_.gamma), d, sum);
+                       static_cast<std::size_t>(descriptors.outerStride()), static_cast<std::size_t>(descriptors.cols()),
+                       projection_.data(), offset_.data(), words_, kp, static_cast<float>(config_.gamma), d, sum);
   const float inv_rows = 1.0f / static_cast<float>(descriptors.rows());
   for (int k = 0; k < words_; ++k) signature(k) = sum[k] * inv_rows;
 }

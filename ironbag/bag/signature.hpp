@@ -20,8 +20,8 @@ class SignatureEncoder {
   SignatureEncoder(const Whitening& whitening, const RowMatrixf& codebook, SignatureConfig config);
   /// `descriptors` holds one map's descriptors (at least one row), whitened or not as the
   /// constructor chose.
-  void encode(const RowMatrixf& descriptors, Eigen::Ref<VectorXf> signature);
-  VectorXf encode(const RowMatrixf& descriptors);
+  void encode(const Eigen::Ref<const RowMatrixf>& descriptors, Eigen::Ref<VectorXf> signature);
+  VectorXf encode(const Eigen::Ref<const RowMatrixf>& descriptors);
   int words() const { return words_; }
  private:
   void set_words(const RowMatrixf& projection, const VectorXf& offset);

@@ -156,18 +156,13 @@ Model train(const TrainingSource& source, const std::vector<std::string>& class_
     model.labels.resize(used.size());
     // The same encoder as Classifier (whitening folded into the code book), so a training
     // cloud classified later gets exactly its stored signature.
-    struct SignatureWorker {
-      SignatureEncoder encoder;
-      RowMatrixf descriptors;
-    };
-    tbb::enumerable_thread_specific<SignatureWorker> workers(
-        [&] { return SignatureWorker{SignatureEncoder(model.whitening, model.codebook, config.signature), {}}; });
+    tbb::enumerable_thread_specific<SignatureEncoder> encoders(
+        [&] { return SignatureEncoder(model.whitening, model.codebook, config.signature); });
     for_each_block(used.size(), kCloudsPerBlock, [&](std::size_t, std::size_t b, std::size_t e) {
-      SignatureWorker& w = workers.local();
+      SignatureEncoder& encoder = encoders.local();
       for (std::size_t u = b; u < e; ++u) {
-        w.descriptors = all.middleRows(offset[u], offset[u + 1] - offset[u]);
         Eigen::Map<VectorXf> target(model.signatures.row(static_cast<Eigen::Index>(u)).data(), model.signatures.cols());
-        w.encoder.encode(w.descriptors, target);
+        encoder.encode(all.middleRows(offset[u], offset[u + 1] - offset[u]), target);
         model.labels[u] = source.label(used[u]);
       }
     });

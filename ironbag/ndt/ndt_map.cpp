@@ -26,16 +26,15 @@ inline int floor_int(double v) {
   return t - (v < static_cast<double>(t) ? 1 : 0);
 }
 
-// method.md §1: voxel = floor(coordinate / c) of every point, with the point's offset from the
-// voxel's corner (in double) and the voxel's packed key. A point with a coordinate that is not
-// finite or not below `limit` in magnitude (its voxel would not fit the key) gets key kEmpty
-// (its voxel and offsets are meaningless and never read); returns how many. Two loops, each
-// of a shape GCC vectorises (in the AVX2 and AVX-512 versions of IRONBAG_HOT_LOOP): floors and
-// offsets in double, then the mask in float and the keys.
+// method.md §1: voxel = floor(coordinate / c) of every point, as a packed key, with the point's
+// offset from the voxel's corner (in double). A point with a coordinate that is not finite or
+// not below `limit` in magnitude (its voxel would not fit the key) gets key kEmpty (its offsets
+// are meaningless and never read); returns how many. Two loops, each of a shape GCC vectorises
+// (in the AVX2 and AVX-512 versions of IRONBAG_HOT_LOOP): floors, keys and offsets in double,
+// then the mask in float.
 IRONBAG_HOT_LOOP
-std::size_t voxelise(const float* __restrict xyz, std::size_t n, double cell, float limit, int* __restrict vx,
-                     int* __restrict vy, int* __restrict vz, double* __restrict rx, double* __restrict ry,
-                     double* __restrict rz, std::int64_t* __restrict key) {
+std::size_t voxelise(const float* __restrict xyz, std::size_t n, double cell, float limit, double* __restrict rx,
+                     double* __restrict ry, double* __restrict rz, std::int64_t* __restrict key) {
   const double bound = limit, inv_cell = 1.0 / cell;
   for (std::size_t i = 0; i < n; ++i) {
     const double x = xyz[3 * i], y = xyz[3 * i + 1], z = xyz[3 * i + 2];
@@ -43,7 +42,7 @@ std::size_t voxelise(const float* __restrict xyz, std::size_t n, double cell, fl
     const double xs = std::abs(x) < bound ? x : 0.0, ys = std::abs(y) < bound ? y : 0.0,
                  zs = std::abs(z) < bound ? z : 0.0;
     const int ix = floor_int(xs * inv_cell), iy = floor_int(ys * inv_cell), iz = floor_int(zs * inv_cell);
-    vx[i] = ix, vy[i] = iy, vz[i] = iz;
+    key[i] = ((ix + kKeyOffset) << (2 * kKeyBits)) | ((iy + kKeyOffset) << kKeyBits) | (iz + kKeyOffset);
     rx[i] = xs - static_cast<double>(ix) * cell;
     ry[i] = ys - static_cast<double>(iy) * cell;
     rz[i] = zs - static_cast<double>(iz) * cell;
@@ -52,11 +51,18 @@ std::size_t voxelise(const float* __restrict xyz, std::size_t n, double cell, fl
   for (std::size_t i = 0; i < n; ++i) {
     const float x = xyz[3 * i], y = xyz[3 * i + 1], z = xyz[3 * i + 2];
     const bool use = (std::abs(x) < limit) & (std::abs(y) < limit) & (std::abs(z) < limit);
-    const std::int64_t k = ((vx[i] + kKeyOffset) << (2 * kKeyBits)) | ((vy[i] + kKeyOffset) << kKeyBits) | (vz[i] + kKeyOffset);
-    key[i] = use ? k : detail::VoxelTable::kEmpty;
+    key[i] = use ? key[i] : detail::VoxelTable::kEmpty;
     skipped += use ? 0 : 1;
   }
   return skipped;
+}
+
+// The voxel a packed key stands for (the inverse of the packing in voxelise).
+Eigen::Vector3i voxel_of(std::int64_t key) {
+  constexpr std::int64_t mask = (std::int64_t{1} << kKeyBits) - 1;
+  return Eigen::Vector3i(static_cast<int>(((key >> (2 * kKeyBits)) & mask) - kKeyOffset),
+                         static_cast<int>(((key >> kKeyBits) & mask) - kKeyOffset),
+                         static_cast<int>((key & mask) - kKeyOffset));
 }
 
 template <typename... Vectors>
@@ -108,11 +114,11 @@ void NdtBuilder::build(const Cloud& cloud, NdtMap& map, std::uint64_t seed) {
   // keys; then the optional filters.
   // The buffers only grow: shrinking and growing again would zero-fill them every time scan
   // sizes vary (megabytes for a large scan after a small one). Only [0, n) is used.
-  grow_to(n, vx_, vy_, vz_, rx_, ry_, rz_, keys_);
+  grow_to(n, rx_, ry_, rz_, keys_);
   // Two cells of margin below the key range, so float rounding of the limit cannot matter.
   const auto limit = static_cast<float>(static_cast<double>(kKeyOffset - 2) * config_.cell_size_m);
-  if (voxelise(cloud.data()->data(), n, config_.cell_size_m, limit, vx_.data(), vy_.data(), vz_.data(), rx_.data(),
-               ry_.data(), rz_.data(), keys_.data()) > 0) {
+  if (voxelise(cloud.data()->data(), n, config_.cell_size_m, limit, rx_.data(), ry_.data(), rz_.data(),
+               keys_.data()) > 0) {
     // Non-finite points are skipped (method.md §1); a finite one beyond the limit is an error.
     for (std::size_t i = 0; i < n; ++i)
       if (cloud[i].allFinite() && cloud[i].cwiseAbs().maxCoeff() >= limit && passes_filters(cloud[i], i, seed))
@@ -134,7 +140,7 @@ void NdtBuilder::build(const Cloud& cloud, NdtMap& map, std::uint64_t seed) {
     std::int32_t slot = table_.find(key);
     if (slot < 0) {
       slot = static_cast<std::int32_t>(index_.size());
-      index_.emplace_back(vx_[i], vy_[i], vz_[i]);
+      index_.push_back(voxel_of(key));
       even_.emplace_back();
       odd_.emplace_back();
       counts_.push_back(0);

@@ -51,7 +51,6 @@ class NdtBuilder {
   void apply_filters(const Cloud& cloud, std::uint64_t seed);
 
   NdtConfig config_;
-  std::vector<int> vx_, vy_, vz_;         // voxel of every point of the current cloud (used points only)
   std::vector<std::int64_t> keys_;        // packed voxel key of every point (VoxelTable::kEmpty: unused)
   std::vector<double> rx_, ry_, rz_;      // every point's offset from its voxel's corner
   detail::VoxelTable table_;              // voxel key -> slot

@@ -101,7 +101,6 @@ void IronExtractor::sort_into_buckets() {
     lo = lo.cwiseMin(b[i]);
     hi = hi.cwiseMax(b[i]);
   }
-  bucket_lo_ = lo;
   bucket_dims_ = hi - lo + Eigen::Vector3i::Ones();
   const std::int64_t buckets = std::int64_t{bucket_dims_.x()} * bucket_dims_.y() * bucket_dims_.z();
   if (buckets > kMaxBuckets) throw InputError("the cloud spans too large a volume for IRON neighbour buckets");

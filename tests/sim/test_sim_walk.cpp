@@ -54,16 +54,24 @@ int episode(const ViewConfig& c, int frame) { return static_cast<int>(std::floor
 // Largest rate of a drift of period T (scanner.hpp kDriftWobbleRad): 0.5 (2 pi / T) (1 + w / g).
 double drift_rate(double period_s) { return 0.5 * (2 * std::numbers::pi / period_s) * (1 + kDriftWobbleRad / std::numbers::phi); }
 
+// The orbit's angular speed: the walk speed at the middle distance.
+double orbit_rate(const DistanceRange& d, const ViewConfig& c) { return c.walk_speed_mps / (0.5 * (d.min_m + d.max_m)); }
+
+// Hand-derived bound of the eye's speed: tangential d_max * omega, radial (d_max - d_min) * rate(T_d),
+// vertical (h_max - h_min) * rate(T_h).
+double eye_speed(const DistanceRange& d, const ViewConfig& c) {
+  return std::hypot(d.max_m * orbit_rate(d, c), (d.max_m - d.min_m) * drift_rate(c.distance_period_s),
+                    (c.max_height_m - c.min_height_m) * drift_rate(c.height_period_s));
+}
+
 TEST(SimWalk, ConsecutiveFramesMoveByAboutTheWalkSpeedOverTheFrameRate) {
   const Box box = person_box();
   const ViewConfig c = walk_config();
   const DistanceRange d = distance_range(box, c);
   const double dt = 1.0 / c.frame_rate_hz;
-  const double omega = c.walk_speed_mps / (0.5 * (d.min_m + d.max_m));
-  // Hand-derived speed bound: tangential d_max * omega, radial (d_max - d_min) * rate(T_d), vertical
-  // (h_max - h_min) * rate(T_h); for the defaults sqrt(0.814^2 + 0.483^2 + 0.363^2) = 1.01 m/s.
-  const double v_max = std::hypot(d.max_m * omega, (d.max_m - d.min_m) * drift_rate(c.distance_period_s),
-                                  (c.max_height_m - c.min_height_m) * drift_rate(c.height_period_s));
+  const double omega = orbit_rate(d, c);
+  // For the defaults sqrt(0.814^2 + 0.483^2 + 0.363^2) = 1.01 m/s.
+  const double v_max = eye_speed(d, c);
   ASSERT_NEAR(v_max, 1.014, 0.001);
   const std::vector<View> views = record(box, c, kSeed, 3000);
   double sum = 0, longest = 0, direction = 0;
@@ -98,9 +106,8 @@ TEST(SimWalk, ConsecutiveFramesTurnBySmallAngles) {
   const ViewConfig c = walk_config();
   const DistanceRange d = distance_range(box, c);
   const double dt = 1.0 / c.frame_rate_hz;
-  const double omega = c.walk_speed_mps / (0.5 * (d.min_m + d.max_m));
-  const double v_eye = std::hypot(d.max_m * omega, (d.max_m - d.min_m) * drift_rate(c.distance_period_s),
-                                  (c.max_height_m - c.min_height_m) * drift_rate(c.height_period_s));
+  const double omega = orbit_rate(d, c);
+  const double v_eye = eye_speed(d, c);
   // Hand bound of the turn rate: the line of sight turns at most at (v_eye + v_aim) / |eye - aim|, and
   // the look-at frame (yaw, pitch) at that over cos(elevation); |eye - aim| cos(elevation) is at least
   // the horizontal distance minus the aim point's horizontal offset r. The roll adds its own rate.

@@ -23,6 +23,7 @@ struct Sh3dOptions {
   std::string furniture = sim::kDefaultFurnitureDir, format = "pcd", resolution, capture;  // empty: the preset's
   double frame_rate_hz = 0;  // 0: the preset's
   int scans_per_class = 0;
+  int objects_per_class = 0;  // 0: all
   std::uint64_t seed = 1;
   int threads = 0;
   bool quiet = false;
@@ -61,6 +62,7 @@ void print_summary(const sim::DatasetSummary& s, const sim::ViewConfig& views) {
 void run(const Sh3dOptions& o) {
   sim::DatasetOptions d = sim::DatasetOptions::from_preset(sim::preset_from_string(o.preset));
   if (o.scans_per_class > 0) d.scans_per_class = d.unknown_scans_per_class = o.scans_per_class;
+  d.objects_per_class = o.objects_per_class;
   d.furniture_dir = o.furniture;
   d.out_dir = o.out;
   d.unknown_out_dir = o.unknown_out;
@@ -90,6 +92,9 @@ void add_dataset_sweethome3d(CLI::App& dataset) {
   cmd->add_option("--scans-per-class", opt->scans_per_class, "Scans per class, known and unknown (overrides the preset)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--classes", opt->classes, "Only these classes, comma-separated (default: all)");
+  cmd->add_option("--objects-per-class", opt->objects_per_class,
+                  "At most N objects of each known class, drawn with the seed (the paper recorded 5; default: all)")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--unknown-classes", opt->unknown_classes, "Classes written to --unknown-out")->capture_default_str();
   cmd->add_option("--format", opt->format, "pcd (binary, float x y z) or png (16-bit mm + JSON intrinsics)")->capture_default_str();
   cmd->add_option("--resolution", opt->resolution, "vga (640x480) or qvga (320x240, the sensor's other mode; "

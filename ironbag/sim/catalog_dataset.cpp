@@ -46,6 +46,7 @@ std::uint64_t fnv1a(const std::string& s) {
 }
 
 bool contains(const std::vector<std::string>& v, const std::string& s) { return std::find(v.begin(), v.end(), s) != v.end(); }
+bool contains_job(const std::vector<Job*>& v, const Job* j) { return std::find(v.begin(), v.end(), j) != v.end(); }
 
 void check_furniture(const std::string& dir) {
   std::error_code ec;
@@ -87,12 +88,29 @@ void load(Job& job, const DatasetOptions& o) {
   }
 }
 
-// Scans of a class spread evenly over its loaded objects (the first ones get the remainder).
+// A known class with more than objects_per_class loaded objects keeps that many, drawn with the
+// seed: the objects with the smallest hash of (seed, instance name), in catalog order. The draw
+// depends only on the seed and the names, not on the standard library (std::shuffle is not
+// specified to be the same everywhere).
+void keep_drawn_objects(std::vector<Job*>& members, const DatasetOptions& o) {
+  const auto limit = static_cast<std::size_t>(o.objects_per_class);
+  if (limit == 0 || members.front()->unknown || members.size() <= limit) return;
+  constexpr std::uint64_t kDrawStream = 0x6f626a65637473ULL;  // not the render seeds' hash
+  auto key = [&](const Job* j) { return hash_combine(hash_combine(o.seed, kDrawStream), fnv1a(j->entry->instance)); };
+  std::vector<Job*> drawn = members;
+  std::stable_sort(drawn.begin(), drawn.end(), [&](const Job* a, const Job* b) { return key(a) < key(b); });
+  drawn.resize(limit);
+  std::erase_if(members, [&](const Job* j) { return !contains_job(drawn, j); });
+}
+
+// Scans of a class spread evenly over its loaded (and drawn) objects (the first ones get the
+// remainder); the others get no views and are not rendered.
 void assign_views(std::vector<Job>& jobs, const DatasetOptions& o) {
   std::map<std::string, std::vector<Job*>> by_class;
   for (auto& j : jobs)
     if (j.mesh) by_class[j.entry->class_name].push_back(&j);
   for (auto& [name, members] : by_class) {
+    keep_drawn_objects(members, o);
     const int total = members.front()->unknown ? o.unknown_scans_per_class : o.scans_per_class;
     const int n = static_cast<int>(members.size());
     for (int i = 0; i < n; ++i) members[static_cast<std::size_t>(i)]->views = total / n + (i < total % n ? 1 : 0);
@@ -102,6 +120,7 @@ void assign_views(std::vector<Job>& jobs, const DatasetOptions& o) {
 void validate(const DatasetOptions& o) {
   if (o.out_dir.empty()) throw InputError("data set: no output folder");
   if (o.scans_per_class < 0 || o.unknown_scans_per_class < 0) throw InputError("data set: negative scan count");
+  if (o.objects_per_class < 0) throw InputError("data set: negative objects per class");
   if (o.threads < 0) throw InputError("data set: negative thread count");
   o.scan.sensor.validate();
   if (o.scan.views.capture == Capture::Walk) o.scan.views.validate_walk();

@@ -37,6 +37,10 @@ struct DatasetOptions {
   std::vector<std::string> unknown_classes = {"toy", "rock", "plant"};
   int scans_per_class = 300;       ///< per known class
   int unknown_scans_per_class = 300;
+  /// At most this many objects of each known class (0: all). The paper recorded five objects per
+  /// class; the catalog has 2-38. The objects kept are drawn with the seed among the models that
+  /// load; unknown classes keep all their objects.
+  int objects_per_class = 0;
   ScanConfig scan;                 ///< sensor, floor removal, views (scan.views.capture: views or walk)
   ScanFormat format = ScanFormat::Pcd;
   std::uint64_t seed = 1;

@@ -93,6 +93,34 @@ TEST(SimDataset, BrokenAndMissingModelsAreSkippedCountedAndWarned) {
   EXPECT_FALSE(fs::exists(f.dir / "known" / "toy"));
 }
 
+// --objects-per-class: a class keeps that many of its loaded objects (never a broken one), all
+// its scans go to them, the draw follows the seed, and unknown classes keep every object.
+TEST(SimDataset, ObjectsPerClassDrawsAmongLoadedObjectsWithTheSeed) {
+  std::set<std::string> drawn;
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    Fixture f;
+    f.options.objects_per_class = 1;
+    f.options.seed = seed;
+    f.options.scans_per_class = 2;
+    const DatasetSummary s = build_catalog_dataset(f.catalog, f.options);
+    ASSERT_EQ(s.classes.size(), 3u);  // box, ball (no object loads), toy
+    EXPECT_EQ(s.objects, 2);          // one box and the toy
+    for (const auto& c : s.classes) EXPECT_EQ(c.objects, c.name == "ball" ? 0 : 1) << c.name;
+    const io::Dataset known = io::list_dataset(f.options.out_dir);
+    std::set<std::string> objects;
+    for (const auto& scan : known.scans) objects.insert(scan.object);
+    ASSERT_EQ(objects.size(), 1u);
+    EXPECT_EQ(known.scans.size() + static_cast<std::size_t>(s.dropped_views), 2u);  // all the class's scans
+    drawn.insert(*objects.begin());
+    EXPECT_TRUE(fs::exists(f.dir / "unknown" / "toy" / "toy-01" / "manifest.json"));
+  }
+  // Only the two cubes load; over twelve seeds both are drawn.
+  EXPECT_EQ(drawn, (std::set<std::string>{"box/box-01", "box/box-02"}));
+  Fixture f;
+  f.options.objects_per_class = -1;
+  EXPECT_THROW(build_catalog_dataset(f.catalog, f.options), InputError);
+}
+
 TEST(SimDataset, ManifestRecordsPosesSensorAndPoints) {
   Fixture f;
   f.options.unknown_out_dir.clear();  // unknown classes are then not rendered

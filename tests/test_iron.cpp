@@ -236,6 +236,20 @@ TEST(IronDescriptor, OtherBinCountsAndRadiusEqualSlowReference) {
   expect_equals_reference(d, ref);
 }
 
+// More than eight angle bins take the two-pass binning (pair_codes); eight or fewer the fused one.
+TEST(IronDescriptor, ManyAngleBinsEqualSlowReference) {
+  IronConfig config;
+  config.angle_bins = 12;
+  const std::vector<Planar> cells = floor_and_wall();
+  const test::ReferenceIron ref = test::reference_iron(surfels_of(cells), config);
+  ASSERT_GT(ref.min_distance_margin, 5e-5);
+  ASSERT_GT(ref.min_angle_margin, 5e-5);
+  const Descriptors d = IronExtractor(config).compute(make_map(cells));
+  EXPECT_EQ(d.values.cols(), 72);
+  EXPECT_GT(d.rows(), 80);
+  expect_equals_reference(d, ref);
+}
+
 TEST(IronDescriptor, RadiusIsRespected) {
   // Cell 0 with five floor neighbours at 0.1 m and one more at 0.51 m (outside) or 0.49 m.
   auto map_with_extra = [](double extra) {

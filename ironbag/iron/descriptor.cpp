@@ -171,6 +171,38 @@ struct Binning {
   }
 }
 
+// pair_geometry and angle_bins in one pass, for up to kFusedAngleBins angle bins: the edge
+// cosines stay in registers (padded with -1, which no |cosine| is at or below) and the cosines
+// are never stored. The two-pass form reloads and rewrites the three code arrays once per edge.
+constexpr int kFusedAngleBins = 8;  // the paper's A
+using FusedEdges = std::array<float, kFusedAngleBins - 1>;
+
+[[gnu::always_inline]] inline void pair_geometry_binned(const float* __restrict px, const float* __restrict py,
+                                                        const float* __restrict pz, const float* __restrict qx,
+                                                        const float* __restrict qy, const float* __restrict qz,
+                                                        std::size_t len, Query q, float dist_scale, int last_row,
+                                                        int A, FusedEdges edges, float* __restrict o_dsq,
+                                                        int* __restrict o_code1, int* __restrict o_code2i,
+                                                        int* __restrict o_code2j) {
+  for (std::size_t k = 0; k < len; ++k) {
+    const float dx = q.x - px[k], dy = q.y - py[k], dz = q.z - pz[k];
+    const float d_sq = dx * dx + dy * dy + dz * dz;
+    const float inv_d = 1.0f / std::sqrt(std::max(d_sq, 1e-30f));
+    o_dsq[k] = d_sq;
+    const int base = std::min(last_row, static_cast<int>(d_sq * dist_scale)) * A;
+    const float c1 = std::abs(q.nx * qx[k] + q.ny * qy[k] + q.nz * qz[k]);
+    const float c2i = std::abs(q.nx * dx + q.ny * dy + q.nz * dz) * inv_d;
+    const float c2j = std::abs(qx[k] * dx + qy[k] * dy + qz[k] * dz) * inv_d;
+    int a1 = base, a2i = base, a2j = base;
+    for (const float edge : edges) {
+      a1 += c1 <= edge ? 1 : 0;
+      a2i += c2i <= edge ? 1 : 0;
+      a2j += c2j <= edge ? 1 : 0;
+    }
+    o_code1[k] = a1, o_code2i[k] = a2i, o_code2j[k] = a2j;
+  }
+}
+
 // An angle in [0, pi/2] falls in bin b when its |cosine| is at most b of the edge cosines.
 [[gnu::always_inline]] inline void angle_bins(const float* __restrict c1, const float* __restrict c2i,
                                               const float* __restrict c2j, std::size_t len,
@@ -264,9 +296,18 @@ std::size_t compact_within(const Codes& c, std::size_t len, float r_sq, int da) 
 // bins are out.lane1, lane2, row1, row2 [0..count).
 IRONBAG_HOT_LOOP
 std::size_t pair_codes(const Query& q, const Run& run, const Binning& bin, const Codes& out) {
-  pair_geometry(run.x, run.y, run.z, run.nx, run.ny, run.nz, run.len, q, bin.dist_scale, bin.distance_bins - 1,
-                bin.angle_bins, out.d_sq, out.c1, out.c2i, out.c2j, out.code1, out.code2i, out.code2j);
-  angle_bins(out.c1, out.c2i, out.c2j, run.len, bin.cos_edges, bin.angle_bins - 1, out.code1, out.code2i, out.code2j);
+  if (bin.angle_bins <= kFusedAngleBins) {
+    FusedEdges edges;
+    edges.fill(-1.0f);
+    std::copy(bin.cos_edges, bin.cos_edges + (bin.angle_bins - 1), edges.begin());
+    pair_geometry_binned(run.x, run.y, run.z, run.nx, run.ny, run.nz, run.len, q, bin.dist_scale,
+                         bin.distance_bins - 1, bin.angle_bins, edges, out.d_sq, out.code1, out.code2i, out.code2j);
+  } else {
+    pair_geometry(run.x, run.y, run.z, run.nx, run.ny, run.nz, run.len, q, bin.dist_scale, bin.distance_bins - 1,
+                  bin.angle_bins, out.d_sq, out.c1, out.c2i, out.c2j, out.code1, out.code2i, out.code2j);
+    angle_bins(out.c1, out.c2i, out.c2j, run.len, bin.cos_edges, bin.angle_bins - 1, out.code1, out.code2i,
+               out.code2j);
+  }
   return compact_within(out, run.len, bin.r_sq, bin.distance_bins * bin.angle_bins);
 }
 

@@ -25,6 +25,11 @@ constexpr double kBinEpsilon = 1e-6;
 constexpr std::int64_t kMaxBuckets = std::int64_t{1} << 24;
 constexpr int kMaxDistanceBins = 64;
 constexpr std::size_t kLanes = 4;  // interleaved local histograms of the current cell
+// Candidates are binned in whole blocks of this many (the floats of one AVX-512 vector): a run
+// (25 candidates on average) then has no scalar remainder loop, which took a third of the time.
+// The surfel arrays and the per-candidate buffers have kBlock entries of room past their end;
+// what is computed there is never read.
+constexpr std::size_t kBlock = 16;
 
 }  // namespace
 
@@ -121,6 +126,7 @@ void IronExtractor::sort_into_buckets() {
   for (auto* v : {&mx_, &my_, &mz_, &nx_, &ny_, &nz_}) permute(*v);
   permute(cell_);
   permute(bucket_of_);
+  for (auto* v : {&mx_, &my_, &mz_, &nx_, &ny_, &nz_}) v->resize(n + kBlock, 0.0f);  // see kBlock
 }
 
 namespace {
@@ -184,23 +190,24 @@ using FusedEdges = std::array<float, kFusedAngleBins - 1>;
                                                         int A, FusedEdges edges, float* __restrict o_dsq,
                                                         int* __restrict o_code1, int* __restrict o_code2i,
                                                         int* __restrict o_code2j) {
-  for (std::size_t k = 0; k < len; ++k) {
-    const float dx = q.x - px[k], dy = q.y - py[k], dz = q.z - pz[k];
-    const float d_sq = dx * dx + dy * dy + dz * dz;
-    const float inv_d = 1.0f / std::sqrt(std::max(d_sq, 1e-30f));
-    o_dsq[k] = d_sq;
-    const int base = std::min(last_row, static_cast<int>(d_sq * dist_scale)) * A;
-    const float c1 = std::abs(q.nx * qx[k] + q.ny * qy[k] + q.nz * qz[k]);
-    const float c2i = std::abs(q.nx * dx + q.ny * dy + q.nz * dz) * inv_d;
-    const float c2j = std::abs(qx[k] * dx + qy[k] * dy + qz[k] * dz) * inv_d;
-    int a1 = base, a2i = base, a2j = base;
-    for (const float edge : edges) {
-      a1 += c1 <= edge ? 1 : 0;
-      a2i += c2i <= edge ? 1 : 0;
-      a2j += c2j <= edge ? 1 : 0;
+  for (std::size_t k0 = 0; k0 < len; k0 += kBlock)  // whole blocks, see kBlock
+    for (std::size_t k = k0; k < k0 + kBlock; ++k) {
+      const float dx = q.x - px[k], dy = q.y - py[k], dz = q.z - pz[k];
+      const float d_sq = dx * dx + dy * dy + dz * dz;
+      const float inv_d = 1.0f / std::sqrt(std::max(d_sq, 1e-30f));
+      o_dsq[k] = d_sq;
+      const int base = std::min(last_row, static_cast<int>(d_sq * dist_scale)) * A;
+      const float c1 = std::abs(q.nx * qx[k] + q.ny * qy[k] + q.nz * qz[k]);
+      const float c2i = std::abs(q.nx * dx + q.ny * dy + q.nz * dz) * inv_d;
+      const float c2j = std::abs(qx[k] * dx + qy[k] * dy + qz[k] * dz) * inv_d;
+      int a1 = base, a2i = base, a2j = base;
+      for (const float edge : edges) {
+        a1 += c1 <= edge ? 1 : 0;
+        a2i += c2i <= edge ? 1 : 0;
+        a2j += c2j <= edge ? 1 : 0;
+      }
+      o_code1[k] = a1, o_code2i[k] = a2i, o_code2j[k] = a2j;
     }
-    o_code1[k] = a1, o_code2i[k] = a2i, o_code2j[k] = a2j;
-  }
 }
 
 // An angle in [0, pi/2] falls in bin b when its |cosine| is at most b of the edge cosines.
@@ -223,13 +230,13 @@ using FusedEdges = std::array<float, kFusedAngleBins - 1>;
 // buckets lie beyond r. The scalar version is branch-free; the AVX2 version compacts eight pairs
 // at a time with a permutation looked up by their mask (this needs intrinsics, so it is a
 // function of its own per instruction set, chosen at load time like IRONBAG_HOT_LOOP). The
-// output arrays have room for len + 8 entries.
-[[gnu::always_inline]] inline std::size_t compact_within_scalar(const Codes& c, std::size_t begin, std::size_t len,
-                                                                float r_sq, int da, std::size_t count) {
+// output arrays have room for len + 8 entries, the inputs for len rounded up to eight.
+[[gnu::always_inline]] inline std::size_t compact_within_scalar(const Codes& c, std::size_t len, float r_sq, int da) {
   const float* __restrict d_sq = c.d_sq;
   const int *__restrict code1 = c.code1, *__restrict code2i = c.code2i, *__restrict code2j = c.code2j;
   int *__restrict lane1 = c.lane1, *__restrict lane2 = c.lane2, *__restrict row1 = c.row1, *__restrict row2 = c.row2;
-  for (std::size_t k = begin; k < len; ++k) {
+  std::size_t count = 0;
+  for (std::size_t k = 0; k < len; ++k) {
     const int row = static_cast<int>(k) * da;
     lane1[count] = code1[k], lane2[count] = code2i[k];
     row1[count] = row + code1[k], row2[count] = row + code2j[k];
@@ -254,18 +261,20 @@ constexpr std::array<std::uint64_t, 256> compaction_table() {
 constexpr std::array<std::uint64_t, 256> kCompaction = compaction_table();
 
 __attribute__((target("default"))) std::size_t compact_within(const Codes& c, std::size_t len, float r_sq, int da) {
-  return compact_within_scalar(c, 0, len, r_sq, da, 0);
+  return compact_within_scalar(c, len, r_sq, da);
 }
 
 __attribute__((target("avx2"))) std::size_t compact_within(const Codes& c, std::size_t len, float r_sq, int da) {
   const __m256 limit = _mm256_set1_ps(r_sq), zero = _mm256_setzero_ps();
   const __m256i step = _mm256_set1_epi32(8 * da), lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   __m256i rows = _mm256_mullo_epi32(lanes, _mm256_set1_epi32(da));  // k * da for the current eight k
-  std::size_t count = 0, k = 0;
-  for (; k + 8 <= len; k += 8, rows = _mm256_add_epi32(rows, step)) {
+  std::size_t count = 0;
+  // The last eight may reach past len (the buffers have room, see kBlock): masked off.
+  for (std::size_t k = 0; k < len; k += 8, rows = _mm256_add_epi32(rows, step)) {
     const __m256 d = _mm256_loadu_ps(c.d_sq + k);
     const __m256 in = _mm256_and_ps(_mm256_cmp_ps(d, limit, _CMP_LE_OQ), _mm256_cmp_ps(d, zero, _CMP_GT_OQ));
-    const auto mask = static_cast<unsigned>(_mm256_movemask_ps(in));
+    const unsigned valid = len - k >= 8 ? 0xFFU : (1U << (len - k)) - 1U;
+    const auto mask = static_cast<unsigned>(_mm256_movemask_ps(in)) & valid;
     const __m256i order = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(static_cast<long long>(kCompaction[mask])));
     const __m256i code1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.code1 + k));
     const __m256i code2i = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.code2i + k));
@@ -280,11 +289,11 @@ __attribute__((target("avx2"))) std::size_t compact_within(const Codes& c, std::
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(c.row2 + count), row2);
     count += static_cast<std::size_t>(__builtin_popcount(mask));
   }
-  return compact_within_scalar(c, k, len, r_sq, da, count);
+  return count;
 }
 #else
 std::size_t compact_within(const Codes& c, std::size_t len, float r_sq, int da) {
-  return compact_within_scalar(c, 0, len, r_sq, da, 0);
+  return compact_within_scalar(c, len, r_sq, da);
 }
 #endif
 
@@ -327,9 +336,9 @@ void IronExtractor::accumulate_pairs() {
   hist2_.assign(n * DA, 0);
   local1_.resize(kLanes * DA);
   local2_.resize(kLanes * DA);
-  if (d_sq_.size() < n) {  // a run never holds more than all surfels
-    for (auto* v : {&d_sq_, &c1_, &c2i_, &c2j_}) v->resize(n);
-    for (auto* v : {&code1_, &code2i_, &code2j_}) v->resize(n);
+  if (d_sq_.size() < n + kBlock) {  // a run never holds more than all surfels; kBlock: see there
+    for (auto* v : {&d_sq_, &c1_, &c2i_, &c2j_}) v->resize(n + kBlock);
+    for (auto* v : {&code1_, &code2i_, &code2j_}) v->resize(n + kBlock);
     for (auto* v : {&lane1_, &lane2_, &row1_, &row2_}) v->resize(n + 8);  // compaction stores eight at a time
   }
   const Codes codes{d_sq_.data(), c1_.data(), c2i_.data(), c2j_.data(),

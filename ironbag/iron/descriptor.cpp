@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <string>
 
 #include "ironbag/core/error.hpp"
 #include "ironbag/core/simd.hpp"
@@ -27,8 +28,8 @@ constexpr int kMaxDistanceBins = 64;
 constexpr std::size_t kLanes = 4;  // interleaved local histograms of the current cell
 // Candidates are binned in whole blocks of this many (the floats of one AVX-512 vector): a run
 // (25 candidates on average) then has no scalar remainder loop, which took a third of the time.
-// The surfel arrays and the per-candidate buffers have kBlock entries of room past their end;
-// what is computed there is never read.
+// The surfel arrays have kBlock entries of room past their end; what is computed from them is
+// marked beyond r (see Codes), so it never counts.
 constexpr std::size_t kBlock = 16;
 
 }  // namespace
@@ -131,21 +132,28 @@ void IronExtractor::sort_into_buckets() {
 
 namespace {
 
-// One run of candidate neighbours j (consecutive surfels in SoA arrays) of surfel i.
-struct Run {
+// The surfel arrays (structure of arrays, sorted by bucket).
+struct Surfels {
   const float *x, *y, *z, *nx, *ny, *nz;
-  std::size_t len;
+};
+// The candidate neighbours j of surfel i: up to nine runs of consecutive surfels
+// [begin[r], begin[r] + len[r]).
+struct Runs {
+  std::array<std::size_t, 9> begin, len;
+  std::size_t count = 0;
 };
 struct Query {
   float x, y, z, nx, ny, nz;
 };
-// Per-pair output of pair_codes(): histogram bins d * A + a of both angles for every candidate,
-// then, compacted to the front for the pairs within r only, the bins of surfel i's histograms
-// (lane1: a1, lane2: a2 seen from i) and the entries of j's rows relative to the run's first row
-// (row1 = k * D * A + a1 bin, row2 = k * D * A + a2 bin seen from j, k the run position).
+// Per-candidate output of pair_codes(), the runs one after the other, each in whole blocks of
+// kBlock (entries past a run's end get d_sq = infinity, so they never count): histogram bins
+// d * A + a of both angles, and jrow = j * D * A, the first entry of j's histogram rows. Then,
+// compacted to the front for the pairs within r only, the bins of surfel i's histograms (lane1:
+// a1, lane2: a2 seen from i) and the entries of j's rows (row1 = jrow + a1 bin, row2 = jrow + a2
+// bin seen from j).
 struct Codes {
   float *d_sq, *c1, *c2i, *c2j;
-  int *code1, *code2i, *code2j;
+  int *code1, *code2i, *code2j, *jrow;
   int *lane1, *lane2, *row1, *row2;
 };
 struct Binning {
@@ -226,20 +234,20 @@ using FusedEdges = std::array<float, kFusedAngleBins - 1>;
 }
 
 // The pairs k < len with 0 < d_sq[k] <= r_sq, in order, into out.lane1, lane2, row1, row2
-// [0..count) (see Codes; da = D * A); returns count. About half of the candidates of the 27
-// buckets lie beyond r. The scalar version is branch-free; the AVX2 version compacts eight pairs
-// at a time with a permutation looked up by their mask (this needs intrinsics, so it is a
-// function of its own per instruction set, chosen at load time like IRONBAG_HOT_LOOP). The
-// output arrays have room for len + 8 entries, the inputs for len rounded up to eight.
-[[gnu::always_inline]] inline std::size_t compact_within_scalar(const Codes& c, std::size_t len, float r_sq, int da) {
+// [0..count) (see Codes); returns count. About half of the candidates of the 27 buckets lie
+// beyond r. The scalar version is branch-free; the AVX2 version compacts eight pairs at a time
+// with a permutation looked up by their mask (this needs intrinsics, so it is a function of its
+// own per instruction set, chosen at load time like IRONBAG_HOT_LOOP). len is a multiple of
+// kBlock; the output arrays have room for len + 8 entries.
+[[gnu::always_inline]] inline std::size_t compact_within_scalar(const Codes& c, std::size_t len, float r_sq) {
   const float* __restrict d_sq = c.d_sq;
   const int *__restrict code1 = c.code1, *__restrict code2i = c.code2i, *__restrict code2j = c.code2j;
+  const int* __restrict jrow = c.jrow;
   int *__restrict lane1 = c.lane1, *__restrict lane2 = c.lane2, *__restrict row1 = c.row1, *__restrict row2 = c.row2;
   std::size_t count = 0;
   for (std::size_t k = 0; k < len; ++k) {
-    const int row = static_cast<int>(k) * da;
     lane1[count] = code1[k], lane2[count] = code2i[k];
-    row1[count] = row + code1[k], row2[count] = row + code2j[k];
+    row1[count] = jrow[k] + code1[k], row2[count] = jrow[k] + code2j[k];
     count += (d_sq[k] <= r_sq && d_sq[k] > 0.0f) ? 1 : 0;
   }
   return count;
@@ -260,21 +268,19 @@ constexpr std::array<std::uint64_t, 256> compaction_table() {
 }
 constexpr std::array<std::uint64_t, 256> kCompaction = compaction_table();
 
-__attribute__((target("default"))) std::size_t compact_within(const Codes& c, std::size_t len, float r_sq, int da) {
-  return compact_within_scalar(c, len, r_sq, da);
+__attribute__((target("default"))) std::size_t compact_within(const Codes& c, std::size_t len, float r_sq) {
+  return compact_within_scalar(c, len, r_sq);
 }
 
-__attribute__((target("avx2"))) std::size_t compact_within(const Codes& c, std::size_t len, float r_sq, int da) {
+__attribute__((target("avx2"))) std::size_t compact_within(const Codes& c, std::size_t len, float r_sq) {
+  static_assert(kBlock % 8 == 0);
   const __m256 limit = _mm256_set1_ps(r_sq), zero = _mm256_setzero_ps();
-  const __m256i step = _mm256_set1_epi32(8 * da), lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  __m256i rows = _mm256_mullo_epi32(lanes, _mm256_set1_epi32(da));  // k * da for the current eight k
   std::size_t count = 0;
-  // The last eight may reach past len (the buffers have room, see kBlock): masked off.
-  for (std::size_t k = 0; k < len; k += 8, rows = _mm256_add_epi32(rows, step)) {
+  for (std::size_t k = 0; k < len; k += 8) {
     const __m256 d = _mm256_loadu_ps(c.d_sq + k);
     const __m256 in = _mm256_and_ps(_mm256_cmp_ps(d, limit, _CMP_LE_OQ), _mm256_cmp_ps(d, zero, _CMP_GT_OQ));
-    const unsigned valid = len - k >= 8 ? 0xFFU : (1U << (len - k)) - 1U;
-    const auto mask = static_cast<unsigned>(_mm256_movemask_ps(in)) & valid;
+    const auto mask = static_cast<unsigned>(_mm256_movemask_ps(in));
+    const __m256i rows = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.jrow + k));
     const __m256i order = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(static_cast<long long>(kCompaction[mask])));
     const __m256i code1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.code1 + k));
     const __m256i code2i = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.code2i + k));
@@ -292,32 +298,42 @@ __attribute__((target("avx2"))) std::size_t compact_within(const Codes& c, std::
   return count;
 }
 #else
-std::size_t compact_within(const Codes& c, std::size_t len, float r_sq, int da) {
-  return compact_within_scalar(c, len, r_sq, da);
-}
+std::size_t compact_within(const Codes& c, std::size_t len, float r_sq) { return compact_within_scalar(c, len, r_sq); }
 #endif
 
-// method.md §2 for a run of pairs: squared distance bin (linear in |mu_i - mu_j|^2), and the
-// folded angles between the normals (a1) and between each normal and the line joining the
-// means (a2 seen from i and from j), binned by cosine so no acos is needed. The loops are
-// written for the vectoriser (no branches, no aliasing) and compiled for AVX2 too
-// (IRONBAG_HOT_LOOP). Returns how many pairs lie within r (excluding coincident means); their
-// bins are out.lane1, lane2, row1, row2 [0..count).
+// method.md §2 for the candidates of one surfel: squared distance bin (linear in
+// |mu_i - mu_j|^2), and the folded angles between the normals (a1) and between each normal and
+// the line joining the means (a2 seen from i and from j), binned by cosine so no acos is needed.
+// The loops are written for the vectoriser (no branches, no aliasing) and compiled for AVX2 and
+// AVX-512 too (IRONBAG_HOT_LOOP). All runs go through one call: a call per run cost as much as a
+// run's work (25 candidates on average). Returns how many pairs lie within r (excluding
+// coincident means); their bins are out.lane1, lane2, row1, row2 [0..count).
 IRONBAG_HOT_LOOP
-std::size_t pair_codes(const Query& q, const Run& run, const Binning& bin, const Codes& out) {
-  if (bin.angle_bins <= kFusedAngleBins) {
-    FusedEdges edges;
-    edges.fill(-1.0f);
-    std::copy(bin.cos_edges, bin.cos_edges + (bin.angle_bins - 1), edges.begin());
-    pair_geometry_binned(run.x, run.y, run.z, run.nx, run.ny, run.nz, run.len, q, bin.dist_scale,
-                         bin.distance_bins - 1, bin.angle_bins, edges, out.d_sq, out.code1, out.code2i, out.code2j);
-  } else {
-    pair_geometry(run.x, run.y, run.z, run.nx, run.ny, run.nz, run.len, q, bin.dist_scale, bin.distance_bins - 1,
-                  bin.angle_bins, out.d_sq, out.c1, out.c2i, out.c2j, out.code1, out.code2i, out.code2j);
-    angle_bins(out.c1, out.c2i, out.c2j, run.len, bin.cos_edges, bin.angle_bins - 1, out.code1, out.code2i,
-               out.code2j);
+std::size_t pair_codes(const Query& q, const Surfels& s, const Runs& runs, const Binning& bin, const Codes& out) {
+  const int DA = bin.distance_bins * bin.angle_bins;
+  FusedEdges edges;
+  edges.fill(-1.0f);
+  if (bin.angle_bins <= kFusedAngleBins) std::copy(bin.cos_edges, bin.cos_edges + (bin.angle_bins - 1), edges.begin());
+  std::size_t at = 0;
+  for (std::size_t r = 0; r < runs.count; ++r) {
+    const std::size_t b = runs.begin[r], len = runs.len[r], padded = (len + kBlock - 1) / kBlock * kBlock;
+    if (bin.angle_bins <= kFusedAngleBins) {
+      pair_geometry_binned(s.x + b, s.y + b, s.z + b, s.nx + b, s.ny + b, s.nz + b, len, q, bin.dist_scale,
+                           bin.distance_bins - 1, bin.angle_bins, edges, out.d_sq + at, out.code1 + at,
+                           out.code2i + at, out.code2j + at);
+    } else {
+      pair_geometry(s.x + b, s.y + b, s.z + b, s.nx + b, s.ny + b, s.nz + b, padded, q, bin.dist_scale,
+                    bin.distance_bins - 1, bin.angle_bins, out.d_sq + at, out.c1 + at, out.c2i + at, out.c2j + at,
+                    out.code1 + at, out.code2i + at, out.code2j + at);
+      angle_bins(out.c1 + at, out.c2i + at, out.c2j + at, padded, bin.cos_edges, bin.angle_bins - 1,
+                 out.code1 + at, out.code2i + at, out.code2j + at);
+    }
+    const int first = static_cast<int>(b) * DA;
+    for (std::size_t k = 0; k < padded; ++k) out.jrow[at + k] = first + static_cast<int>(k) * DA;
+    for (std::size_t k = len; k < padded; ++k) out.d_sq[at + k] = std::numeric_limits<float>::infinity();
+    at += padded;
   }
-  return compact_within(out, run.len, bin.r_sq, bin.distance_bins * bin.angle_bins);
+  return compact_within(out, at, bin.r_sq);
 }
 
 }  // namespace
@@ -330,20 +346,25 @@ std::size_t pair_codes(const Query& q, const Run& run, const Binning& bin, const
 void IronExtractor::accumulate_pairs() {
   const int D = config_.distance_bins, A = config_.angle_bins, DA = D * A;
   const std::size_t n = cell_.size();
+  // Histogram entries are indexed by int (Codes::jrow): far beyond any depth image's surfels.
+  if (n * static_cast<std::size_t>(DA) > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    throw InputError("the cloud has too many IRON surfels (" + std::to_string(n) + ")");
   const Binning binning{D, A, static_cast<float>(D / (config_.radius_m * config_.radius_m + kBinEpsilon)),
                         static_cast<float>(config_.radius_m * config_.radius_m), cos_edges_.data()};
   hist1_.assign(n * DA, 0);
   hist2_.assign(n * DA, 0);
   local1_.resize(kLanes * DA);
   local2_.resize(kLanes * DA);
-  if (d_sq_.size() < n + kBlock) {  // a run never holds more than all surfels; kBlock: see there
-    for (auto* v : {&d_sq_, &c1_, &c2i_, &c2j_}) v->resize(n + kBlock);
-    for (auto* v : {&code1_, &code2i_, &code2j_}) v->resize(n + kBlock);
-    for (auto* v : {&lane1_, &lane2_, &row1_, &row2_}) v->resize(n + 8);  // compaction stores eight at a time
+  // A surfel's runs hold at most all surfels, each run rounded up to whole blocks (see Codes).
+  const std::size_t room = n + 9 * kBlock;
+  if (d_sq_.size() < room) {
+    for (auto* v : {&d_sq_, &c1_, &c2i_, &c2j_}) v->resize(room);
+    for (auto* v : {&code1_, &code2i_, &code2j_, &jrow_}) v->resize(room);
+    for (auto* v : {&lane1_, &lane2_, &row1_, &row2_}) v->resize(room + 8);  // compaction stores eight at a time
   }
-  const Codes codes{d_sq_.data(), c1_.data(), c2i_.data(), c2j_.data(),
-                    code1_.data(), code2i_.data(), code2j_.data(),
-                    lane1_.data(), lane2_.data(),  row1_.data(),   row2_.data()};
+  const Codes codes{d_sq_.data(),   c1_.data(),     c2i_.data(),    c2j_.data(),  code1_.data(), code2i_.data(),
+                    code2j_.data(), jrow_.data(),   lane1_.data(),  lane2_.data(), row1_.data(),  row2_.data()};
+  const Surfels surfels{mx_.data(), my_.data(), mz_.data(), nx_.data(), ny_.data(), nz_.data()};
   const int dy_stride = bucket_dims_.z(), dx_stride = bucket_dims_.y() * bucket_dims_.z();
   for (std::size_t i = 0; i < n; ++i) {
     const int bi = bucket_of_[i];
@@ -351,6 +372,7 @@ void IronExtractor::accumulate_pairs() {
     const Query q{mx_[i], my_[i], mz_[i], nx_[i], ny_[i], nz_[i]};
     std::fill(local1_.begin(), local1_.end(), 0);
     std::fill(local2_.begin(), local2_.end(), 0);
+    Runs runs;
     for (int ox = std::max(0, bx - 1); ox <= std::min(bucket_dims_.x() - 1, bx + 1); ++ox)
       for (int oy = std::max(0, by - 1); oy <= std::min(bucket_dims_.y() - 1, by + 1); ++oy) {
         const int row = ox * dx_stride + oy * dy_stride;
@@ -358,12 +380,13 @@ void IronExtractor::accumulate_pairs() {
         const std::size_t begin = std::max<std::size_t>(i + 1, static_cast<std::size_t>(bucket_start_[static_cast<std::size_t>(row + z0)]));
         const std::size_t end = static_cast<std::size_t>(bucket_start_[static_cast<std::size_t>(row + z1) + 1]);
         if (begin >= end) continue;
-        const Run run{&mx_[begin], &my_[begin], &mz_[begin], &nx_[begin], &ny_[begin], &nz_[begin], end - begin};
-        const std::size_t near = pair_codes(q, run, binning, codes);
-        // j's rows differ from pair to pair; i's row is the same for the whole run, so its counts
-        // go to kLanes interleaved copies, which breaks the store-to-load dependency chain.
-        count_pairs(near, hist1_.data() + begin * DA, hist2_.data() + begin * DA);
+        runs.begin[runs.count] = begin;
+        runs.len[runs.count] = end - begin;
+        ++runs.count;
       }
+    // j's rows differ from pair to pair; i's row is the same for all, so its counts go to kLanes
+    // interleaved copies, which breaks the store-to-load dependency chain.
+    if (runs.count > 0) count_pairs(pair_codes(q, surfels, runs, binning, codes), hist1_.data(), hist2_.data());
     for (std::size_t lane = 0; lane < kLanes; ++lane)
       for (int b = 0; b < DA; ++b) {
         hist1_[i * DA + b] += local1_[lane * DA + b];
@@ -372,8 +395,8 @@ void IronExtractor::accumulate_pairs() {
   }
 }
 
-// The four histogram increments of the `near` pairs of one run (their bins in lane1_, lane2_,
-// row1_, row2_; see Codes): j's rows (h1, h2 point at the run's first row) and surfel i's kLanes
+// The four histogram increments of the `near` pairs of one surfel (their bins in lane1_, lane2_,
+// row1_, row2_; see Codes): j's rows (in h1, h2) and surfel i's kLanes
 // interleaved local copies, pair t going to copy t % kLanes. Unrolled by kLanes so each copy is
 // a fixed pointer.
 void IronExtractor::count_pairs(std::size_t near, std::int32_t* h1, std::int32_t* h2) {

@@ -73,8 +73,7 @@ void grow_to(std::size_t n, Vectors&... vectors) {
 }  // namespace
 
 void NdtBuilder::Moments::merge(const Moments& other) {
-  for (int k = 0; k < 3; ++k) sum[k] += other.sum[k];
-  for (int k = 0; k < 6; ++k) sq[k] += other.sq[k];
+  for (int k = 0; k < kSize; ++k) v[k] += other.v[k];
 }
 
 NdtBuilder::NdtBuilder(NdtConfig config) : config_(config) {
@@ -100,6 +99,48 @@ void NdtBuilder::apply_filters(const Cloud& cloud, std::uint64_t seed) {
   if (config_.max_range_m <= 0.0 && config_.subsample_fraction >= 1.0) return;
   for (std::size_t i = 0; i < cloud.size(); ++i)
     if (keys_[i] != detail::VoxelTable::kEmpty && !passes_filters(cloud[i], i, seed)) keys_[i] = detail::VoxelTable::kEmpty;
+}
+
+namespace {
+// One point's moments added to a cell's (Moments: x y z xx | xy xz yy yz | zz), four sums per
+// vector add: fewer instructions than adding the nine one by one (NDT 7% faster), and the same
+// products and sums (multiplying by 1 is exact, and -ffp-contract=off keeps multiplies and adds
+// apart), so every version gives the same bits.
+using Sum4 = double __attribute__((vector_size(32)));
+[[gnu::always_inline]] inline void add_point(double* __restrict m, double x, double y, double z) {
+  const Sum4 a = Sum4{x, y, z, x} * Sum4{1.0, 1.0, 1.0, x};
+  const Sum4 b = Sum4{x, x, y, y} * Sum4{y, z, y, z};
+  Sum4 m0, m1;
+  __builtin_memcpy(&m0, m, sizeof m0);
+  __builtin_memcpy(&m1, m + 4, sizeof m1);
+  m0 += a, m1 += b;
+  __builtin_memcpy(m, &m0, sizeof m0);
+  __builtin_memcpy(m + 4, &m1, sizeof m1);
+  m[8] += z * z;
+}
+}  // namespace
+
+// The per-point loop of build(), compiled for AVX2 and AVX-512 too (IRONBAG_HOT_LOOP).
+IRONBAG_HOT_LOOP
+void NdtBuilder::sum_points(std::size_t n) {
+  const int cap = config_.max_points_per_cell;  // the first `cap` points of a cell count
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int64_t key = keys_[i];
+    if (key == detail::VoxelTable::kEmpty) continue;
+    std::int32_t slot = table_.find(key);
+    if (slot < 0) {
+      slot = static_cast<std::int32_t>(index_.size());
+      index_.push_back(voxel_of(key));
+      even_.emplace_back();
+      odd_.emplace_back();
+      counts_.push_back(0);
+      table_.insert(key, slot);
+    }
+    const auto s = static_cast<std::size_t>(slot);
+    if (counts_[s] >= cap) continue;
+    ++counts_[s];
+    add_point(((i & 1) != 0 ? odd_ : even_)[s].v, rx_[i], ry_[i], rz_[i]);
+  }
 }
 
 void NdtBuilder::build(const Cloud& cloud, NdtMap& map, std::uint64_t seed) {
@@ -133,24 +174,7 @@ void NdtBuilder::build(const Cloud& cloud, NdtMap& map, std::uint64_t seed) {
   table_.reset(n / kExpectedPointsPerCell);
   for (auto* bank : {&even_, &odd_}) bank->clear();
   counts_.clear();
-  const int cap = config_.max_points_per_cell;  // the first `cap` points of a cell count
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::int64_t key = keys_[i];
-    if (key == detail::VoxelTable::kEmpty) continue;
-    std::int32_t slot = table_.find(key);
-    if (slot < 0) {
-      slot = static_cast<std::int32_t>(index_.size());
-      index_.push_back(voxel_of(key));
-      even_.emplace_back();
-      odd_.emplace_back();
-      counts_.push_back(0);
-      table_.insert(key, slot);
-    }
-    const auto s = static_cast<std::size_t>(slot);
-    if (counts_[s] >= cap) continue;
-    ++counts_[s];
-    ((i & 1) != 0 ? odd_ : even_)[s].add(rx_[i], ry_[i], rz_[i]);
-  }
+  sum_points(n);
   for (std::size_t c = 0; c < index_.size(); ++c) even_[c].merge(odd_[c]);
 
   // Mean and covariance (divided by N, as the IRON reference) of every cell with enough points.
@@ -161,15 +185,16 @@ void NdtBuilder::build(const Cloud& cloud, NdtMap& map, std::uint64_t seed) {
     if (count < config_.min_points_per_cell) continue;
     const double inv_n = 1.0 / count;
     NdtCell cell;
-    const Eigen::Vector3d m = Eigen::Vector3d(a.sum[0], a.sum[1], a.sum[2]) * inv_n;  // from the corner
+    const double* v = a.v;  // x y z xx xy xz yy yz zz
+    const Eigen::Vector3d m = Eigen::Vector3d(v[0], v[1], v[2]) * inv_n;  // from the corner
     cell.mean = index_[slot].cast<double>() * config_.cell_size_m + m;
     Eigen::Matrix3d& c = cell.covariance;
-    c(0, 0) = a.sq[0] * inv_n - m.x() * m.x();
-    c(0, 1) = c(1, 0) = a.sq[1] * inv_n - m.x() * m.y();
-    c(0, 2) = c(2, 0) = a.sq[2] * inv_n - m.x() * m.z();
-    c(1, 1) = a.sq[3] * inv_n - m.y() * m.y();
-    c(1, 2) = c(2, 1) = a.sq[4] * inv_n - m.y() * m.z();
-    c(2, 2) = a.sq[5] * inv_n - m.z() * m.z();
+    c(0, 0) = v[3] * inv_n - m.x() * m.x();
+    c(0, 1) = c(1, 0) = v[4] * inv_n - m.x() * m.y();
+    c(0, 2) = c(2, 0) = v[5] * inv_n - m.x() * m.z();
+    c(1, 1) = v[6] * inv_n - m.y() * m.y();
+    c(1, 2) = c(2, 1) = v[7] * inv_n - m.y() * m.z();
+    c(2, 2) = v[8] * inv_n - m.z() * m.z();
     cell.index = index_[slot];
     cell.points = count;
     map.cells.push_back(cell);

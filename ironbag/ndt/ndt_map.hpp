@@ -37,18 +37,16 @@ class NdtBuilder {
   const NdtConfig& config() const { return config_; }
 
  private:
-  // Sums of one cell's point offsets from the cell's corner (the count is kept apart, in counts_).
+  // Sums of one cell's point offsets from the cell's corner (the count is kept apart, in counts_):
+  // x y z xx | xy xz yy yz | zz, added four at a time (ndt_map.cpp).
   struct Moments {
-    double sum[3] = {0, 0, 0};
-    double sq[6] = {0, 0, 0, 0, 0, 0};  // xx xy xz yy yz zz
-    void add(double x, double y, double z) {
-      sum[0] += x, sum[1] += y, sum[2] += z;
-      sq[0] += x * x, sq[1] += x * y, sq[2] += x * z, sq[3] += y * y, sq[4] += y * z, sq[5] += z * z;
-    }
+    static constexpr int kSize = 9;
+    double v[kSize] = {};
     void merge(const Moments& other);
   };
   bool passes_filters(const Point& p, std::size_t i, std::uint64_t seed) const;
   void apply_filters(const Cloud& cloud, std::uint64_t seed);
+  void sum_points(std::size_t n);
 
   NdtConfig config_;
   std::vector<std::int64_t> keys_;        // packed voxel key of every point (VoxelTable::kEmpty: unused)

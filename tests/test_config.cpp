@@ -259,6 +259,7 @@ TEST(Config, ValidateNamesTheFieldOutOfRange) {
       {"iron.distance_bins", [](Config& c) { c.iron.distance_bins = 0; }},
       {"iron.angle_bins", [](Config& c) { c.iron.angle_bins = -3; }},
       {"iron.distance_bins", [](Config& c) { c.iron.distance_bins = c.iron.angle_bins = 50000; }},
+      {"iron.distance_bins*iron.angle_bins", [](Config& c) { c.iron.distance_bins = 4, c.iron.angle_bins = 257; }},
       {"iron.min_neighbours", [](Config& c) { c.iron.min_neighbours = 0; }},
       {"iron.max_planarity_ratio", [](Config& c) { c.iron.max_planarity_ratio = 0.0; }},
       {"iron.max_planarity_ratio", [](Config& c) { c.iron.max_planarity_ratio = 1.01; }},

@@ -93,6 +93,9 @@ void validate_iron(const IronConfig& c) {
   // The distance and angle bins are at least 1 here, so 2*D*A is positive.
   require_int_product("the IRON descriptor length 2*iron.distance_bins*iron.angle_bins", 2LL * c.distance_bins,
                       c.angle_bins);
+  if (static_cast<long long>(c.distance_bins) * c.angle_bins > kMaxIronHistogramBins)
+    fail("the IRON histogram size iron.distance_bins*iron.angle_bins", "<= " + format_value(kMaxIronHistogramBins),
+         format_value(static_cast<long long>(c.distance_bins) * c.angle_bins));
   require_at_least("iron.min_neighbours", c.min_neighbours, 1);
   // l0/l1 and l1/l2 of sorted eigenvalues lie in [0, 1]: 1 keeps every cell for the planarity
   // cut, 0 keeps every cell for the linearity cut (method.md §2).

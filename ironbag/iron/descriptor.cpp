@@ -59,6 +59,8 @@ bool cell_normal(const Eigen::Matrix3d& covariance, const IronConfig& config, Ei
 IronExtractor::IronExtractor(IronConfig config) : config_(config) {
   if (config_.distance_bins < 1 || config_.angle_bins < 1) throw ConfigError("iron bins must be >= 1");
   if (config_.distance_bins > kMaxDistanceBins) throw ConfigError("iron.distance_bins must be <= 64");
+  if (config_.distance_bins * config_.angle_bins > kMaxIronHistogramBins)
+    throw ConfigError("iron.distance_bins * iron.angle_bins must be <= " + std::to_string(kMaxIronHistogramBins));
   if (!(config_.radius_m > 0.0)) throw ConfigError("iron.radius_m must be > 0");
   const double width = (std::numbers::pi / 2 + kBinEpsilon) / config_.angle_bins;
   cos_edges_.clear();
@@ -146,16 +148,22 @@ struct Query {
   float x, y, z, nx, ny, nz;
 };
 // Per-candidate output of pair_codes(), the runs one after the other, each in whole blocks of
-// kBlock (entries past a run's end get d_sq = infinity, so they never count): histogram bins
-// d * A + a of both angles, and jrow = j * D * A, the first entry of j's histogram rows. Then,
-// compacted to the front for the pairs within r only, the bins of surfel i's histograms (lane1:
-// a1, lane2: a2 seen from i) and the entries of j's rows (row1 = jrow + a1 bin, row2 = jrow + a2
-// bin seen from j).
+// kBlock (entries past a run's end get d_sq = infinity, so they never count): the three
+// histogram bins d * A + a of the pair packed in one word (a1 | a2 seen from i << 10 | a2 seen
+// from j << 20, see kMaxIronHistogramBins), and jrow = j * D * A, the first entry of j's
+// histogram rows. Then, compacted to the front for the pairs within r only: the packed bins and
+// row1 = jrow + a1 bin. (c1 ... code2j are scratch for more than kFusedAngleBins angle bins.)
 struct Codes {
   float *d_sq, *c1, *c2i, *c2j;
-  int *code1, *code2i, *code2j, *jrow;
-  int *lane1, *lane2, *row1, *row2;
+  int *code1, *code2i, *code2j, *packed, *jrow;
+  int *near_packed, *near_row1;
 };
+constexpr int kPackBits = 10;
+constexpr int kPackMask = (1 << kPackBits) - 1;
+static_assert(kMaxIronHistogramBins <= (1 << kPackBits));
+[[gnu::always_inline]] inline int pack_bins(int a1, int a2i, int a2j) {
+  return a1 | (a2i << kPackBits) | (a2j << (2 * kPackBits));
+}
 struct Binning {
   int distance_bins, angle_bins;
   float dist_scale, r_sq;
@@ -196,8 +204,7 @@ using FusedEdges = std::array<float, kFusedAngleBins - 1>;
                                                         const float* __restrict qy, const float* __restrict qz,
                                                         std::size_t len, Query q, float dist_scale, int last_row,
                                                         int A, FusedEdges edges, float* __restrict o_dsq,
-                                                        int* __restrict o_code1, int* __restrict o_code2i,
-                                                        int* __restrict o_code2j) {
+                                                        int* __restrict o_packed) {
   for (std::size_t k0 = 0; k0 < len; k0 += kBlock)  // whole blocks, see kBlock
     for (std::size_t k = k0; k < k0 + kBlock; ++k) {
       const float dx = q.x - px[k], dy = q.y - py[k], dz = q.z - pz[k];
@@ -214,7 +221,7 @@ using FusedEdges = std::array<float, kFusedAngleBins - 1>;
         a2i += c2i <= edge ? 1 : 0;
         a2j += c2j <= edge ? 1 : 0;
       }
-      o_code1[k] = a1, o_code2i[k] = a2i, o_code2j[k] = a2j;
+      o_packed[k] = pack_bins(a1, a2i, a2j);
     }
 }
 
@@ -233,7 +240,7 @@ using FusedEdges = std::array<float, kFusedAngleBins - 1>;
   }
 }
 
-// The pairs k < len with 0 < d_sq[k] <= r_sq, in order, into out.lane1, lane2, row1, row2
+// The pairs k < len with 0 < d_sq[k] <= r_sq, in order, into out.near_packed and near_row1
 // [0..count) (see Codes); returns count. About half of the candidates of the 27 buckets lie
 // beyond r. The scalar version is branch-free; the AVX2 version compacts eight pairs at a time
 // with a permutation looked up by their mask (this needs intrinsics, so it is a function of its
@@ -241,13 +248,12 @@ using FusedEdges = std::array<float, kFusedAngleBins - 1>;
 // kBlock; the output arrays have room for len + 8 entries.
 [[gnu::always_inline]] inline std::size_t compact_within_scalar(const Codes& c, std::size_t len, float r_sq) {
   const float* __restrict d_sq = c.d_sq;
-  const int *__restrict code1 = c.code1, *__restrict code2i = c.code2i, *__restrict code2j = c.code2j;
-  const int* __restrict jrow = c.jrow;
-  int *__restrict lane1 = c.lane1, *__restrict lane2 = c.lane2, *__restrict row1 = c.row1, *__restrict row2 = c.row2;
+  const int *__restrict packed = c.packed, *__restrict jrow = c.jrow;
+  int *__restrict near_packed = c.near_packed, *__restrict near_row1 = c.near_row1;
   std::size_t count = 0;
   for (std::size_t k = 0; k < len; ++k) {
-    lane1[count] = code1[k], lane2[count] = code2i[k];
-    row1[count] = jrow[k] + code1[k], row2[count] = jrow[k] + code2j[k];
+    near_packed[count] = packed[k];
+    near_row1[count] = jrow[k] + (packed[k] & kPackMask);
     count += (d_sq[k] <= r_sq && d_sq[k] > 0.0f) ? 1 : 0;
   }
   return count;
@@ -280,19 +286,12 @@ __attribute__((target("avx2"))) std::size_t compact_within(const Codes& c, std::
     const __m256 d = _mm256_loadu_ps(c.d_sq + k);
     const __m256 in = _mm256_and_ps(_mm256_cmp_ps(d, limit, _CMP_LE_OQ), _mm256_cmp_ps(d, zero, _CMP_GT_OQ));
     const auto mask = static_cast<unsigned>(_mm256_movemask_ps(in));
-    const __m256i rows = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.jrow + k));
     const __m256i order = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(static_cast<long long>(kCompaction[mask])));
-    const __m256i code1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.code1 + k));
-    const __m256i code2i = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.code2i + k));
-    const __m256i code2j = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.code2j + k));
-    const __m256i lane1 = _mm256_permutevar8x32_epi32(code1, order);
-    const __m256i lane2 = _mm256_permutevar8x32_epi32(code2i, order);
-    const __m256i row1 = _mm256_permutevar8x32_epi32(_mm256_add_epi32(rows, code1), order);
-    const __m256i row2 = _mm256_permutevar8x32_epi32(_mm256_add_epi32(rows, code2j), order);
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(c.lane1 + count), lane1);
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(c.lane2 + count), lane2);
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(c.row1 + count), row1);
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(c.row2 + count), row2);
+    const __m256i packed = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.packed + k));
+    const __m256i jrow = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.jrow + k));
+    const __m256i row1 = _mm256_add_epi32(jrow, _mm256_and_si256(packed, _mm256_set1_epi32(kPackMask)));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(c.near_packed + count), _mm256_permutevar8x32_epi32(packed, order));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(c.near_row1 + count), _mm256_permutevar8x32_epi32(row1, order));
     count += static_cast<std::size_t>(__builtin_popcount(mask));
   }
   return count;
@@ -307,7 +306,7 @@ std::size_t compact_within(const Codes& c, std::size_t len, float r_sq) { return
 // The loops are written for the vectoriser (no branches, no aliasing) and compiled for AVX2 and
 // AVX-512 too (IRONBAG_HOT_LOOP). All runs go through one call: a call per run cost as much as a
 // run's work (25 candidates on average). Returns how many pairs lie within r (excluding
-// coincident means); their bins are out.lane1, lane2, row1, row2 [0..count).
+// coincident means); their bins are out.near_packed, near_row1 [0..count).
 IRONBAG_HOT_LOOP
 std::size_t pair_codes(const Query& q, const Surfels& s, const Runs& runs, const Binning& bin, const Codes& out) {
   const int DA = bin.distance_bins * bin.angle_bins;
@@ -319,14 +318,14 @@ std::size_t pair_codes(const Query& q, const Surfels& s, const Runs& runs, const
     const std::size_t b = runs.begin[r], len = runs.len[r], padded = (len + kBlock - 1) / kBlock * kBlock;
     if (bin.angle_bins <= kFusedAngleBins) {
       pair_geometry_binned(s.x + b, s.y + b, s.z + b, s.nx + b, s.ny + b, s.nz + b, len, q, bin.dist_scale,
-                           bin.distance_bins - 1, bin.angle_bins, edges, out.d_sq + at, out.code1 + at,
-                           out.code2i + at, out.code2j + at);
+                           bin.distance_bins - 1, bin.angle_bins, edges, out.d_sq + at, out.packed + at);
     } else {
       pair_geometry(s.x + b, s.y + b, s.z + b, s.nx + b, s.ny + b, s.nz + b, padded, q, bin.dist_scale,
                     bin.distance_bins - 1, bin.angle_bins, out.d_sq + at, out.c1 + at, out.c2i + at, out.c2j + at,
                     out.code1 + at, out.code2i + at, out.code2j + at);
       angle_bins(out.c1 + at, out.c2i + at, out.c2j + at, padded, bin.cos_edges, bin.angle_bins - 1,
                  out.code1 + at, out.code2i + at, out.code2j + at);
+      for (std::size_t k = at; k < at + padded; ++k) out.packed[k] = pack_bins(out.code1[k], out.code2i[k], out.code2j[k]);
     }
     const int first = static_cast<int>(b) * DA;
     for (std::size_t k = 0; k < padded; ++k) out.jrow[at + k] = first + static_cast<int>(k) * DA;
@@ -359,11 +358,12 @@ void IronExtractor::accumulate_pairs() {
   const std::size_t room = n + 9 * kBlock;
   if (d_sq_.size() < room) {
     for (auto* v : {&d_sq_, &c1_, &c2i_, &c2j_}) v->resize(room);
-    for (auto* v : {&code1_, &code2i_, &code2j_, &jrow_}) v->resize(room);
-    for (auto* v : {&lane1_, &lane2_, &row1_, &row2_}) v->resize(room + 8);  // compaction stores eight at a time
+    for (auto* v : {&code1_, &code2i_, &code2j_, &packed_, &jrow_}) v->resize(room);
+    for (auto* v : {&near_packed_, &near_row1_}) v->resize(room + 8);  // compaction stores eight at a time
   }
-  const Codes codes{d_sq_.data(),   c1_.data(),     c2i_.data(),    c2j_.data(),  code1_.data(), code2i_.data(),
-                    code2j_.data(), jrow_.data(),   lane1_.data(),  lane2_.data(), row1_.data(),  row2_.data()};
+  const Codes codes{d_sq_.data(),   c1_.data(),     c2i_.data(),   c2j_.data(),
+                    code1_.data(),  code2i_.data(), code2j_.data(), packed_.data(),
+                    jrow_.data(),   near_packed_.data(), near_row1_.data()};
   const Surfels surfels{mx_.data(), my_.data(), mz_.data(), nx_.data(), ny_.data(), nz_.data()};
   const int dy_stride = bucket_dims_.z(), dx_stride = bucket_dims_.y() * bucket_dims_.z();
   for (std::size_t i = 0; i < n; ++i) {
@@ -395,34 +395,29 @@ void IronExtractor::accumulate_pairs() {
   }
 }
 
-// The four histogram increments of the `near` pairs of one surfel (their bins in lane1_, lane2_,
-// row1_, row2_; see Codes): j's rows (in h1, h2) and surfel i's kLanes
-// interleaved local copies, pair t going to copy t % kLanes. Unrolled by kLanes so each copy is
-// a fixed pointer.
+// The four histogram increments of the `near` pairs of one surfel (near_packed_, near_row1_; see
+// Codes): j's rows (in h1, h2) and surfel i's kLanes interleaved local copies, pair t going to
+// copy t % kLanes. Unrolled by kLanes so each copy is a fixed pointer.
 void IronExtractor::count_pairs(std::size_t near, std::int32_t* h1, std::int32_t* h2) {
   const int DA = config_.distance_bins * config_.angle_bins;
-  const int *__restrict l1 = lane1_.data(), *__restrict l2 = lane2_.data();
-  const int *__restrict r1 = row1_.data(), *__restrict r2 = row2_.data();
+  const int *__restrict packed = near_packed_.data(), *__restrict row1 = near_row1_.data();
   std::int32_t* lanes1[kLanes];
   std::int32_t* lanes2[kLanes];
   for (std::size_t lane = 0; lane < kLanes; ++lane) {
     lanes1[lane] = local1_.data() + lane * static_cast<std::size_t>(DA);
     lanes2[lane] = local2_.data() + lane * static_cast<std::size_t>(DA);
   }
+  auto count = [&](std::size_t t, std::size_t lane) {
+    const int p = packed[t], a1 = p & kPackMask, r1 = row1[t];
+    ++lanes1[lane][a1];
+    ++lanes2[lane][(p >> kPackBits) & kPackMask];
+    ++h1[r1];
+    ++h2[r1 - a1 + (p >> (2 * kPackBits))];
+  };
   std::size_t t = 0;
   for (; t + kLanes <= near; t += kLanes)
-    for (std::size_t lane = 0; lane < kLanes; ++lane) {
-      ++lanes1[lane][l1[t + lane]];
-      ++lanes2[lane][l2[t + lane]];
-      ++h1[r1[t + lane]];
-      ++h2[r2[t + lane]];
-    }
-  for (; t < near; ++t) {
-    ++lanes1[0][l1[t]];
-    ++lanes2[0][l2[t]];
-    ++h1[r1[t]];
-    ++h2[r2[t]];
-  }
+    for (std::size_t lane = 0; lane < kLanes; ++lane) count(t + lane, lane);
+  for (; t < near; ++t) count(t, 0);
 }
 
 // Row d of both histograms divided by F * n_d (F = non-empty rows): each histogram sums to 1.

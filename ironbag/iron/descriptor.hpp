@@ -47,8 +47,8 @@ class IronExtractor {
   std::vector<float> cos_edges_;
   // Per-pair scratch of the vectorised inner loop.
   std::vector<float> d_sq_, c1_, c2i_, c2j_;
-  std::vector<int> code1_, code2i_, code2j_, jrow_;
-  std::vector<int> lane1_, lane2_, row1_, row2_;  // bins of the pairs within r, compacted
+  std::vector<int> code1_, code2i_, code2j_, packed_, jrow_;
+  std::vector<int> near_packed_, near_row1_;  // bins of the pairs within r, compacted
 };
 
 /// True when a cell passes the eigenvalue filter of method.md §2 (l0/l1 <= 0.9, l1/l2 >= 0.1);

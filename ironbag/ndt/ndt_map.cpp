@@ -29,32 +29,30 @@ inline int floor_int(double v) {
 // method.md §1: voxel = floor(coordinate / c) of every point, as a packed key, with the point's
 // offset from the voxel's corner (in double). A point with a coordinate that is not finite or
 // not below `limit` in magnitude (its voxel would not fit the key) gets key kEmpty (its offsets
-// are meaningless and never read); returns how many. Two loops, each of a shape GCC vectorises
-// (in the AVX2 and AVX-512 versions of IRONBAG_HOT_LOOP): floors, keys and offsets in double,
-// then the mask in float.
+// are meaningless and never read); returns how many. One loop, in double, of a shape GCC
+// vectorises (in the AVX2 and AVX-512 versions of IRONBAG_HOT_LOOP); the count is 64-bit like the
+// keys, so it vectorises too. (The float limit converts to double exactly, as every float does,
+// so comparing in double is comparing in float.)
 IRONBAG_HOT_LOOP
 std::size_t voxelise(const float* __restrict xyz, std::size_t n, double cell, float limit, double* __restrict rx,
                      double* __restrict ry, double* __restrict rz, std::int64_t* __restrict key) {
   const double bound = limit, inv_cell = 1.0 / cell;
+  std::int64_t skipped = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const double x = xyz[3 * i], y = xyz[3 * i + 1], z = xyz[3 * i + 2];
     // |v| < bound is false for NaN and infinities, so the floors never see them.
-    const double xs = std::abs(x) < bound ? x : 0.0, ys = std::abs(y) < bound ? y : 0.0,
-                 zs = std::abs(z) < bound ? z : 0.0;
+    const bool ux = std::abs(x) < bound, uy = std::abs(y) < bound, uz = std::abs(z) < bound;
+    const double xs = ux ? x : 0.0, ys = uy ? y : 0.0, zs = uz ? z : 0.0;
     const int ix = floor_int(xs * inv_cell), iy = floor_int(ys * inv_cell), iz = floor_int(zs * inv_cell);
-    key[i] = ((ix + kKeyOffset) << (2 * kKeyBits)) | ((iy + kKeyOffset) << kKeyBits) | (iz + kKeyOffset);
+    const std::int64_t packed = ((ix + kKeyOffset) << (2 * kKeyBits)) | ((iy + kKeyOffset) << kKeyBits) | (iz + kKeyOffset);
+    const bool use = ux & uy & uz;
+    key[i] = use ? packed : detail::VoxelTable::kEmpty;
+    skipped += use ? 0 : 1;
     rx[i] = xs - static_cast<double>(ix) * cell;
     ry[i] = ys - static_cast<double>(iy) * cell;
     rz[i] = zs - static_cast<double>(iz) * cell;
   }
-  std::size_t skipped = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const float x = xyz[3 * i], y = xyz[3 * i + 1], z = xyz[3 * i + 2];
-    const bool use = (std::abs(x) < limit) & (std::abs(y) < limit) & (std::abs(z) < limit);
-    key[i] = use ? key[i] : detail::VoxelTable::kEmpty;
-    skipped += use ? 0 : 1;
-  }
-  return skipped;
+  return static_cast<std::size_t>(skipped);
 }
 
 // The voxel a packed key stands for (the inverse of the packing in voxelise).

@@ -122,10 +122,17 @@ using Sum4 = double __attribute__((vector_size(32)));
 IRONBAG_HOT_LOOP
 void NdtBuilder::sum_points(std::size_t n) {
   const int cap = config_.max_points_per_cell;  // the first `cap` points of a cell count
+  // The arrays in locals, refreshed only when a cell is added: otherwise every store of the loop
+  // could change a member, and GCC reloads them all on every point.
+  const std::int64_t* __restrict keys = keys_.data();
+  const double *__restrict rx = rx_.data(), *__restrict ry = ry_.data(), *__restrict rz = rz_.data();
+  detail::VoxelTable::View table = table_.view();
+  Moments *even = even_.data(), *odd = odd_.data();
+  int* counts = counts_.data();
   for (std::size_t i = 0; i < n; ++i) {
-    const std::int64_t key = keys_[i];
+    const std::int64_t key = keys[i];
     if (key == detail::VoxelTable::kEmpty) continue;
-    std::int32_t slot = table_.find(key);
+    std::int32_t slot = table.find(key);
     if (slot < 0) {
       slot = static_cast<std::int32_t>(index_.size());
       index_.push_back(voxel_of(key));
@@ -133,11 +140,14 @@ void NdtBuilder::sum_points(std::size_t n) {
       odd_.emplace_back();
       counts_.push_back(0);
       table_.insert(key, slot);
+      table = table_.view();
+      even = even_.data(), odd = odd_.data();
+      counts = counts_.data();
     }
     const auto s = static_cast<std::size_t>(slot);
-    if (counts_[s] >= cap) continue;
-    ++counts_[s];
-    add_point(((i & 1) != 0 ? odd_ : even_)[s].v, rx_[i], ry_[i], rz_[i]);
+    if (counts[s] >= cap) continue;
+    ++counts[s];
+    add_point(((i & 1) != 0 ? odd : even)[s].v, rx[i], ry[i], rz[i]);
   }
 }
 

@@ -33,11 +33,33 @@ class VoxelTable {
 
   /// The slot stored for `key`, or -1 when absent.
   std::int32_t find(std::int64_t key) const {
-    for (std::size_t i = home(key);; i = (i + 1) & mask()) {
+    for (std::size_t i = home(key, shift_);; i = (i + 1) & mask()) {
       if (keys_[i] == key) return slots_[i];
       if (keys_[i] == kEmpty) return -1;
     }
   }
+
+  /// find() on a snapshot of the table's arrays: a loop that keeps one in locals does not reload
+  /// the table's members on every lookup. Valid until the next insert() or reset().
+  class View {
+   public:
+    std::int32_t find(std::int64_t key) const {
+      for (std::size_t i = home(key, shift_);; i = (i + 1) & mask_) {
+        if (keys_[i] == key) return slots_[i];
+        if (keys_[i] == kEmpty) return -1;
+      }
+    }
+
+   private:
+    friend class VoxelTable;
+    View(const std::int64_t* keys, const std::int32_t* slots, std::size_t mask, int shift)
+        : keys_(keys), slots_(slots), mask_(mask), shift_(shift) {}
+    const std::int64_t* keys_;
+    const std::int32_t* slots_;
+    std::size_t mask_;
+    int shift_;
+  };
+  View view() const { return View(keys_.data(), slots_.data(), mask(), shift_); }
 
   /// Stores `slot` for a key that is not in the table yet.
   void insert(std::int64_t key, std::int32_t slot) {
@@ -55,8 +77,8 @@ class VoxelTable {
   std::size_t mask() const { return keys_.size() - 1; }
   // Fibonacci hashing: the key's bits mixed by a multiply, the top bits index the table. (Only the
   // top bits depend on every bit of the key: x sits in the key's bits 42-62.)
-  std::size_t home(std::int64_t key) const {
-    return static_cast<std::size_t>((static_cast<std::uint64_t>(key) * 0x9E3779B97F4A7C15ULL) >> shift_);
+  static std::size_t home(std::int64_t key, int shift) {
+    return static_cast<std::size_t>((static_cast<std::uint64_t>(key) * 0x9E3779B97F4A7C15ULL) >> shift);
   }
   static int shift_for(std::size_t capacity) {
     int bits = 0;
@@ -64,7 +86,7 @@ class VoxelTable {
     return 64 - bits;
   }
   void place(std::int64_t key, std::int32_t slot) {
-    std::size_t i = home(key);
+    std::size_t i = home(key, shift_);
     while (keys_[i] != kEmpty) i = (i + 1) & mask();
     keys_[i] = key;
     slots_[i] = slot;

@@ -16,11 +16,11 @@ struct NdtConfig {
   double max_range_m = 0.0;         ///< drop points farther than this from the origin (0 = off; reference: 5 m)
 };
 
-/// IRON descriptor (method.md §2).
 /// Most bins of one IRON histogram (distance_bins * angle_bins): IRON packs a pair's three bins
 /// into one 32-bit word, 10 bits each (iron/descriptor.cpp). The paper uses 3 * 8 = 24.
 inline constexpr int kMaxIronHistogramBins = 1024;
 
+/// IRON descriptor (method.md §2).
 struct IronConfig {
   double radius_m = 0.5;                ///< neighbourhood radius [m]; paper: 0.5 m
   int distance_bins = 3;                ///< D; paper: 3

@@ -59,7 +59,7 @@ bool cell_normal(const Eigen::Matrix3d& covariance, const IronConfig& config, Ei
 IronExtractor::IronExtractor(IronConfig config) : config_(config) {
   if (config_.distance_bins < 1 || config_.angle_bins < 1) throw ConfigError("iron bins must be >= 1");
   if (config_.distance_bins > kMaxDistanceBins) throw ConfigError("iron.distance_bins must be <= 64");
-  if (config_.distance_bins * config_.angle_bins > kMaxIronHistogramBins)
+  if (static_cast<long long>(config_.distance_bins) * config_.angle_bins > kMaxIronHistogramBins)
     throw ConfigError("iron.distance_bins * iron.angle_bins must be <= " + std::to_string(kMaxIronHistogramBins));
   if (!(config_.radius_m > 0.0)) throw ConfigError("iron.radius_m must be > 0");
   const double width = (std::numbers::pi / 2 + kBinEpsilon) / config_.angle_bins;

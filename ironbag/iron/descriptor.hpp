@@ -33,7 +33,8 @@ class IronExtractor {
   void normalise(Descriptors& out) const;
 
   IronConfig config_;
-  // Surfels (cells with a normal), structure of arrays, sorted by neighbour bucket.
+  // Surfels (cells with a normal), structure of arrays, sorted by neighbour bucket, with kBlock
+  // entries of room after the last (descriptor.cpp).
   std::vector<float> mx_, my_, mz_, nx_, ny_, nz_;
   std::vector<int> cell_;
   // Dense grid of buckets of edge r over the surfels' bounding box: bucket b holds sorted

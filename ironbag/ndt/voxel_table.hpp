@@ -31,18 +31,11 @@ class VoxelTable {
     size_ = 0;
   }
 
-  /// The slot stored for `key`, or -1 when absent.
-  std::int32_t find(std::int64_t key) const {
-    for (std::size_t i = home(key, shift_);; i = (i + 1) & mask()) {
-      if (keys_[i] == key) return slots_[i];
-      if (keys_[i] == kEmpty) return -1;
-    }
-  }
-
   /// find() on a snapshot of the table's arrays: a loop that keeps one in locals does not reload
   /// the table's members on every lookup. Valid until the next insert() or reset().
   class View {
    public:
+    /// The slot stored for `key`, or -1 when absent.
     std::int32_t find(std::int64_t key) const {
       for (std::size_t i = home(key, shift_);; i = (i + 1) & mask_) {
         if (keys_[i] == key) return slots_[i];
@@ -60,6 +53,9 @@ class VoxelTable {
     int shift_;
   };
   View view() const { return View(keys_.data(), slots_.data(), mask(), shift_); }
+
+  /// The slot stored for `key`, or -1 when absent.
+  std::int32_t find(std::int64_t key) const { return view().find(key); }
 
   /// Stores `slot` for a key that is not in the table yet.
   void insert(std::int64_t key, std::int32_t slot) {

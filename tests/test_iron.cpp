@@ -206,15 +206,23 @@ TEST(IronDescriptor, EmptyMapGivesNoDescriptors) {
   EXPECT_TRUE(d.cell.empty());
 }
 
-TEST(IronDescriptor, FloorAndWallEqualSlowReference) {
+// The floor-and-wall arrangement under `config` against the slow double-precision reference.
+// The geometry has no pair near a bin edge or the radius (asserted), so float and double must
+// agree; most cells have a descriptor.
+void expect_floor_and_wall_equal_reference(const IronConfig& config, Descriptors& d) {
   const std::vector<Planar> cells = floor_and_wall();
-  const test::ReferenceIron ref = test::reference_iron(surfels_of(cells), IronConfig{});
-  // The geometry has no pair near a bin edge or the radius, so float and double must agree.
+  const test::ReferenceIron ref = test::reference_iron(surfels_of(cells), config);
   ASSERT_GT(ref.min_distance_margin, 5e-5);
   ASSERT_GT(ref.min_angle_margin, 5e-5);
-  const Descriptors d = IronExtractor().compute(make_map(cells));
-  EXPECT_GT(d.rows(), 80);  // most cells have a descriptor
+  d = IronExtractor(config).compute(make_map(cells));
+  EXPECT_EQ(d.values.cols(), config.dimension());
+  EXPECT_GT(d.rows(), 80);
   expect_equals_reference(d, ref);
+}
+
+TEST(IronDescriptor, FloorAndWallEqualSlowReference) {
+  Descriptors d;
+  ASSERT_NO_FATAL_FAILURE(expect_floor_and_wall_equal_reference(IronConfig{}, d));
   for (int r = 0; r < d.rows(); ++r) {
     EXPECT_NEAR(block_sum(d, r, 0, kDA), 1.0, 1e-5) << r;
     EXPECT_NEAR(block_sum(d, r, kDA, kDA), 1.0, 1e-5) << r;
@@ -226,28 +234,18 @@ TEST(IronDescriptor, OtherBinCountsAndRadiusEqualSlowReference) {
   config.distance_bins = 2;
   config.angle_bins = 5;
   config.radius_m = 0.32;  // 0.3 would put pairs six cells apart exactly on the radius
-  const std::vector<Planar> cells = floor_and_wall();
-  const test::ReferenceIron ref = test::reference_iron(surfels_of(cells), config);
-  ASSERT_GT(ref.min_distance_margin, 5e-5);
-  ASSERT_GT(ref.min_angle_margin, 5e-5);
-  const Descriptors d = IronExtractor(config).compute(make_map(cells));
-  EXPECT_EQ(d.values.cols(), 20);
-  EXPECT_GT(d.rows(), 80);
-  expect_equals_reference(d, ref);
+  ASSERT_EQ(config.dimension(), 20);
+  Descriptors d;
+  expect_floor_and_wall_equal_reference(config, d);
 }
 
 // More than eight angle bins take the two-pass binning (pair_codes); eight or fewer the fused one.
 TEST(IronDescriptor, ManyAngleBinsEqualSlowReference) {
   IronConfig config;
   config.angle_bins = 12;
-  const std::vector<Planar> cells = floor_and_wall();
-  const test::ReferenceIron ref = test::reference_iron(surfels_of(cells), config);
-  ASSERT_GT(ref.min_distance_margin, 5e-5);
-  ASSERT_GT(ref.min_angle_margin, 5e-5);
-  const Descriptors d = IronExtractor(config).compute(make_map(cells));
-  EXPECT_EQ(d.values.cols(), 72);
-  EXPECT_GT(d.rows(), 80);
-  expect_equals_reference(d, ref);
+  ASSERT_EQ(config.dimension(), 72);
+  Descriptors d;
+  expect_floor_and_wall_equal_reference(config, d);
 }
 
 TEST(IronDescriptor, RadiusIsRespected) {

@@ -28,7 +28,6 @@ class VoxelTable {
       shift_ = shift_for(capacity);
     }
     used_.clear();
-    size_ = 0;
   }
 
   /// find() on a snapshot of the table's arrays: a loop that keeps one in locals does not reload
@@ -59,12 +58,11 @@ class VoxelTable {
 
   /// Stores `slot` for a key that is not in the table yet.
   void insert(std::int64_t key, std::int32_t slot) {
-    if (2 * (size_ + 1) > keys_.size()) grow();
+    if (2 * (size() + 1) > keys_.size()) grow();
     place(key, slot);
-    ++size_;
   }
 
-  std::size_t size() const { return size_; }
+  std::size_t size() const { return used_.size(); }  // one position per stored key
 
  private:
   static constexpr std::size_t kMinCapacity = 1024;
@@ -103,7 +101,6 @@ class VoxelTable {
   std::vector<std::int32_t> slots_;
   std::vector<std::uint32_t> used_;  // positions of the stored keys, to empty them again
   int shift_ = 63;
-  std::size_t size_ = 0;
 };
 
 }  // namespace ironbag::detail

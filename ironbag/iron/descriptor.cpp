@@ -386,7 +386,7 @@ void IronExtractor::accumulate_pairs() {
       }
     // j's rows differ from pair to pair; i's row is the same for all, so its counts go to kLanes
     // interleaved copies, which breaks the store-to-load dependency chain.
-    if (runs.count > 0) count_pairs(pair_codes(q, surfels, runs, binning, codes), hist1_.data(), hist2_.data());
+    if (runs.count > 0) count_pairs(pair_codes(q, surfels, runs, binning, codes));
     for (std::size_t lane = 0; lane < kLanes; ++lane)
       for (int b = 0; b < DA; ++b) {
         hist1_[i * DA + b] += local1_[lane * DA + b];
@@ -396,10 +396,11 @@ void IronExtractor::accumulate_pairs() {
 }
 
 // The four histogram increments of the `near` pairs of one surfel (near_packed_, near_row1_; see
-// Codes): j's rows (in h1, h2) and surfel i's kLanes interleaved local copies, pair t going to
-// copy t % kLanes. Unrolled by kLanes so each copy is a fixed pointer.
-void IronExtractor::count_pairs(std::size_t near, std::int32_t* h1, std::int32_t* h2) {
+// Codes): j's rows in hist1_, hist2_ and surfel i's kLanes interleaved local copies, pair t going
+// to copy t % kLanes. Unrolled by kLanes so each copy is a fixed pointer.
+void IronExtractor::count_pairs(std::size_t near) {
   const int DA = config_.distance_bins * config_.angle_bins;
+  std::int32_t *h1 = hist1_.data(), *h2 = hist2_.data();
   const int *__restrict packed = near_packed_.data(), *__restrict row1 = near_row1_.data();
   std::int32_t* lanes1[kLanes];
   std::int32_t* lanes2[kLanes];

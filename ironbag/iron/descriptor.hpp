@@ -29,7 +29,7 @@ class IronExtractor {
   void collect_surfels(const NdtMap& map);
   void sort_into_buckets();
   void accumulate_pairs();
-  void count_pairs(std::size_t near, std::int32_t* h1, std::int32_t* h2);
+  void count_pairs(std::size_t near);
   void normalise(Descriptors& out) const;
 
   IronConfig config_;

@@ -76,6 +76,18 @@ template <int R>
   }
 }
 
+// op over the k_end values of one row (k_end a multiple of kLanes) in a fixed order: kLanes
+// partial results, one per lane, then a fixed pairwise tree, so every version gives the same bits.
+template <typename Op>
+[[gnu::always_inline]] inline float reduce_lanes(const float* __restrict v, std::size_t k_end, Op op) {
+  float lane[kLanes];
+  for (int l = 0; l < kLanes; ++l) lane[l] = v[l];
+  for (std::size_t k = kLanes; k < k_end; k += kLanes)
+    for (int l = 0; l < kLanes; ++l) lane[l] = op(lane[l], v[k + static_cast<std::size_t>(l)]);
+  static_assert(kLanes == 8);
+  return op(op(op(lane[0], lane[1]), op(lane[2], lane[3])), op(op(lane[4], lane[5]), op(lane[6], lane[7])));
+}
+
 // Adds one map's soft assignments to `sum` (padded length kp, K = `words` real words); row r of
 // the descriptors starts at x + r * stride.
 // t_k = exp(-gamma (d_k - min_j d_j)), L1-normalised per descriptor (paper V-E). Subtracting each
@@ -94,18 +106,10 @@ void add_soft_assignments(const float* __restrict x, std::size_t rows, std::size
   for (; r < rows; ++r) distance_rows<1>(x + r * stride, stride, dim, projection, offset, k_end, d + r * k_end);
   for (r = 0; r < rows; ++r) {
     float* __restrict dr = d + r * k_end;
-    float lane[kLanes];
-    for (int l = 0; l < kLanes; ++l) lane[l] = dr[l];
-    for (std::size_t k = kLanes; k < k_end; k += kLanes)
-      for (int l = 0; l < kLanes; ++l) lane[l] = std::min(lane[l], dr[k + static_cast<std::size_t>(l)]);
-    const float lowest = std::min(std::min(std::min(lane[0], lane[1]), std::min(lane[2], lane[3])),
-                                  std::min(std::min(lane[4], lane[5]), std::min(lane[6], lane[7])));
+    const float lowest = reduce_lanes(dr, k_end, [](float a, float b) { return std::min(a, b); });
     for (std::size_t k = 0; k < k_end; ++k) dr[k] = exp_nonpositive(-(dr[k] - lowest) * gamma);
     for (std::size_t k = static_cast<std::size_t>(words); k < k_end; ++k) dr[k] = 0.0f;
-    for (int l = 0; l < kLanes; ++l) lane[l] = dr[l];
-    for (std::size_t k = kLanes; k < k_end; k += kLanes)
-      for (int l = 0; l < kLanes; ++l) lane[l] += dr[k + static_cast<std::size_t>(l)];
-    const float total = ((lane[0] + lane[1]) + (lane[2] + lane[3])) + ((lane[4] + lane[5]) + (lane[6] + lane[7]));
+    const float total = reduce_lanes(dr, k_end, [](float a, float b) { return a + b; });
     for (std::size_t k = 0; k < k_end; ++k) sum[k] += dr[k] / total;
   }
 }

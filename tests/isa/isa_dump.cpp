@@ -1,8 +1,8 @@
 // Prints, as exact hexadecimal floats, every result of the dispatched hot loops (NDT moments,
 // IRON histograms, signatures, kNN distances) for generated scans. The tests build this program
-// twice, against the library with runtime dispatch (AVX2 where the CPU has it) and against a copy
-// built with IRONBAG_NO_DISPATCH (baseline x86-64 only), and require identical output: results
-// must not depend on the instruction set the loader chose (ironbag/core/simd.hpp).
+// twice, against the library with runtime dispatch (AVX-512 or AVX2 where the CPU has them) and
+// against a copy built with IRONBAG_NO_DISPATCH (baseline x86-64 only), and require identical
+// output: results must not depend on the instruction set the loader chose (ironbag/core/simd.hpp).
 #include <cstdio>
 #include <vector>
 

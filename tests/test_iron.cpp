@@ -129,6 +129,35 @@ TEST(CellNormal, ThresholdsAreInclusiveAsSpecified) {
   EXPECT_TRUE(cell_normal(Eigen::Vector3d(0.4, 1, 1).asDiagonal().toDenseMatrix(), strict, n));
 }
 
+// The eigenvalues come from Newton steps on the characteristic cubic (descriptor.cpp). Its hard
+// cases: l0 close to l1 (a near double root) with l2 far above them, two equal large eigenvalues
+// (a flat disc), and very small or large scales. Each case is rotated off the axes, so every
+// entry of the covariance is used, and the normal must be the rotated axis of l0.
+TEST(CellNormal, RotatedCellsKeepTheirNormalAndTheThresholdsHold) {
+  const IronConfig config;  // drop when l0/l1 > 0.9 or l1/l2 < 0.1
+  struct Case {
+    double l0, l1, l2;
+    bool kept;
+  };
+  const Case cases[] = {
+      {0.899, 1.0, 9.9, true},    {0.901, 1.0, 9.9, false},    // l0 near l1, l2 ten times above
+      {0.895, 1.0, 1e4, false},   {0.895e-4, 1e-4, 1.0, false}, // l1/l2 = 1e-4: needle
+      {0.899, 1.0, 1.0, true},    {1e-9, 1.0, 1.0, true},       // discs: l1 = l2
+      {0.01, 0.101, 1.0, true},   {0.01, 0.099, 1.0, false},    // l1/l2 near 0.1
+      {2e-16, 1e-12, 2e-12, true}, {3e5, 1e6, 2e6, true},       // tiny and huge scales
+  };
+  const Eigen::Matrix3d r = Eigen::AngleAxisd(1.1, Eigen::Vector3d(0.3, -2, 1).normalized()).toRotationMatrix();
+  for (const Case& c : cases) {
+    SCOPED_TRACE(testing::Message() << c.l0 << " " << c.l1 << " " << c.l2);
+    const Eigen::Matrix3d cov = r * Eigen::Vector3d(c.l0, c.l1, c.l2).asDiagonal() * r.transpose();
+    Eigen::Vector3d n = Eigen::Vector3d::Zero();
+    ASSERT_EQ(cell_normal(cov, config, n), c.kept);
+    if (!c.kept) continue;
+    EXPECT_NEAR(n.norm(), 1.0, 1e-12);
+    EXPECT_LT(n.cross(r.col(0)).norm(), 1e-10);  // the sine of the angle to the true normal
+  }
+}
+
 // ---- descriptors ------------------------------------------------------------------------------
 
 /// Cell 0 at the origin (normal z) with five neighbours whose bins are worked out by hand, one

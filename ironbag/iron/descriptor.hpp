@@ -37,6 +37,8 @@ class IronExtractor {
   // entries of room after the last (descriptor.cpp).
   std::vector<float> mx_, my_, mz_, nx_, ny_, nz_;
   std::vector<int> cell_;
+  std::vector<double> cov_;              // every cell's covariance entries and normal, one column each
+  std::vector<double> normal_ok_;        // per cell: passes the eigenvalue filter (1) or not (0)
   // Dense grid of buckets of edge r over the surfels' bounding box: bucket b holds sorted
   // surfels [bucket_start_[b], bucket_start_[b + 1]).
   std::vector<int> bucket_start_;

@@ -277,6 +277,65 @@ TEST(IronDescriptor, ManyAngleBinsEqualSlowReference) {
   expect_floor_and_wall_equal_reference(config, d);
 }
 
+// The angle table of the AVX-512 kernel (descriptor.cpp) must bin every |cosine| as counting the
+// edges one by one does: checked at every edge, every cell boundary, one float step to either
+// side of them, and at 0, 1 and just above 1 (rounding can give that), for every bin count the
+// table accepts. Up to the paper's 8 bins it is valid; from 9 on two edges share a cell near
+// cosine 1 and IRON counts edge by edge instead.
+TEST(IronAngleTable, BinsEveryCosineAsCountingTheEdges) {
+  for (int bins = 1; bins <= 12; ++bins) {
+    SCOPED_TRACE(bins);
+    const std::vector<float> edges = detail::iron_cos_edges(bins);
+    ASSERT_EQ(edges.size(), static_cast<std::size_t>(bins - 1));
+    const detail::AngleTable table(edges);
+    ASSERT_EQ(table.valid, bins <= 8);
+    if (!table.valid) continue;
+    std::vector<float> probes = {0.0f, 1.0f, 1.0001f, 1.5f};
+    for (const float e : edges) probes.push_back(e);
+    for (int k = 1; k < detail::AngleTable::kCells; ++k)
+      probes.push_back(static_cast<float>(k) / detail::AngleTable::kCells);
+    for (std::size_t p = 0, n = probes.size(); p < n; ++p)
+      for (const float to : {0.0f, 2.0f}) probes.push_back(std::nextafter(probes[p], to));
+    for (const float c : probes) {
+      int counted = 0;
+      for (const float e : edges) counted += c <= e ? 1 : 0;
+      EXPECT_EQ(table.bin(c), counted) << "cosine " << c;
+    }
+  }
+}
+
+// A pair whose |cosine| is exactly a bin edge (as a float) is counted at or below that edge:
+// bin b for edge b; one float step above the edge is bin b - 1, one below stays b. Cell 0 has
+// normal z; cell 1, 0.1 m away, has its normal tilted so that |n0 . n1| is the probe; four more
+// neighbours with normal z (bin 0) give cell 0 its five neighbours. All five pairs are in distance
+// row 0, so cell 0's H1 has 1/5 in the probe's angle bin.
+TEST(IronDescriptor, CosinesOnAnEdgeCountAsAtOrBelowIt) {
+  const std::vector<float> edges = detail::iron_cos_edges(kA);
+  const IronConfig config;
+  Eigen::Vector3d n;
+  ASSERT_TRUE(cell_normal(plane_cell(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()).covariance, config, n));
+  ASSERT_EQ(n.cast<float>().cwiseAbs(), Eigen::Vector3f::UnitZ());  // so n0 . n1 is n1's z exactly
+  for (int b = 1; b < kA; ++b)
+    for (const float to : {0.0f, -1.0f, 2.0f}) {  // -1: the edge itself
+      const float e = edges[static_cast<std::size_t>(b - 1)];
+      const float probe = to < 0.0f ? e : std::nextafter(e, to);
+      SCOPED_TRACE(testing::Message() << "edge " << b << " probe " << probe);
+      const double z = probe;
+      const Eigen::Vector3d tilted(std::sqrt(1.0 - z * z), 0.0, z);
+      ASSERT_TRUE(cell_normal(plane_cell(Eigen::Vector3d::Zero(), tilted).covariance, config, n));
+      ASSERT_EQ(static_cast<float>(std::abs(n.z())), probe);
+      const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+      const std::vector<Planar> cells = {{{0, 0, 0}, up},  {{0.1, 0, 0}, tilted}, {{-0.1, 0, 0}, up},
+                                         {{0, 0.1, 0}, up}, {{0, -0.1, 0}, up},   {{0.06, 0.06, 0}, up}};
+      const Descriptors d = IronExtractor(config).compute(make_map(cells));
+      const int r = row_of(d, 0);
+      ASSERT_GE(r, 0);
+      const int bin = probe > e ? b - 1 : b;
+      EXPECT_NEAR(d.values(r, bin), bin == 0 ? 1.0 : 0.2, kValueTol);
+      EXPECT_NEAR(d.values(r, 0), bin == 0 ? 1.0 : 0.8, kValueTol);
+    }
+}
+
 TEST(IronDescriptor, RadiusIsRespected) {
   // Cell 0 with five floor neighbours at 0.1 m and one more at 0.51 m (outside) or 0.49 m.
   auto map_with_extra = [](double extra) {

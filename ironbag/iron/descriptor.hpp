@@ -2,6 +2,7 @@
 // IRON descriptors: one per NDT cell with a well-defined normal and enough neighbours
 // (method.md §2). Each descriptor is two D x A histograms side by side (angles between normals,
 // and between a normal and the line to the neighbour), rows normalised so each sums to 1.
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -16,6 +17,28 @@ struct Descriptors {
   std::vector<int> cell;       ///< index into NdtMap::cells of each row
   int rows() const { return static_cast<int>(values.rows()); }
 };
+
+namespace detail {
+/// IRON's angle bins by table lookup (the AVX-512 pair kernel in descriptor.cpp). The bin of a
+/// |cosine| c is the number of bin edges (cosines, descending) at or above c. [0, 1] is cut into
+/// kCells cells of 1 / kCells; c lies in cell min(floor(kCells c), kCells - 1). When no cell
+/// holds two edges (`valid`), the bin is the number of edges in the cells above c's plus one when
+/// c is at or below the edge in its own cell: the same comparisons' outcome as counting the edges
+/// one by one.
+struct AngleTable {
+  static constexpr int kCells = 16;
+  std::array<float, kCells> edge{};  ///< the edge in each cell, -1 (below every c) when none
+  std::array<int, kCells> above{};   ///< the number of edges in the cells above
+  bool valid = false;                ///< no cell holds two edges
+  AngleTable() = default;
+  explicit AngleTable(const std::vector<float>& descending_edges);
+  /// The bin of c >= 0, looked up as the AVX-512 kernel does (needs `valid`).
+  int bin(float c) const;
+};
+/// The angle bin edges of IRON (method.md §2), as cosines: cos(b w) for b = 1 .. angle_bins - 1,
+/// descending, with w = (pi / 2 + 1e-6) / angle_bins.
+std::vector<float> iron_cos_edges(int angle_bins);
+}  // namespace detail
 
 /// Computes descriptors. Reuses buffers between calls; one instance per thread.
 class IronExtractor {
@@ -48,6 +71,8 @@ class IronExtractor {
   std::vector<std::int32_t> hist1_, hist2_;   // per surfel D*A counts
   std::vector<std::int32_t> local1_, local2_; // the current surfel's counts, in interleaved lanes
   std::vector<float> cos_edges_;
+  detail::AngleTable table_;
+  bool use_table_ = false;  // table_ is valid and the CPU has AVX-512
   // Per-pair scratch of the vectorised inner loop.
   std::vector<float> d_sq_, c1_, c2i_, c2j_;
   std::vector<int> code1_, code2i_, code2j_, packed_, jrow_;

@@ -336,6 +336,25 @@ TEST(IronDescriptor, CosinesOnAnEdgeCountAsAtOrBelowIt) {
     }
 }
 
+// A cell at exactly the same mean as another has no direction to it: the pair is not counted
+// (as in the reference), so a coincident cell changes nothing in cell 0's descriptor.
+TEST(IronDescriptor, CoincidentCellsAreNotNeighbours) {
+  std::vector<Planar> cells = {{{0, 0, 0}, Eigen::Vector3d::UnitZ()}};
+  for (int k = 0; k < 5; ++k) {
+    const double a = 2 * std::numbers::pi * k / 5;
+    cells.push_back({{0.1 * std::cos(a), 0.1 * std::sin(a), 0.02 * k}, Eigen::Vector3d::UnitZ()});
+  }
+  const Descriptors alone = IronExtractor().compute(make_map(cells));
+  cells.push_back({{0, 0, 0}, Eigen::Vector3d(1, 1, 0).normalized()});
+  const Descriptors with_twin = IronExtractor().compute(make_map(cells));
+  const int r0 = row_of(alone, 0), r1 = row_of(with_twin, 0);
+  ASSERT_GE(r0, 0);
+  ASSERT_GE(r1, 0);
+  for (Eigen::Index k = 0; k < alone.values.cols(); ++k)
+    EXPECT_EQ(with_twin.values(r1, k), alone.values(r0, k)) << "value " << k;
+  expect_equals_reference(with_twin, test::reference_iron(surfels_of(cells), IronConfig{}));
+}
+
 TEST(IronDescriptor, RadiusIsRespected) {
   // Cell 0 with five floor neighbours at 0.1 m and one more at 0.51 m (outside) or 0.49 m.
   auto map_with_extra = [](double extra) {

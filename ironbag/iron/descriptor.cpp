@@ -345,15 +345,18 @@ using FusedEdges = std::array<float, kFusedAngleBins - 1>;
 }
 
 #if IRONBAG_HAVE_DISPATCH
-// pair_geometry_binned for AVX-512, with the angle bins looked up in a detail::AngleTable: two
-// permutations from one register and one comparison per cosine instead of seven comparisons and
-// seven adds (IRON 15% faster on scans of 20,000-50,000 points). The table gives the comparisons'
-// outcome of counting edge by edge, and the geometry is pair_geometry_binned's, operation for
-// operation in the same order, so the bins are the same. Written with intrinsics because GCC's
-// vectoriser does not turn table lookups into permutations; used when the CPU has AVX-512 and no
-// table cell holds two edges (up to 8 angle bins). The maskz forms with every lane set are the
-// plain instructions: the plain intrinsics start from an "undefined" register, which GCC 12
-// reports as maybe uninitialised once inlined (GCC bug 105593).
+// The pair kernel for AVX-512: pair_geometry_binned and compact_within in one pass, with the
+// angle bins looked up in a detail::AngleTable. The table gives two permutations from one register
+// and one comparison per cosine instead of seven comparisons and seven adds; compacting the pairs
+// within r in registers (vpcompressd) saves storing and reloading every candidate's distance,
+// bins and row. IRON is about 20% faster for both, on scans of 20,000-50,000 points. The table
+// gives the outcome of the same comparisons as counting edge by edge, and the geometry is
+// pair_geometry_binned's operation for operation in the same order, so the bins and their order
+// are the same. Written with intrinsics because GCC's vectoriser does not turn table lookups into
+// permutations; used when the CPU has AVX-512 and no table cell holds two edges (up to 8 angle
+// bins). The maskz forms with every lane set are the plain instructions: the plain intrinsics
+// start from an "undefined" register, which GCC 12 reports as maybe uninitialised once inlined
+// (GCC bug 105593).
 constexpr __mmask16 kAll = 0xFFFF;
 __attribute__((target("avx512f"), always_inline)) inline __m512i table_bins(__m512 c, __m512 edge, __m512i above) {
   const __m512 cells = _mm512_set1_ps(static_cast<float>(detail::AngleTable::kCells));
@@ -370,25 +373,32 @@ __attribute__((target("avx512f"), always_inline)) inline __m512 dot3(__m512 a0, 
   return _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(a0, b0), _mm512_mul_ps(a1, b1)), _mm512_mul_ps(a2, b2));
 }
 
-__attribute__((target("avx512f"))) void pair_geometry_table(const float* px, const float* py, const float* pz,
-                                                            const float* qx, const float* qy, const float* qz,
-                                                            std::size_t len, const Query& q, float dist_scale,
-                                                            int last_row, int A, const detail::AngleTable& t,
-                                                            float* o_dsq, int* o_packed) {
+// One run of candidates, in whole blocks of 16 (see kBlock), appended to near_packed and near_row1
+// from position `count` for the pairs within r (as compact_within keeps them, in the same order;
+// entries past len are left out here, since d_sq is not stored). Returns the new count.
+__attribute__((target("avx512f"))) std::size_t pair_near_table(const float* px, const float* py, const float* pz,
+                                                               const float* qx, const float* qy, const float* qz,
+                                                               std::size_t len, const Query& q, const Binning& bin,
+                                                               int first_row, int DA, int* near_packed,
+                                                               int* near_row1, std::size_t count) {
   static_assert(detail::AngleTable::kCells == 16 && kBlock % 16 == 0);
+  const detail::AngleTable& t = *bin.table;
   const __m512 edge = _mm512_loadu_ps(t.edge.data());
   const __m512i above = _mm512_loadu_si512(t.above.data());
   const __m512 x = _mm512_set1_ps(q.x), y = _mm512_set1_ps(q.y), z = _mm512_set1_ps(q.z);
   const __m512 nx = _mm512_set1_ps(q.nx), ny = _mm512_set1_ps(q.ny), nz = _mm512_set1_ps(q.nz);
-  const __m512 tiny = _mm512_set1_ps(1e-30f), one = _mm512_set1_ps(1.0f), scale = _mm512_set1_ps(dist_scale);
-  const __m512i rows = _mm512_set1_epi32(last_row), bins = _mm512_set1_epi32(A);
-  for (std::size_t k = 0; k < len; k += 16) {  // whole blocks, see kBlock
+  const __m512 tiny = _mm512_set1_ps(1e-30f), one = _mm512_set1_ps(1.0f), scale = _mm512_set1_ps(bin.dist_scale);
+  const __m512 r_sq = _mm512_set1_ps(bin.r_sq), zero = _mm512_setzero_ps();
+  const __m512i rows = _mm512_set1_epi32(bin.distance_bins - 1), bins = _mm512_set1_epi32(bin.angle_bins);
+  const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const __m512i lane_rows = _mm512_mullo_epi32(lane, _mm512_set1_epi32(DA));
+  const __m512i mask_a1 = _mm512_set1_epi32(kPackMask);
+  for (std::size_t k = 0; k < len; k += 16) {
     const __m512 jx = _mm512_loadu_ps(qx + k), jy = _mm512_loadu_ps(qy + k), jz = _mm512_loadu_ps(qz + k);
     const __m512 dx = _mm512_sub_ps(x, _mm512_loadu_ps(px + k)), dy = _mm512_sub_ps(y, _mm512_loadu_ps(py + k)),
                  dz = _mm512_sub_ps(z, _mm512_loadu_ps(pz + k));
     const __m512 d_sq = dot3(dx, dx, dy, dy, dz, dz);
     const __m512 inv_d = _mm512_div_ps(one, _mm512_maskz_sqrt_ps(kAll, _mm512_maskz_max_ps(kAll, d_sq, tiny)));
-    _mm512_storeu_ps(o_dsq + k, d_sq);
     const __m512i row = _mm512_maskz_cvttps_epi32(kAll, _mm512_mul_ps(d_sq, scale));
     const __m512i base = _mm512_mullo_epi32(_mm512_maskz_min_epi32(kAll, rows, row), bins);
     const __m512 c1 = _mm512_abs_ps(dot3(nx, jx, ny, jy, nz, jz));
@@ -398,9 +408,18 @@ __attribute__((target("avx512f"))) void pair_geometry_table(const float* px, con
     const __m512i a2i = _mm512_add_epi32(base, table_bins(c2i, edge, above));
     const __m512i a2j = _mm512_add_epi32(base, table_bins(c2j, edge, above));
     const __m512i packed = _mm512_or_si512(_mm512_or_si512(a1, _mm512_maskz_slli_epi32(kAll, a2i, kPackBits)),
-                                           _mm512_maskz_slli_epi32(kAll, a2j, 2 * kPackBits));
-    _mm512_storeu_si512(o_packed + k, packed);  // as pack_bins(a1, a2i, a2j)
+                                           _mm512_maskz_slli_epi32(kAll, a2j, 2 * kPackBits));  // pack_bins
+    // Within r, not coincident, and not past the run's end.
+    const __mmask16 near = _mm512_cmp_ps_mask(d_sq, r_sq, _CMP_LE_OQ) & _mm512_cmp_ps_mask(d_sq, zero, _CMP_GT_OQ) &
+                           _mm512_cmplt_epi32_mask(_mm512_add_epi32(lane, _mm512_set1_epi32(static_cast<int>(k))),
+                                                   _mm512_set1_epi32(static_cast<int>(len)));
+    const __m512i jrow = _mm512_add_epi32(_mm512_set1_epi32(first_row + static_cast<int>(k) * DA), lane_rows);
+    const __m512i row1 = _mm512_add_epi32(jrow, _mm512_and_si512(packed, mask_a1));
+    _mm512_storeu_si512(near_packed + count, _mm512_maskz_compress_epi32(near, packed));
+    _mm512_storeu_si512(near_row1 + count, _mm512_maskz_compress_epi32(near, row1));
+    count += static_cast<std::size_t>(__builtin_popcount(near));
   }
+  return count;
 }
 #endif
 
@@ -492,15 +511,21 @@ std::size_t pair_codes(const Query& q, const Surfels& s, const Runs& runs, const
   FusedEdges edges;
   edges.fill(-1.0f);
   if (bin.angle_bins <= kFusedAngleBins) std::copy(bin.cos_edges, bin.cos_edges + (bin.angle_bins - 1), edges.begin());
+#if IRONBAG_HAVE_DISPATCH
+  if (bin.table != nullptr) {  // the AVX-512 kernel, which compacts as it goes
+    std::size_t near = 0;
+    for (std::size_t r = 0; r < runs.count; ++r) {
+      const std::size_t b = runs.begin[r];
+      near = pair_near_table(s.x + b, s.y + b, s.z + b, s.nx + b, s.ny + b, s.nz + b, runs.len[r], q, bin,
+                             static_cast<int>(b) * DA, DA, out.near_packed, out.near_row1, near);
+    }
+    return near;
+  }
+#endif
   std::size_t at = 0;
   for (std::size_t r = 0; r < runs.count; ++r) {
     const std::size_t b = runs.begin[r], len = runs.len[r], padded = (len + kBlock - 1) / kBlock * kBlock;
-    if (bin.table != nullptr) {
-#if IRONBAG_HAVE_DISPATCH
-      pair_geometry_table(s.x + b, s.y + b, s.z + b, s.nx + b, s.ny + b, s.nz + b, padded, q, bin.dist_scale,
-                          bin.distance_bins - 1, bin.angle_bins, *bin.table, out.d_sq + at, out.packed + at);
-#endif
-    } else if (bin.angle_bins <= kFusedAngleBins) {
+    if (bin.angle_bins <= kFusedAngleBins) {
       pair_geometry_binned(s.x + b, s.y + b, s.z + b, s.nx + b, s.ny + b, s.nz + b, len, q, bin.dist_scale,
                            bin.distance_bins - 1, bin.angle_bins, edges, out.d_sq + at, out.packed + at);
     } else {

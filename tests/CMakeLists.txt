@@ -38,23 +38,31 @@ endif()
 file(GLOB IRONBAG_STAGE_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/ironbag/core/*.cpp ${PROJECT_SOURCE_DIR}/ironbag/ndt/*.cpp
      ${PROJECT_SOURCE_DIR}/ironbag/iron/*.cpp ${PROJECT_SOURCE_DIR}/ironbag/bag/*.cpp)
-add_library(ironbag_baseline STATIC ${IRONBAG_STAGE_SOURCES}
-            ${PROJECT_SOURCE_DIR}/ironbag/classify/neighbour_index.cpp ${PROJECT_SOURCE_DIR}/ironbag/sim/shapes.cpp)
-target_include_directories(ironbag_baseline PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_features(ironbag_baseline PUBLIC cxx_std_20)
-target_compile_definitions(ironbag_baseline PUBLIC IRONBAG_NO_DISPATCH PRIVATE IRONBAG_VERSION="${PROJECT_VERSION}")
-target_link_libraries(ironbag_baseline PUBLIC Eigen3::Eigen TBB::tbb PRIVATE nanoflann::nanoflann Boost::headers nlohmann_json::nlohmann_json)
-ironbag_optimise(ironbag_baseline)
-foreach(variant IN ITEMS dispatched baseline)
+# A third build leaves out the AVX-512 versions (IRONBAG_NO_AVX512), so that the AVX2 ones are
+# checked on CPUs that have AVX-512 too.
+foreach(variant IN ITEMS baseline avx2)
+  add_library(ironbag_${variant} STATIC ${IRONBAG_STAGE_SOURCES}
+              ${PROJECT_SOURCE_DIR}/ironbag/classify/neighbour_index.cpp ${PROJECT_SOURCE_DIR}/ironbag/sim/shapes.cpp)
+  target_include_directories(ironbag_${variant} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_compile_features(ironbag_${variant} PUBLIC cxx_std_20)
+  target_compile_definitions(ironbag_${variant} PRIVATE IRONBAG_VERSION="${PROJECT_VERSION}")
+  target_link_libraries(ironbag_${variant} PUBLIC Eigen3::Eigen TBB::tbb
+                        PRIVATE nanoflann::nanoflann Boost::headers nlohmann_json::nlohmann_json)
+  ironbag_optimise(ironbag_${variant})
+endforeach()
+target_compile_definitions(ironbag_baseline PUBLIC IRONBAG_NO_DISPATCH)
+target_compile_definitions(ironbag_avx2 PUBLIC IRONBAG_NO_AVX512)
+foreach(variant IN ITEMS dispatched baseline avx2)
   add_executable(isa_dump_${variant} isa/isa_dump.cpp)
   ironbag_warnings(isa_dump_${variant})
 endforeach()
 target_link_libraries(isa_dump_dispatched PRIVATE ironbag)
 target_link_libraries(isa_dump_baseline PRIVATE ironbag_baseline)
+target_link_libraries(isa_dump_avx2 PRIVATE ironbag_avx2)
 add_test(NAME results_do_not_depend_on_the_instruction_set
          COMMAND ${CMAKE_COMMAND} -DDISPATCHED=$<TARGET_FILE:isa_dump_dispatched>
-                 -DBASELINE=$<TARGET_FILE:isa_dump_baseline> -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}
-                 -P ${CMAKE_CURRENT_SOURCE_DIR}/isa/compare.cmake)
+                 -DBASELINE=$<TARGET_FILE:isa_dump_baseline> -DAVX2=$<TARGET_FILE:isa_dump_avx2>
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/isa/compare.cmake)
 
 # The library installs and a find_package consumer builds against it (style habit 8).
 add_test(NAME install_and_consume

@@ -138,7 +138,10 @@ IronExtractor::IronExtractor(IronConfig config) : config_(config) {
   cos_edges_ = detail::iron_cos_edges(config_.angle_bins);
   table_ = detail::AngleTable(cos_edges_);
 #if IRONBAG_HAVE_DISPATCH
-  use_table_ = table_.valid && __builtin_cpu_supports("avx512f");
+  if (table_.valid && IRONBAG_HAVE_AVX512 && __builtin_cpu_supports("avx512f"))
+    table_kernel_ = 2;
+  else if (table_.valid && __builtin_cpu_supports("avx2"))
+    table_kernel_ = 1;
 #endif
 }
 
@@ -286,7 +289,8 @@ struct Binning {
   int distance_bins, angle_bins;
   float dist_scale, r_sq;
   const float* cos_edges;    // angle_bins - 1 descending cosines of the angle bin edges
-  const detail::AngleTable* table;  // when not null: bin the cosines by table (AVX-512 only)
+  const detail::AngleTable* table;  // the cosines' bins by table (when not null)
+  int table_kernel;                 // which kernel: 2 pair_near_table (AVX-512), 1 pair_near_table_avx2
 };
 
 // The geometry of one run (see pair_codes). Raw restrict parameters: GCC honours restrict on
@@ -345,6 +349,20 @@ using FusedEdges = std::array<float, kFusedAngleBins - 1>;
 }
 
 #if IRONBAG_HAVE_DISPATCH
+// For each 8-bit mask, the positions of its set bits packed from the low byte up.
+constexpr std::array<std::uint64_t, 256> compaction_table() {
+  std::array<std::uint64_t, 256> table{};
+  for (unsigned mask = 0; mask < 256; ++mask) {
+    std::uint64_t packed = 0;
+    int out = 0;
+    for (unsigned bit = 0; bit < 8; ++bit)
+      if ((mask >> bit) & 1U) packed |= std::uint64_t{bit} << (8 * out++);
+    table[mask] = packed;
+  }
+  return table;
+}
+constexpr std::array<std::uint64_t, 256> kCompaction = compaction_table();
+
 // The pair kernel for AVX-512: pair_geometry_binned and compact_within in one pass, with the
 // angle bins looked up in a detail::AngleTable. The table gives two permutations from one register
 // and one comparison per cosine instead of seven comparisons and seven adds; compacting the pairs
@@ -353,8 +371,8 @@ using FusedEdges = std::array<float, kFusedAngleBins - 1>;
 // gives the outcome of the same comparisons as counting edge by edge, and the geometry is
 // pair_geometry_binned's operation for operation in the same order, so the bins and their order
 // are the same. Written with intrinsics because GCC's vectoriser does not turn table lookups into
-// permutations; used when the CPU has AVX-512 and no table cell holds two edges (up to 8 angle
-// bins). The maskz forms with every lane set are the plain instructions: the plain intrinsics
+// permutations; used when the CPU has AVX-512 (pair_near_table_avx2 below when it has AVX2) and
+// no table cell holds two edges (up to 8 angle bins). The maskz forms with every lane set are the plain instructions: the plain intrinsics
 // start from an "undefined" register, which GCC 12 reports as maybe uninitialised once inlined
 // (GCC bug 105593).
 constexpr __mmask16 kAll = 0xFFFF;
@@ -421,6 +439,77 @@ __attribute__((target("avx512f"))) std::size_t pair_near_table(const float* px, 
   }
   return count;
 }
+
+// pair_near_table for AVX2 (8 lanes): the 16-cell table is two registers of 8, so each lookup is
+// two permutations and a blend; the pairs within r are compacted with the permutation that
+// compact_within uses. The same operations in the same order, so the same bins and pairs.
+__attribute__((target("avx2"), always_inline)) inline __m256i table_bins(__m256 c, const __m256 edge[2],
+                                                                         const __m256i above[2]) {
+  const __m256 cells = _mm256_set1_ps(static_cast<float>(detail::AngleTable::kCells));
+  const __m256i cell = _mm256_min_epi32(_mm256_cvttps_epi32(_mm256_mul_ps(c, cells)),
+                                        _mm256_set1_epi32(detail::AngleTable::kCells - 1));
+  const __m256i upper = _mm256_cmpgt_epi32(cell, _mm256_set1_epi32(7));  // cells 8-15: the second register
+  const __m256 e = _mm256_blendv_ps(_mm256_permutevar8x32_ps(edge[0], cell), _mm256_permutevar8x32_ps(edge[1], cell),
+                                    _mm256_castsi256_ps(upper));
+  const __m256i count = _mm256_blendv_epi8(_mm256_permutevar8x32_epi32(above[0], cell),
+                                           _mm256_permutevar8x32_epi32(above[1], cell), upper);
+  // at or below the edge: all ones, which is -1
+  return _mm256_sub_epi32(count, _mm256_castps_si256(_mm256_cmp_ps(c, e, _CMP_LE_OQ)));
+}
+
+__attribute__((target("avx2"), always_inline)) inline __m256 dot3(__m256 a0, __m256 b0, __m256 a1, __m256 b1, __m256 a2,
+                                                                  __m256 b2) {
+  return _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(a0, b0), _mm256_mul_ps(a1, b1)), _mm256_mul_ps(a2, b2));
+}
+
+__attribute__((target("avx2"))) std::size_t pair_near_table_avx2(const float* px, const float* py, const float* pz,
+                                                                 const float* qx, const float* qy, const float* qz,
+                                                                 std::size_t len, const Query& q, const Binning& bin,
+                                                                 int first_row, int DA, int* near_packed,
+                                                                 int* near_row1, std::size_t count) {
+  static_assert(detail::AngleTable::kCells == 16 && kBlock % 8 == 0);
+  const detail::AngleTable& t = *bin.table;
+  const __m256 edge[2] = {_mm256_loadu_ps(t.edge.data()), _mm256_loadu_ps(t.edge.data() + 8)};
+  const __m256i above[2] = {_mm256_loadu_si256(reinterpret_cast<const __m256i*>(t.above.data())),
+                            _mm256_loadu_si256(reinterpret_cast<const __m256i*>(t.above.data() + 8))};
+  const __m256 x = _mm256_set1_ps(q.x), y = _mm256_set1_ps(q.y), z = _mm256_set1_ps(q.z);
+  const __m256 nx = _mm256_set1_ps(q.nx), ny = _mm256_set1_ps(q.ny), nz = _mm256_set1_ps(q.nz);
+  const __m256 tiny = _mm256_set1_ps(1e-30f), one = _mm256_set1_ps(1.0f), scale = _mm256_set1_ps(bin.dist_scale);
+  const __m256 r_sq = _mm256_set1_ps(bin.r_sq), zero = _mm256_setzero_ps();
+  const __m256i rows = _mm256_set1_epi32(bin.distance_bins - 1), bins = _mm256_set1_epi32(bin.angle_bins);
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m256i lane_rows = _mm256_mullo_epi32(lane, _mm256_set1_epi32(DA));
+  const __m256i mask_a1 = _mm256_set1_epi32(kPackMask);
+  for (std::size_t k = 0; k < len; k += 8) {
+    const __m256 jx = _mm256_loadu_ps(qx + k), jy = _mm256_loadu_ps(qy + k), jz = _mm256_loadu_ps(qz + k);
+    const __m256 dx = _mm256_sub_ps(x, _mm256_loadu_ps(px + k)), dy = _mm256_sub_ps(y, _mm256_loadu_ps(py + k)),
+                 dz = _mm256_sub_ps(z, _mm256_loadu_ps(pz + k));
+    const __m256 d_sq = dot3(dx, dx, dy, dy, dz, dz);
+    const __m256 inv_d = _mm256_div_ps(one, _mm256_sqrt_ps(_mm256_max_ps(d_sq, tiny)));
+    const __m256i row = _mm256_cvttps_epi32(_mm256_mul_ps(d_sq, scale));
+    const __m256i base = _mm256_mullo_epi32(_mm256_min_epi32(rows, row), bins);
+    const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
+    const __m256 c1 = _mm256_and_ps(dot3(nx, jx, ny, jy, nz, jz), abs_mask);
+    const __m256 c2i = _mm256_mul_ps(_mm256_and_ps(dot3(nx, dx, ny, dy, nz, dz), abs_mask), inv_d);
+    const __m256 c2j = _mm256_mul_ps(_mm256_and_ps(dot3(jx, dx, jy, dy, jz, dz), abs_mask), inv_d);
+    const __m256i a1 = _mm256_add_epi32(base, table_bins(c1, edge, above));
+    const __m256i a2i = _mm256_add_epi32(base, table_bins(c2i, edge, above));
+    const __m256i a2j = _mm256_add_epi32(base, table_bins(c2j, edge, above));
+    const __m256i packed = _mm256_or_si256(_mm256_or_si256(a1, _mm256_slli_epi32(a2i, kPackBits)),
+                                           _mm256_slli_epi32(a2j, 2 * kPackBits));  // pack_bins
+    // Within r, not coincident, and not past the run's end.
+    const __m256 within = _mm256_and_ps(_mm256_cmp_ps(d_sq, r_sq, _CMP_LE_OQ), _mm256_cmp_ps(d_sq, zero, _CMP_GT_OQ));
+    const __m256i inside = _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(len - k)), lane);
+    const auto mask = static_cast<unsigned>(_mm256_movemask_ps(_mm256_and_ps(within, _mm256_castsi256_ps(inside))));
+    const __m256i order = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(static_cast<long long>(kCompaction[mask])));
+    const __m256i jrow = _mm256_add_epi32(_mm256_set1_epi32(first_row + static_cast<int>(k) * DA), lane_rows);
+    const __m256i row1 = _mm256_add_epi32(jrow, _mm256_and_si256(packed, mask_a1));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(near_packed + count), _mm256_permutevar8x32_epi32(packed, order));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(near_row1 + count), _mm256_permutevar8x32_epi32(row1, order));
+    count += static_cast<std::size_t>(__builtin_popcount(mask));
+  }
+  return count;
+}
 #endif
 
 // An angle in [0, pi/2] falls in bin b when its |cosine| is at most b of the edge cosines.
@@ -458,19 +547,6 @@ __attribute__((target("avx512f"))) std::size_t pair_near_table(const float* px, 
 }
 
 #if IRONBAG_HAVE_DISPATCH
-// For each 8-bit mask, the positions of its set bits packed from the low byte up.
-constexpr std::array<std::uint64_t, 256> compaction_table() {
-  std::array<std::uint64_t, 256> table{};
-  for (unsigned mask = 0; mask < 256; ++mask) {
-    std::uint64_t packed = 0;
-    int out = 0;
-    for (unsigned bit = 0; bit < 8; ++bit)
-      if ((mask >> bit) & 1U) packed |= std::uint64_t{bit} << (8 * out++);
-    table[mask] = packed;
-  }
-  return table;
-}
-constexpr std::array<std::uint64_t, 256> kCompaction = compaction_table();
 
 __attribute__((target("default"))) std::size_t compact_within(const Codes& c, std::size_t len, float r_sq) {
   return compact_within_scalar(c, len, r_sq);
@@ -512,12 +588,13 @@ std::size_t pair_codes(const Query& q, const Surfels& s, const Runs& runs, const
   edges.fill(-1.0f);
   if (bin.angle_bins <= kFusedAngleBins) std::copy(bin.cos_edges, bin.cos_edges + (bin.angle_bins - 1), edges.begin());
 #if IRONBAG_HAVE_DISPATCH
-  if (bin.table != nullptr) {  // the AVX-512 kernel, which compacts as it goes
+  if (bin.table != nullptr) {  // the table kernels, which compact as they go
     std::size_t near = 0;
     for (std::size_t r = 0; r < runs.count; ++r) {
       const std::size_t b = runs.begin[r];
-      near = pair_near_table(s.x + b, s.y + b, s.z + b, s.nx + b, s.ny + b, s.nz + b, runs.len[r], q, bin,
-                             static_cast<int>(b) * DA, DA, out.near_packed, out.near_row1, near);
+      near = (bin.table_kernel == 2 ? pair_near_table : pair_near_table_avx2)(
+          s.x + b, s.y + b, s.z + b, s.nx + b, s.ny + b, s.nz + b, runs.len[r], q, bin, static_cast<int>(b) * DA,
+          DA, out.near_packed, out.near_row1, near);
     }
     return near;
   }
@@ -559,7 +636,7 @@ void IronExtractor::accumulate_pairs() {
     throw InputError("the cloud has too many IRON surfels (" + std::to_string(n) + ")");
   const Binning binning{D, A, static_cast<float>(D / (config_.radius_m * config_.radius_m + kBinEpsilon)),
                         static_cast<float>(config_.radius_m * config_.radius_m), cos_edges_.data(),
-                        use_table_ ? &table_ : nullptr};
+                        table_kernel_ > 0 ? &table_ : nullptr, table_kernel_};
   hist1_.assign(n * DA, 0);
   hist2_.assign(n * DA, 0);
   local1_.resize(kLanes * DA);

@@ -3,6 +3,7 @@
 // twice, against the library with runtime dispatch (AVX-512 or AVX2 where the CPU has them) and
 // against a copy built with IRONBAG_NO_DISPATCH (baseline x86-64 only), and require identical
 // output: results must not depend on the instruction set the loader chose (ironbag/core/simd.hpp).
+#include <cmath>
 #include <cstdio>
 #include <vector>
 
@@ -38,6 +39,35 @@ int main() {
       standardise_rows(d.values);
       all.push_back(d.values);
     }
+  // Cosines exactly on the angle bin edges and one float step to either side (the IRON kernels
+  // bin them by table or by comparisons): cell 0 with normal z, and a cell 0.1 m away for each
+  // probe whose normal's z is the probe. Planar cells: covariance 1e-4 (I - n n^T) + 1e-8 n n^T.
+  {
+    auto planar = [](const Eigen::Vector3d& mean, const Eigen::Vector3d& n) {
+      NdtCell c;
+      c.mean = mean;
+      c.covariance = 1e-4 * (Eigen::Matrix3d::Identity() - n * n.transpose()) + 1e-8 * n * n.transpose();
+      c.points = 50;
+      return c;
+    };
+    NdtMap map;
+    map.cell_size_m = 0.05;
+    map.cells.push_back(planar(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()));
+    int probe = 0;
+    for (const float e : detail::iron_cos_edges(iron.config().angle_bins))
+      for (const float to : {0.0f, -1.0f, 2.0f}) {
+        const double z = to < 0.0f ? e : std::nextafter(e, to);
+        const double a = 0.3 * probe++;
+        map.cells.push_back(planar(Eigen::Vector3d(0.1 * std::cos(a), 0.1 * std::sin(a), 0.0),
+                                   Eigen::Vector3d(std::sqrt(1.0 - z * z), 0.0, z)));
+      }
+    const Descriptors d = iron.compute(map);
+    for (Eigen::Index r = 0; r < d.values.rows(); ++r) {
+      std::printf("edge %d", d.cell[static_cast<std::size_t>(r)]);
+      for (Eigen::Index k = 0; k < d.values.cols(); ++k) std::printf(" %a", static_cast<double>(d.values(r, k)));
+      std::printf("\n");
+    }
+  }
   // A code book of 50 words (not a multiple of the 8 vector lanes) taken from the descriptors.
   const RowMatrixf& first = all.front();
   RowMatrixf codebook(50, first.cols());

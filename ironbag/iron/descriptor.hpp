@@ -19,12 +19,12 @@ struct Descriptors {
 };
 
 namespace detail {
-/// IRON's angle bins by table lookup (the AVX-512 pair kernel in descriptor.cpp). The bin of a
-/// |cosine| c is the number of bin edges (cosines, descending) at or above c. [0, 1] is cut into
-/// kCells cells of 1 / kCells; c lies in cell min(floor(kCells c), kCells - 1). When no cell
-/// holds two edges (`valid`), the bin is the number of edges in the cells above c's plus one when
-/// c is at or below the edge in its own cell: the same comparisons' outcome as counting the edges
-/// one by one.
+/// IRON's angle bins by table lookup (the AVX-512 and AVX2 pair kernels in descriptor.cpp). The
+/// bin of a |cosine| c is the number of bin edges (cosines, descending) at or above c. [0, 1] is
+/// cut into kCells cells of 1 / kCells; c lies in cell min(floor(kCells c), kCells - 1). When no
+/// cell holds two edges (`valid`), the bin is the number of edges in the cells above c's plus one
+/// when c is at or below the edge in its own cell: the same comparisons' outcome as counting the
+/// edges one by one.
 struct AngleTable {
   static constexpr int kCells = 16;
   std::array<float, kCells> edge{};  ///< the edge in each cell, -1 (below every c) when none
@@ -32,7 +32,7 @@ struct AngleTable {
   bool valid = false;                ///< no cell holds two edges
   AngleTable() = default;
   explicit AngleTable(const std::vector<float>& descending_edges);
-  /// The bin of c >= 0, looked up as the AVX-512 kernel does (needs `valid`).
+  /// The bin of c >= 0, looked up as the kernels do (needs `valid`).
   int bin(float c) const;
 };
 /// The angle bin edges of IRON (method.md §2), as cosines: cos(b w) for b = 1 .. angle_bins - 1,

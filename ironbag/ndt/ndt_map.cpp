@@ -129,9 +129,10 @@ void NdtBuilder::sum_points(std::size_t n) {
   detail::VoxelTable::View table = table_.view();
   Moments *even = even_.data(), *odd = odd_.data();
   int* counts = counts_.data();
-  for (std::size_t i = 0; i < n; ++i) {
+  // Point i into the bank of its parity, `odd_bank`.
+  auto point = [&](std::size_t i, bool odd_bank) __attribute__((always_inline)) {
     const std::int64_t key = keys[i];
-    if (key == detail::VoxelTable::kEmpty) continue;
+    if (key == detail::VoxelTable::kEmpty) return;
     std::int32_t slot = table.find(key);
     if (slot < 0) {
       slot = static_cast<std::int32_t>(index_.size());
@@ -145,10 +146,18 @@ void NdtBuilder::sum_points(std::size_t n) {
       counts = counts_.data();
     }
     const auto s = static_cast<std::size_t>(slot);
-    if (counts[s] >= cap) continue;
+    if (counts[s] >= cap) return;
     ++counts[s];
-    add_point(((i & 1) != 0 ? odd : even)[s].v, rx[i], ry[i], rz[i]);
+    add_point((odd_bank ? odd : even)[s].v, rx[i], ry[i], rz[i]);
+  };
+  // Two points a step, even then odd, so each point's bank is known at compile time: NDT 5-7%
+  // faster than choosing it per point. (Four points a step: no faster.)
+  std::size_t i = 0;
+  for (; i + 2 <= n; i += 2) {
+    point(i, false);
+    point(i + 1, true);
   }
+  if (i < n) point(i, false);
 }
 
 void NdtBuilder::build(const Cloud& cloud, NdtMap& map, std::uint64_t seed) {

@@ -277,7 +277,7 @@ TEST(IronDescriptor, ManyAngleBinsEqualSlowReference) {
   expect_floor_and_wall_equal_reference(config, d);
 }
 
-// The angle table of the AVX-512 kernel (descriptor.cpp) must bin every |cosine| as counting the
+// The angle table of the pair kernels (descriptor.cpp) must bin every |cosine| as counting the
 // edges one by one does: checked at every edge, every cell boundary, one float step to either
 // side of them, and at 0, 1 and just above 1 (rounding can give that), for every bin count the
 // table accepts. Up to the paper's 8 bins it is valid; from 9 on two edges share a cell near

@@ -363,6 +363,18 @@ constexpr std::array<std::uint64_t, 256> compaction_table() {
 }
 constexpr std::array<std::uint64_t, 256> kCompaction = compaction_table();
 
+// Stores the lanes of `packed` and `row1` that are set in the 8-bit `mask`, in lane order, at
+// near_packed + count and near_row1 + count (eight entries are written; the arrays have room), and
+// returns the new count. The AVX2 compaction of compact_within and pair_near_table_avx2.
+__attribute__((target("avx2"), always_inline)) inline std::size_t store_within(unsigned mask, __m256i packed,
+                                                                               __m256i row1, int* near_packed,
+                                                                               int* near_row1, std::size_t count) {
+  const __m256i order = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(static_cast<long long>(kCompaction[mask])));
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(near_packed + count), _mm256_permutevar8x32_epi32(packed, order));
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(near_row1 + count), _mm256_permutevar8x32_epi32(row1, order));
+  return count + static_cast<std::size_t>(__builtin_popcount(mask));
+}
+
 // The pair kernel for AVX-512: pair_geometry_binned and compact_within in one pass, with the
 // angle bins looked up in a detail::AngleTable. The table gives two permutations from one register
 // and one comparison per cosine instead of seven comparisons and seven adds; compacting the pairs
@@ -501,12 +513,9 @@ __attribute__((target("avx2"))) std::size_t pair_near_table_avx2(const float* px
     const __m256 within = _mm256_and_ps(_mm256_cmp_ps(d_sq, r_sq, _CMP_LE_OQ), _mm256_cmp_ps(d_sq, zero, _CMP_GT_OQ));
     const __m256i inside = _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(len - k)), lane);
     const auto mask = static_cast<unsigned>(_mm256_movemask_ps(_mm256_and_ps(within, _mm256_castsi256_ps(inside))));
-    const __m256i order = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(static_cast<long long>(kCompaction[mask])));
     const __m256i jrow = _mm256_add_epi32(_mm256_set1_epi32(first_row + static_cast<int>(k) * DA), lane_rows);
     const __m256i row1 = _mm256_add_epi32(jrow, _mm256_and_si256(packed, mask_a1));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(near_packed + count), _mm256_permutevar8x32_epi32(packed, order));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(near_row1 + count), _mm256_permutevar8x32_epi32(row1, order));
-    count += static_cast<std::size_t>(__builtin_popcount(mask));
+    count = store_within(mask, packed, row1, near_packed, near_row1, count);
   }
   return count;
 }
@@ -560,13 +569,10 @@ __attribute__((target("avx2"))) std::size_t compact_within(const Codes& c, std::
     const __m256 d = _mm256_loadu_ps(c.d_sq + k);
     const __m256 in = _mm256_and_ps(_mm256_cmp_ps(d, limit, _CMP_LE_OQ), _mm256_cmp_ps(d, zero, _CMP_GT_OQ));
     const auto mask = static_cast<unsigned>(_mm256_movemask_ps(in));
-    const __m256i order = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(static_cast<long long>(kCompaction[mask])));
     const __m256i packed = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.packed + k));
     const __m256i jrow = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.jrow + k));
     const __m256i row1 = _mm256_add_epi32(jrow, _mm256_and_si256(packed, _mm256_set1_epi32(kPackMask)));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(c.near_packed + count), _mm256_permutevar8x32_epi32(packed, order));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(c.near_row1 + count), _mm256_permutevar8x32_epi32(row1, order));
-    count += static_cast<std::size_t>(__builtin_popcount(mask));
+    count = store_within(mask, packed, row1, c.near_packed, c.near_row1, count);
   }
   return count;
 }

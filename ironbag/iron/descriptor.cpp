@@ -285,12 +285,19 @@ static_assert(kMaxIronHistogramBins <= (1 << kPackBits));
 [[gnu::always_inline]] inline int pack_bins(int a1, int a2i, int a2j) {
   return a1 | (a2i << kPackBits) | (a2j << (2 * kPackBits));
 }
+struct Binning;
+// A pair kernel that bins by table and compacts as it goes (pair_near_table and its AVX2 version):
+// one run of candidates appended to near_packed and near_row1 from `count`; returns the new count.
+using NearKernel = std::size_t (*)(const float* px, const float* py, const float* pz, const float* qx,
+                                   const float* qy, const float* qz, std::size_t len, const Query& q,
+                                   const Binning& bin, int first_row, int DA, int* near_packed, int* near_row1,
+                                   std::size_t count);
 struct Binning {
   int distance_bins, angle_bins;
   float dist_scale, r_sq;
-  const float* cos_edges;    // angle_bins - 1 descending cosines of the angle bin edges
-  const detail::AngleTable* table;  // the cosines' bins by table (when not null)
-  int table_kernel;                 // which kernel: 2 pair_near_table (AVX-512), 1 pair_near_table_avx2
+  const float* cos_edges;         // angle_bins - 1 descending cosines of the angle bin edges
+  const detail::AngleTable* table;
+  NearKernel near_kernel;         // bins by `table` when set; otherwise pair_codes compares
 };
 
 // The geometry of one run (see pair_codes). Raw restrict parameters: GCC honours restrict on
@@ -590,21 +597,18 @@ std::size_t compact_within(const Codes& c, std::size_t len, float r_sq) { return
 IRONBAG_HOT_LOOP
 std::size_t pair_codes(const Query& q, const Surfels& s, const Runs& runs, const Binning& bin, const Codes& out) {
   const int DA = bin.distance_bins * bin.angle_bins;
-  FusedEdges edges;
-  edges.fill(-1.0f);
-  if (bin.angle_bins <= kFusedAngleBins) std::copy(bin.cos_edges, bin.cos_edges + (bin.angle_bins - 1), edges.begin());
-#if IRONBAG_HAVE_DISPATCH
-  if (bin.table != nullptr) {  // the table kernels, which compact as they go
+  if (bin.near_kernel != nullptr) {  // the table kernels, which compact as they go
     std::size_t near = 0;
     for (std::size_t r = 0; r < runs.count; ++r) {
       const std::size_t b = runs.begin[r];
-      near = (bin.table_kernel == 2 ? pair_near_table : pair_near_table_avx2)(
-          s.x + b, s.y + b, s.z + b, s.nx + b, s.ny + b, s.nz + b, runs.len[r], q, bin, static_cast<int>(b) * DA,
-          DA, out.near_packed, out.near_row1, near);
+      near = bin.near_kernel(s.x + b, s.y + b, s.z + b, s.nx + b, s.ny + b, s.nz + b, runs.len[r], q, bin,
+                             static_cast<int>(b) * DA, DA, out.near_packed, out.near_row1, near);
     }
     return near;
   }
-#endif
+  FusedEdges edges;
+  edges.fill(-1.0f);
+  if (bin.angle_bins <= kFusedAngleBins) std::copy(bin.cos_edges, bin.cos_edges + (bin.angle_bins - 1), edges.begin());
   std::size_t at = 0;
   for (std::size_t r = 0; r < runs.count; ++r) {
     const std::size_t b = runs.begin[r], len = runs.len[r], padded = (len + kBlock - 1) / kBlock * kBlock;
@@ -640,20 +644,29 @@ void IronExtractor::accumulate_pairs() {
   // Histogram entries are indexed by int (Codes::jrow): far beyond any depth image's surfels.
   if (n * static_cast<std::size_t>(DA) > static_cast<std::size_t>(std::numeric_limits<int>::max()))
     throw InputError("the cloud has too many IRON surfels (" + std::to_string(n) + ")");
+  NearKernel near_kernel = nullptr;
+#if IRONBAG_HAVE_DISPATCH
+  if (table_kernel_ == 2) near_kernel = pair_near_table;
+  if (table_kernel_ == 1) near_kernel = pair_near_table_avx2;
+#endif
   const Binning binning{D, A, static_cast<float>(D / (config_.radius_m * config_.radius_m + kBinEpsilon)),
-                        static_cast<float>(config_.radius_m * config_.radius_m), cos_edges_.data(),
-                        table_kernel_ > 0 ? &table_ : nullptr, table_kernel_};
+                        static_cast<float>(config_.radius_m * config_.radius_m), cos_edges_.data(), &table_,
+                        near_kernel};
   hist1_.assign(n * DA, 0);
   hist2_.assign(n * DA, 0);
   local1_.resize(kLanes * DA);
   local2_.resize(kLanes * DA);
-  // A surfel's runs hold at most all surfels, each run rounded up to whole blocks (see Codes).
+  // A surfel's runs hold at most all surfels, each run rounded up to whole blocks (see Codes). The
+  // per-candidate scratch is only for the comparing path; the table kernels write near_* only.
   const std::size_t room = n + 9 * kBlock;
-  if (d_sq_.size() < room) {
+  if (near_kernel == nullptr && d_sq_.size() < room) {
     for (auto* v : {&d_sq_, &c1_, &c2i_, &c2j_}) v->resize(room);
     for (auto* v : {&code1_, &code2i_, &code2j_, &packed_, &jrow_}) v->resize(room);
-    for (auto* v : {&near_packed_, &near_row1_}) v->resize(room + 8);  // compaction stores eight at a time
   }
+  // Compaction stores eight (AVX2) or sixteen (AVX-512) entries at a time: room + 8 covers both
+  // (a kernel stores its sixteen from at most room - 16, the whole blocks before it).
+  if (near_packed_.size() < room + 8)
+    for (auto* v : {&near_packed_, &near_row1_}) v->resize(room + 8);
   const Codes codes{d_sq_.data(),   c1_.data(),     c2i_.data(),   c2j_.data(),
                     code1_.data(),  code2i_.data(), code2j_.data(), packed_.data(),
                     jrow_.data(),   near_packed_.data(), near_row1_.data()};

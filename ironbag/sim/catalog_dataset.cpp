@@ -45,8 +45,8 @@ std::uint64_t fnv1a(const std::string& s) {
   return h;
 }
 
-bool contains(const std::vector<std::string>& v, const std::string& s) { return std::find(v.begin(), v.end(), s) != v.end(); }
-bool contains_job(const std::vector<Job*>& v, const Job* j) { return std::find(v.begin(), v.end(), j) != v.end(); }
+template <typename T, typename U>
+bool contains(const std::vector<T>& v, const U& x) { return std::find(v.begin(), v.end(), x) != v.end(); }
 
 void check_furniture(const std::string& dir) {
   std::error_code ec;
@@ -100,7 +100,7 @@ void keep_drawn_objects(std::vector<Job*>& members, const DatasetOptions& o) {
   std::vector<Job*> drawn = members;
   std::stable_sort(drawn.begin(), drawn.end(), [&](const Job* a, const Job* b) { return key(a) < key(b); });
   drawn.resize(limit);
-  std::erase_if(members, [&](const Job* j) { return !contains_job(drawn, j); });
+  std::erase_if(members, [&](const Job* j) { return !contains(drawn, j); });
 }
 
 // Scans of a class spread evenly over its loaded (and drawn) objects (the first ones get the

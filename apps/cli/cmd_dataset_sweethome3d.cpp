@@ -22,6 +22,8 @@ struct Sh3dOptions {
   std::string catalog, out, unknown_out, classes, unknown_classes = "toy,rock,plant", preset = "quick";
   std::string furniture = sim::kDefaultFurnitureDir, format = "pcd", resolution, capture;  // empty: the preset's
   double frame_rate_hz = 0;  // 0: the preset's
+  double region_margin_m = *sim::ScanConfig{}.region_margin_m;
+  bool no_region = false;
   int scans_per_class = 0;
   int objects_per_class = 0;  // 0: all
   std::uint64_t seed = 1;
@@ -74,6 +76,7 @@ void run(const Sh3dOptions& o) {
   else if (!o.resolution.empty()) throw InputError("--resolution must be vga or qvga, not '" + o.resolution + "'");
   if (!o.capture.empty()) d.scan.views.capture = sim::capture_from_string(o.capture);
   if (o.frame_rate_hz > 0) d.scan.views.frame_rate_hz = o.frame_rate_hz;
+  d.scan.region_margin_m = region_margin(o.region_margin_m, o.no_region);
   d.seed = o.seed;
   d.threads = o.threads;
   print_summary(sim::build_catalog_dataset(sim::read_catalog(o.catalog), d, progress_printer(o.quiet)), d.scan.views);
@@ -105,6 +108,7 @@ void add_dataset_sweethome3d(CLI::App& dataset) {
   cmd->add_option("--frame-rate", opt->frame_rate_hz, "Frames per second of a walk [Hz] (default 30, the Xtion's; "
                                                       "ignored for views)")
       ->check(CLI::PositiveNumber);
+  add_region_options(*cmd, opt->region_margin_m, opt->no_region);
   cmd->add_option("--furniture-dir", opt->furniture, "Folder of the .sh3f archives")->capture_default_str();
   cmd->add_option("--seed", opt->seed, "Random seed (same seed, same data set)")->capture_default_str();
   cmd->add_option("--threads", opt->threads, "Threads (0 = all cores)")->capture_default_str();

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "common.hpp"
 #include "ironbag/core/error.hpp"
 
 #ifdef IRONBAG_WITH_SIM
@@ -26,6 +27,8 @@ constexpr int kProgressSteps = 10;
 struct ScanOptions {
   std::string mesh, out, up = "y", format = "pcd", resolution = "vga", capture = "views";
   double frame_rate_hz = sim::ViewConfig{}.frame_rate_hz;
+  double region_margin_m = *sim::ScanConfig{}.region_margin_m;
+  bool no_region = false;
   int views = 0;
   std::vector<double> size_cm;
   std::uint64_t seed = 1;
@@ -48,6 +51,7 @@ void run(const ScanOptions& o) {
   else if (o.resolution != "vga") throw InputError("--resolution must be vga or qvga, not '" + o.resolution + "'");
   job.config.views.capture = sim::capture_from_string(o.capture);
   job.config.views.frame_rate_hz = o.frame_rate_hz;
+  job.config.region_margin_m = region_margin(o.region_margin_m, o.no_region);
   job.seed = o.seed;
   int done = 0;
   auto progress = [&] {
@@ -91,6 +95,7 @@ void add_scan(CLI::App& app) {
   cmd->add_option("--frame-rate", opt->frame_rate_hz, "Frames per second of a walk [Hz] (the Xtion's 30; "
                                                       "ignored for views)")
       ->capture_default_str()->check(CLI::PositiveNumber);
+  add_region_options(*cmd, opt->region_margin_m, opt->no_region);
   cmd->add_option("--threads", opt->threads, "Threads (0 = all cores)")->capture_default_str();
   cmd->add_flag("--quiet", opt->quiet, "No progress lines");
   cmd->callback([opt] { run(*opt); });

@@ -79,6 +79,14 @@ void print_train_summary(const TrainReport& r, const std::vector<std::string>& c
   if (r.skipped_names.size() > 5) std::fprintf(stderr, "warning: ... and %zu more skipped\n", r.skipped_names.size() - 5);
 }
 
+void add_region_options(CLI::App& cmd, double& margin_m, bool& off) {
+  auto* margin = cmd.add_option("--region-margin", margin_m,
+                                "Keep only points within the object's bounding box grown by this margin [m] "
+                                "(the paper's scans hold just object points; docs/sim.md)")
+                     ->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd.add_flag("--no-region", off, "Keep every point the floor removal keeps (far floor remnants too)")->excludes(margin);
+}
+
 std::vector<std::string> split_list(const std::string& list) {
   std::vector<std::string> out;
   std::stringstream ss(list);

@@ -1,6 +1,9 @@
 #pragma once
 // Helpers shared by the subcommands: config files, data-set sources, progress lines.
+#include <optional>
 #include <string>
+
+#include <CLI/CLI.hpp>
 
 #include "ironbag/classify/trainer.hpp"
 #include "ironbag/core/config.hpp"
@@ -34,6 +37,14 @@ void print_train_summary(const TrainReport& report, const std::vector<std::strin
 
 /// "a,b,,c" -> {"a", "b", "c"}: a comma-separated option value, empty items dropped.
 std::vector<std::string> split_list(const std::string& list);
+
+/// The scanning commands' region of interest (sim::ScanConfig::region_margin_m): options
+/// --region-margin M (metres, >= 0) and --no-region, bound to `margin_m` and `off`.
+void add_region_options(CLI::App& cmd, double& margin_m, bool& off);
+/// The margin those options chose: empty with --no-region.
+inline std::optional<double> region_margin(double margin_m, bool off) {
+  return off ? std::nullopt : std::optional<double>(margin_m);
+}
 
 /// Median and mean of a sample (the sample is reordered).
 double median(std::vector<double>& values);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include "ironbag/core/error.hpp"
 #include "ironbag/sim/depth_sensor_rng.hpp"
@@ -78,6 +79,20 @@ void check_walk_field(bool ok, const char* field) {
   if (!ok) throw ConfigError(std::string("view config: ") + field + " out of range");
 }
 bool positive(double x) { return std::isfinite(x) && x > 0; }
+
+// Indices (into `cloud`, camera frame) listed in `kept` whose world position (`camera_to_world`)
+// lies in `box` grown by `margin` on every side.
+std::vector<std::uint32_t> in_region(const Cloud& cloud, const std::vector<std::uint32_t>& kept, const Pose& camera_to_world,
+                                     const Box& box, double margin) {
+  const Eigen::Vector3d lo = box.min.array() - margin, hi = box.max.array() + margin;
+  std::vector<std::uint32_t> inside;
+  inside.reserve(kept.size());
+  for (auto i : kept) {
+    const Eigen::Vector3d w = camera_to_world * cloud[i].cast<double>();
+    if ((w.array() >= lo.array()).all() && (w.array() <= hi.array()).all()) inside.push_back(i);
+  }
+  return inside;
+}
 }  // namespace
 
 Capture capture_from_string(const std::string& name) {
@@ -141,16 +156,23 @@ View walk_view(const Box& box, const ViewConfig& c, const CameraIntrinsics& k, s
 }
 
 Scan scan_view(const Scene& scene, const View& view, const ScanConfig& config, std::uint64_t seed) {
+  if (config.region_margin_m && !(std::isfinite(*config.region_margin_m) && *config.region_margin_m >= 0))
+    throw ConfigError("scan config: region_margin_m must be finite and >= 0");
   const DepthFrame frame = render(scene, view.pose, config.sensor, hash_combine(seed, kRenderStream));
   std::vector<std::uint32_t> pixels;
   const Cloud cloud = frame_to_cloud(frame, config.sensor.intrinsics, &pixels);
   std::optional<Eigen::Vector3d> up;
   if (config.gravity_prior) up = view.pose.linear().transpose() * Eigen::Vector3d::UnitZ();
-  const FloorRemoval floor = find_floor(cloud, config.floor, &config.sensor, up, hash_combine(seed, kFloorStream));
+  FloorRemoval floor = find_floor(cloud, config.floor, &config.sensor, up, hash_combine(seed, kFloorStream));
   Scan scan;
   scan.view = view;
   scan.floor_found = floor.found;
   scan.floor_removed = floor.removed;
+  if (config.region_margin_m) {
+    const std::size_t before = floor.kept.size();
+    floor.kept = in_region(cloud, floor.kept, view.pose, scene.object_box, *config.region_margin_m);
+    scan.outside_region = before - floor.kept.size();
+  }
   scan.points = select(cloud, floor.kept);
   scan.pixels.reserve(floor.kept.size());
   for (auto i : floor.kept) scan.pixels.push_back(pixels[i]);

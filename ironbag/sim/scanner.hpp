@@ -7,6 +7,7 @@
 // frames of one continuous walk around the object at the sensor's frame rate (paper section III:
 // "more than 1,000 depth images a minute" while moving around the object).
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -89,6 +90,12 @@ struct ScanConfig {
   FloorRemovalConfig floor;
   ViewConfig views;
   bool gravity_prior = true;    ///< floor RANSAC knows "up" in the camera frame (an IMU would)
+  /// The recording's region of interest (docs/sim.md "Region of interest"): after the floor
+  /// removal only points within the object's bounding box grown by this margin on every side
+  /// are kept [m], as the paper's scans "contain just object points" (section VI-B) and as a
+  /// user cuts a box around the spot where the object stands. The floor points the RANSAC
+  /// misses within the margin stay. Empty: every point the floor removal keeps stays.
+  std::optional<double> region_margin_m = 0.10;
   int min_points = 50;          ///< a view keeping fewer points is redrawn (walk: dropped) ...
   int max_attempts = 8;         ///< ... at most this many times (views only)
 };
@@ -100,14 +107,16 @@ struct Scan {
   int attempts = 1;                   ///< views drawn until one kept min_points
   bool floor_found = false;
   std::size_t floor_removed = 0;      ///< points the RANSAC removed
+  std::size_t outside_region = 0;     ///< points it kept outside the region of interest, removed
   // Ground truth from the renderer: how well the floor removal did.
   std::size_t object_rendered = 0;    ///< object pixels with depth
-  std::size_t object_kept = 0;        ///< ... that survived the floor removal
+  std::size_t object_kept = 0;        ///< ... that survived the floor removal and the region
   std::size_t floor_rendered = 0;     ///< floor pixels with depth
-  std::size_t floor_left = 0;         ///< floor points the floor removal missed
+  std::size_t floor_left = 0;         ///< floor points the floor removal missed, in the region
 };
 
-/// Renders `view` and removes the floor. Deterministic for a seed.
+/// Renders `view`, removes the floor and keeps the region of interest. Deterministic for a seed.
+/// Throws ConfigError for a negative or non-finite region margin.
 Scan scan_view(const Scene& scene, const View& view, const ScanConfig& config, std::uint64_t seed);
 
 /// Draws independent views (whatever config.views.capture) until one keeps config.min_points

@@ -66,11 +66,18 @@ nlohmann::json capture_json(const ViewConfig& v) {
   return j;
 }
 
+// The box kept around the object after the floor removal (scanner.hpp region_margin_m); null: none.
+nlohmann::json region_json(const ScanConfig& c) {
+  if (!c.region_margin_m) return nullptr;
+  return {{"shape", "object bounding box grown by the margin, world frame"}, {"margin_m", *c.region_margin_m}};
+}
+
 nlohmann::json scan_json(const ScanRecord& r, Capture capture) {
   const Scan& s = r.scan;
   nlohmann::json j = {{"file", r.file}, {"seed", r.seed}, {"camera_to_world", pose_json(s.view.pose)}, {"cut", s.view.cut},
                       {"attempts", s.attempts}, {"points", r.points}, {"floor_found", s.floor_found},
-                      {"floor_removed", s.floor_removed}, {"object_pixels_rendered", s.object_rendered},
+                      {"floor_removed", s.floor_removed}, {"outside_region_removed", s.outside_region},
+                      {"object_pixels_rendered", s.object_rendered},
                       {"object_points_kept", s.object_kept}, {"floor_pixels_rendered", s.floor_rendered},
                       {"floor_points_left", s.floor_left}};
   if (capture == Capture::Walk) j["time_s"] = s.view.time_s;
@@ -111,6 +118,7 @@ void write_manifest(const std::string& path, const ObjectManifest& m) {
       {"floor_removal", {{"method", "RANSAC"}, {"iterations", m.config.floor.iterations},
                          {"noise_sigmas", m.config.floor.noise_sigmas}, {"min_threshold_m", m.config.floor.min_threshold_m},
                          {"gravity_prior", m.config.gravity_prior}}},
+      {"region_of_interest", region_json(m.config)},
       {"scans", scans}};
   write_text(path, j.dump(kJsonIndent));
 }

@@ -130,10 +130,13 @@ TEST(SimDataset, ManifestRecordsPosesSensorAndPoints) {
   const auto j = nlohmann::json::parse(in);
   EXPECT_EQ(j["class"], "box");
   EXPECT_EQ(j["sensor"]["fx"], 262.5);
+  EXPECT_EQ(j["region_of_interest"]["margin_m"], 0.10);
   ASSERT_FALSE(j["scans"].empty());
   for (const auto& scan : j["scans"]) {
     const Cloud c = io::read_pcd((f.dir / "known" / "box" / "box-01" / scan["file"].get<std::string>()).string());
     EXPECT_EQ(c.size(), scan["points"].get<std::size_t>());
+    EXPECT_EQ(c.size(), scan["object_points_kept"].get<std::size_t>() + scan["floor_points_left"].get<std::size_t>());
+    EXPECT_TRUE(scan["outside_region_removed"].is_number_unsigned());
     EXPECT_EQ(scan["camera_to_world"]["position_m"].size(), 3u);
     const double height = scan["camera_to_world"]["position_m"][2];
     EXPECT_GE(height, 0.3);
@@ -204,6 +207,32 @@ TEST(SimCli, ScanWritesPngWithIntrinsicsAndManifest) {
   const auto bad = test::run_command(test::cli_path().string() + " scan --mesh " + (dir / "cube.obj").string() + " --out " +
                                      (dir / "x").string() + " --views 2 --up w");
   EXPECT_NE(bad.status, 0);
+}
+
+TEST(SimCli, ScanRegionOptions) {
+  const test::TempDir dir;
+  test::write_file(dir / "cube.obj", kCubeObj);
+  const std::string scan = test::cli_path().string() + " scan --mesh " + (dir / "cube.obj").string() +
+                           " --views 2 --size-cm 50 50 90 --seed 3 --quiet --out ";
+  const auto off = test::run_command(scan + (dir / "off").string() + " --no-region");
+  ASSERT_EQ(off.status, 0) << off.err;
+  const auto margin = test::run_command(scan + (dir / "m").string() + " --region-margin 0.05");
+  ASSERT_EQ(margin.status, 0) << margin.err;
+  std::ifstream off_in(dir / "off" / "manifest.json"), margin_in(dir / "m" / "manifest.json");
+  const auto j_off = nlohmann::json::parse(off_in), j_margin = nlohmann::json::parse(margin_in);
+  EXPECT_TRUE(j_off["region_of_interest"].is_null());
+  EXPECT_EQ(j_margin["region_of_interest"]["margin_m"], 0.05);
+  for (std::size_t i = 0; i < 2; ++i) {  // same views: the region only removes points
+    const auto& a = j_margin["scans"][i];
+    const auto& b = j_off["scans"][i];
+    EXPECT_EQ(b["outside_region_removed"], 0);
+    EXPECT_EQ(a["points"].get<std::size_t>() + a["outside_region_removed"].get<std::size_t>(), b["points"].get<std::size_t>());
+  }
+  for (const char* wrong : {" --region-margin -0.1", " --region-margin 0.1 --no-region"}) {
+    const auto r = test::run_command(scan + (dir / "x").string() + wrong);
+    EXPECT_NE(r.status, 0) << wrong;
+    EXPECT_NE(r.err.find("region"), std::string::npos) << r.err;
+  }
 }
 
 }  // namespace

@@ -1,5 +1,9 @@
 // Floor removal (RANSAC, paper section VI) on rendered scenes whose ground truth is known.
+#include <limits>
+
 #include <gtest/gtest.h>
+
+#include "ironbag/core/error.hpp"
 
 #include "ironbag/sim/floor.hpp"
 #include "ironbag/sim/scanner.hpp"
@@ -37,6 +41,7 @@ TEST(SimFloor, RemovesFloorKeepsObjectWithNoiseOn) {
   const Mesh box = test::box_mesh({-0.25F, -0.15F, 0.0F}, {0.25F, 0.15F, 1.7F});
   ScanConfig config;
   config.views.cut_fraction = 0.0;
+  config.region_margin_m.reset();  // the RANSAC alone: the region would hide what it misses
   const Totals t = scan_many(box, config, 12);
   ASSERT_GT(t.object_rendered, 10000u);
   ASSERT_GT(t.floor_rendered, 100000u);
@@ -57,6 +62,7 @@ TEST(SimFloor, WideTableTopIsNotTakenForTheFloor) {
     }
   ScanConfig config;
   config.views.cut_fraction = 0.0;
+  config.region_margin_m.reset();
   config.views.min_height_m = 1.6;  // high views: the top fills much of the image
   const Totals t = scan_many(table, config, 6);
   EXPECT_GT(static_cast<double>(t.object_kept), 0.95 * static_cast<double>(t.object_rendered));
@@ -84,6 +90,55 @@ TEST(SimFloor, NoPlaneInTinyOrEmptyInput) {
   const FloorRemoval r = find_floor(two, c, nullptr, std::nullopt, 1);
   EXPECT_FALSE(r.found);
   EXPECT_EQ(r.kept.size(), 2u);
+}
+
+TEST(SimFloor, RegionKeepsThePointsInTheGrownBoxAndOnlyThoseTheRansacLeft) {
+  // A 40 x 30 x 45 cm box (a low stool's size): far views leave scattered floor points that
+  // outnumber little of the object; the region of interest (box + 10 cm) must drop those and
+  // nothing of the object. Same views and seeds with and without it, so the floor removal is
+  // identical and the region only subtracts.
+  const Mesh box = test::box_mesh({-0.2F, -0.15F, 0.0F}, {0.2F, 0.15F, 0.45F});
+  const Raycaster rc(box);
+  const Scene scene{&rc, bounding_box(box), true, 0.0};
+  ScanConfig with, without;
+  without.region_margin_m.reset();
+  ASSERT_TRUE(with.region_margin_m.has_value());
+  const double margin = *with.region_margin_m;
+  EXPECT_DOUBLE_EQ(margin, 0.10);
+  std::size_t far_floor = 0;
+  for (int i = 0; i < 10; ++i) {
+    const View view = sample_view(scene.object_box, with.views, with.sensor.intrinsics, 300 + i);
+    const Scan a = scan_view(scene, view, with, 400 + i), b = scan_view(scene, view, without, 400 + i);
+    // Every point kept lies in the grown box (world frame), and the counters add up.
+    for (const auto& p : a.points) {
+      const Eigen::Vector3d w = view.pose * p.cast<double>();
+      EXPECT_TRUE((w.array() >= scene.object_box.min.array() - margin - 1e-6).all() &&
+                  (w.array() <= scene.object_box.max.array() + margin + 1e-6).all())
+          << "view " << i << ": " << w.transpose();
+    }
+    EXPECT_EQ(a.points.size() + a.outside_region, b.points.size()) << "view " << i;
+    EXPECT_EQ(b.outside_region, 0u);
+    EXPECT_EQ(a.floor_removed, b.floor_removed);
+    EXPECT_LE(a.floor_left, b.floor_left);
+    // The object's points are all inside (the noise moves few of them 10 cm along the ray).
+    EXPECT_GE(static_cast<double>(a.object_kept), 0.995 * static_cast<double>(b.object_kept)) << "view " << i;
+    far_floor += b.floor_left - a.floor_left;
+  }
+  EXPECT_GT(far_floor, 0u);  // the views did leave floor points outside the region
+}
+
+TEST(SimFloor, RegionMarginMustBeFiniteAndNonNegative) {
+  const Mesh box = test::box_mesh({-0.2F, -0.2F, 0.0F}, {0.2F, 0.2F, 1.0F});
+  const Raycaster rc(box);
+  const Scene scene{&rc, bounding_box(box), true, 0.0};
+  ScanConfig config;
+  const View view = sample_view(scene.object_box, config.views, config.sensor.intrinsics, 1);
+  for (double bad : {-0.01, std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()}) {
+    config.region_margin_m = bad;
+    EXPECT_THROW(scan_view(scene, view, config, 2), ConfigError) << bad;
+  }
+  config.region_margin_m = 0.0;  // the bare box is allowed
+  EXPECT_NO_THROW(scan_view(scene, view, config, 2));
 }
 
 TEST(SimFloor, DeterministicForASeed) {

@@ -168,7 +168,7 @@ Scan scan_view(const Scene& scene, const View& view, const ScanConfig& config, s
   scan.view = view;
   scan.floor_found = floor.found;
   scan.floor_removed = floor.removed;
-  if (config.region_margin_m) {
+  if (config.region_margin_m && scene.object) {  // a floor-only scene has no object to cut around
     const std::size_t before = floor.kept.size();
     floor.kept = in_region(cloud, floor.kept, view.pose, scene.object_box, *config.region_margin_m);
     scan.outside_region = before - floor.kept.size();

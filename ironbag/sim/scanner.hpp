@@ -94,7 +94,8 @@ struct ScanConfig {
   /// removal only points within the object's bounding box grown by this margin on every side
   /// are kept [m], as the paper's scans "contain just object points" (section VI-B) and as a
   /// user cuts a box around the spot where the object stands. The floor points the RANSAC
-  /// misses within the margin stay. Empty: every point the floor removal keeps stays.
+  /// misses within the margin stay. Empty, or a scene without an object: every point the floor
+  /// removal keeps stays.
   std::optional<double> region_margin_m = 0.10;
   int min_points = 50;          ///< a view keeping fewer points is redrawn (walk: dropped) ...
   int max_attempts = 8;         ///< ... at most this many times (views only)
@@ -112,7 +113,7 @@ struct Scan {
   std::size_t object_rendered = 0;    ///< object pixels with depth
   std::size_t object_kept = 0;        ///< ... that survived the floor removal and the region
   std::size_t floor_rendered = 0;     ///< floor pixels with depth
-  std::size_t floor_left = 0;         ///< floor points the floor removal missed, in the region
+  std::size_t floor_left = 0;         ///< floor points the floor removal missed (and the region kept)
 };
 
 /// Renders `view`, removes the floor and keeps the region of interest. Deterministic for a seed.

@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include "ironbag/core/error.hpp"
-
 #include "ironbag/sim/floor.hpp"
 #include "ironbag/sim/scanner.hpp"
 #include "sim_meshes.hpp"
@@ -93,9 +92,8 @@ TEST(SimFloor, NoPlaneInTinyOrEmptyInput) {
 }
 
 TEST(SimFloor, RegionKeepsThePointsInTheGrownBoxAndOnlyThoseTheRansacLeft) {
-  // A 40 x 30 x 45 cm box (a low stool's size): far views leave scattered floor points that
-  // outnumber little of the object; the region of interest (box + 10 cm) must drop those and
-  // nothing of the object. Same views and seeds with and without it, so the floor removal is
+  // A 40 x 30 x 45 cm box (a low stool's size): far views leave floor points scattered far from
+  // it; the region of interest (box + 10 cm) must drop those and nothing of the object. Same views and seeds with and without it, so the floor removal is
   // identical and the region only subtracts.
   const Mesh box = test::box_mesh({-0.2F, -0.15F, 0.0F}, {0.2F, 0.15F, 0.45F});
   const Raycaster rc(box);
@@ -139,6 +137,18 @@ TEST(SimFloor, RegionMarginMustBeFiniteAndNonNegative) {
   }
   config.region_margin_m = 0.0;  // the bare box is allowed
   EXPECT_NO_THROW(scan_view(scene, view, config, 2));
+}
+
+TEST(SimFloor, RegionLeavesAFloorOnlySceneAlone) {
+  // No object, so no box to cut around: what the floor removal keeps stays.
+  const Scene floor_only;
+  ScanConfig with, without;
+  without.region_margin_m.reset();
+  const View view = sample_view(Box{{-0.2, -0.2, 0.0}, {0.2, 0.2, 1.0}}, with.views, with.sensor.intrinsics, 5);
+  const Scan a = scan_view(floor_only, view, with, 6), b = scan_view(floor_only, view, without, 6);
+  ASSERT_GT(b.points.size(), 0u);  // the RANSAC leaves some of the floor
+  EXPECT_EQ(a.points.size(), b.points.size());
+  EXPECT_EQ(a.outside_region, 0u);
 }
 
 TEST(SimFloor, DeterministicForASeed) {

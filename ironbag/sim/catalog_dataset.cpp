@@ -122,8 +122,7 @@ void validate(const DatasetOptions& o) {
   if (o.scans_per_class < 0 || o.unknown_scans_per_class < 0) throw InputError("data set: negative scan count");
   if (o.objects_per_class < 0) throw InputError("data set: negative objects per class");
   if (o.threads < 0) throw InputError("data set: negative thread count");
-  o.scan.sensor.validate();
-  if (o.scan.views.capture == Capture::Walk) o.scan.views.validate_walk();
+  o.scan.validate();
 }
 
 void summarise(DatasetSummary& s, const std::vector<Job>& jobs, std::vector<std::size_t>& points) {

@@ -80,6 +80,11 @@ void check_walk_field(bool ok, const char* field) {
 }
 bool positive(double x) { return std::isfinite(x) && x > 0; }
 
+void check_region(const ScanConfig& c) {
+  if (c.region_margin_m && !(std::isfinite(*c.region_margin_m) && *c.region_margin_m >= 0))
+    throw ConfigError("scan config: region_margin_m must be finite and >= 0");
+}
+
 // Indices (into `cloud`, camera frame) listed in `kept` whose world position (`camera_to_world`)
 // lies in `box` grown by `margin` on every side.
 std::vector<std::uint32_t> in_region(const Cloud& cloud, const std::vector<std::uint32_t>& kept, const Pose& camera_to_world,
@@ -111,6 +116,12 @@ void ViewConfig::validate_walk() const {
   check_walk_field(positive(aim_period_s), "aim_period_s");
   check_walk_field(positive(roll_period_s), "roll_period_s");
   check_walk_field(positive(cut_episode_s), "cut_episode_s");
+}
+
+void ScanConfig::validate() const {
+  sensor.validate();
+  if (views.capture == Capture::Walk) views.validate_walk();
+  check_region(*this);
 }
 
 DistanceRange distance_range(const Box& box, const ViewConfig& c) {
@@ -156,8 +167,7 @@ View walk_view(const Box& box, const ViewConfig& c, const CameraIntrinsics& k, s
 }
 
 Scan scan_view(const Scene& scene, const View& view, const ScanConfig& config, std::uint64_t seed) {
-  if (config.region_margin_m && !(std::isfinite(*config.region_margin_m) && *config.region_margin_m >= 0))
-    throw ConfigError("scan config: region_margin_m must be finite and >= 0");
+  check_region(config);  // the sensor is checked by render, as the walk by walk_view
   const DepthFrame frame = render(scene, view.pose, config.sensor, hash_combine(seed, kRenderStream));
   std::vector<std::uint32_t> pixels;
   const Cloud cloud = frame_to_cloud(frame, config.sensor.intrinsics, &pixels);

@@ -99,6 +99,10 @@ struct ScanConfig {
   std::optional<double> region_margin_m = 0.10;
   int min_points = 50;          ///< a view keeping fewer points is redrawn (walk: dropped) ...
   int max_attempts = 8;         ///< ... at most this many times (views only)
+  /// Throws ConfigError naming the first field out of range: the sensor's, the walk's (walk
+  /// capture only) or region_margin_m (must be finite and >= 0). Callers that write files run it
+  /// before touching any.
+  void validate() const;
 };
 
 struct Scan {

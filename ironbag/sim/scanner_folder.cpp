@@ -32,7 +32,7 @@ std::string scan_stem(int index) {
 }
 
 FolderScanResult scan_into_folder(const Mesh& placed, const FolderScanJob& job, const std::function<void()>& on_scan) {
-  if (job.config.views.capture == Capture::Walk) job.config.views.validate_walk();  // before any file is touched
+  job.config.validate();  // before any file is touched
   const fs::path folder(job.folder);
   std::error_code ec;
   fs::create_directories(folder, ec);

@@ -121,6 +121,14 @@ TEST(SimDataset, ObjectsPerClassDrawsAmongLoadedObjectsWithTheSeed) {
   EXPECT_THROW(build_catalog_dataset(f.catalog, f.options), InputError);
 }
 
+TEST(SimDataset, BadRegionMarginFailsBeforeAnyFileIsWritten) {
+  Fixture f;
+  f.options.scan.region_margin_m = -0.05;
+  EXPECT_THROW(build_catalog_dataset(f.catalog, f.options), ConfigError);
+  EXPECT_FALSE(fs::exists(f.options.out_dir));
+  EXPECT_FALSE(fs::exists(f.options.unknown_out_dir));
+}
+
 TEST(SimDataset, ManifestRecordsPosesSensorAndPoints) {
   Fixture f;
   f.options.unknown_out_dir.clear();  // unknown classes are then not rendered

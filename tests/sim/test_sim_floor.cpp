@@ -133,9 +133,11 @@ TEST(SimFloor, RegionMarginMustBeFiniteAndNonNegative) {
   const View view = sample_view(scene.object_box, config.views, config.sensor.intrinsics, 1);
   for (double bad : {-0.01, std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()}) {
     config.region_margin_m = bad;
+    EXPECT_THROW(config.validate(), ConfigError) << bad;
     EXPECT_THROW(scan_view(scene, view, config, 2), ConfigError) << bad;
   }
   config.region_margin_m = 0.0;  // the bare box is allowed
+  EXPECT_NO_THROW(config.validate());
   EXPECT_NO_THROW(scan_view(scene, view, config, 2));
 }
 

@@ -252,6 +252,7 @@ TEST(Config, ValidateNamesTheFieldOutOfRange) {
       {"ndt.cell_size_m", [=](Config& c) { c.ndt.cell_size_m = nan; }},
       {"ndt.min_points_per_cell", [](Config& c) { c.ndt.min_points_per_cell = 2; }},
       {"ndt.max_points_per_cell", [](Config& c) { c.ndt.max_points_per_cell = 4; }},
+      {"ndt.max_points_per_cell", [](Config& c) { c.ndt.max_points_per_cell = -1; }},
       {"ndt.subsample_fraction", [](Config& c) { c.ndt.subsample_fraction = 0.0; }},
       {"ndt.subsample_fraction", [](Config& c) { c.ndt.subsample_fraction = 1.5; }},
       {"ndt.max_range_m", [](Config& c) { c.ndt.max_range_m = -0.5; }},
@@ -316,6 +317,8 @@ TEST(Config, BoundaryValuesAreAccepted) {
   c.seed = 0;
   EXPECT_NO_THROW(c.validate());
   c.codebook.max_descriptors = 2;  // == words
+  EXPECT_NO_THROW(c.validate());
+  c.ndt.max_points_per_cell = 0;  // no cap
   EXPECT_NO_THROW(c.validate());
 }
 

@@ -184,6 +184,20 @@ TEST(NdtMap, MaxPointsPerCellKeepsTheFirstPoints) {
   EXPECT_NEAR(map.cells[0].mean.z(), 0.01, 1e-7);  // none of the later points at z = 0.04
 }
 
+TEST(NdtMap, ByDefaultEveryPointOfACellCounts) {
+  // No cap by default (the paper): all 150 points, so the mean height is
+  // (100 * 0.01 + 50 * 0.04) / 150 = 0.02 and the z variance (100 * 0.01^2 + 50 * 0.02^2) / 150 = 2e-4.
+  const Cloud cloud = capped_cloud(Eigen::Vector3d::Zero());
+  const NdtConfig config;
+  ASSERT_EQ(config.max_points_per_cell, 0);
+  const NdtMap map = NdtBuilder(config).build(cloud);
+  ASSERT_EQ(map.cells.size(), 1u);
+  EXPECT_EQ(map.cells[0].points, 150);
+  EXPECT_NEAR(map.cells[0].mean.z(), 0.02, 1e-7);
+  EXPECT_NEAR(map.cells[0].covariance(2, 2), 2e-4, 1e-9);
+  expect_matches_reference(map, cloud, config, 1e-10);
+}
+
 TEST(NdtMap, NonFinitePointsAreSkipped) {
   const Cloud clean = random_box(500, {0.0, 0.0, 0.0}, {0.1, 0.1, 0.1}, 6);
   Cloud dirty;

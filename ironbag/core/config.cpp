@@ -79,8 +79,8 @@ void require_int_product(std::string_view what, long long a, long long b) {
 void validate_ndt(const NdtConfig& c) {
   require_positive("ndt.cell_size_m", c.cell_size_m);
   require_at_least("ndt.min_points_per_cell", c.min_points_per_cell, kMinPointsForPlane);
-  if (c.max_points_per_cell < c.min_points_per_cell)
-    fail("ndt.max_points_per_cell", ">= ndt.min_points_per_cell = " + format_value(c.min_points_per_cell),
+  if (c.max_points_per_cell != 0 && c.max_points_per_cell < c.min_points_per_cell)
+    fail("ndt.max_points_per_cell", "0 (no cap) or >= ndt.min_points_per_cell = " + format_value(c.min_points_per_cell),
          format_value(c.max_points_per_cell));
   require_unit_interval("ndt.subsample_fraction", c.subsample_fraction, End::Open, End::Closed);
   require_non_negative("ndt.max_range_m", c.max_range_m);

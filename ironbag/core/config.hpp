@@ -11,7 +11,10 @@ namespace ironbag {
 struct NdtConfig {
   double cell_size_m = 0.05;        ///< edge of a voxel [m]; paper: 5 cm
   int min_points_per_cell = 5;      ///< cells with fewer points are dropped (IRON reference: 5)
-  int max_points_per_cell = 100;    ///< later points of a full cell are ignored (reference: 100)
+  /// 0 = no cap: every point counts (the paper). N > 0 ignores a cell's points after its first N
+  /// (the IRON reference keeps 100). The first N of a depth image are its top rows within the
+  /// cell, so a cap that binds describes a strip of the cell, not the cell (docs/evaluation.md).
+  int max_points_per_cell = 0;
   double subsample_fraction = 1.0;  ///< keep this fraction of the points first (1 = all; reference: 0.2)
   double max_range_m = 0.0;         ///< drop points farther than this from the origin (0 = off; reference: 5 m)
 };

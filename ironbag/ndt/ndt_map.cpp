@@ -121,7 +121,8 @@ using Sum4 = double __attribute__((vector_size(32)));
 // The per-point loop of build(), compiled for AVX2 and AVX-512 too (IRONBAG_HOT_LOOP).
 IRONBAG_HOT_LOOP
 void NdtBuilder::sum_points(std::size_t n) {
-  const int cap = config_.max_points_per_cell;  // the first `cap` points of a cell count
+  // The first `cap` points of a cell count; 0 = every point (a cell cannot reach INT_MAX).
+  const int cap = config_.max_points_per_cell > 0 ? config_.max_points_per_cell : std::numeric_limits<int>::max();
   // The arrays in locals, refreshed only when a cell is added: otherwise every store of the loop
   // could change a member, and GCC reloads them all on every point.
   const std::int64_t* __restrict keys = keys_.data();

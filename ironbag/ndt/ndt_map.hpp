@@ -54,7 +54,7 @@ class NdtBuilder {
   detail::VoxelTable table_;              // voxel key -> slot
   std::vector<Eigen::Vector3i> index_;    // voxel of every slot, in order of first point
   std::vector<Moments> even_, odd_;       // moments of every slot: even and odd points; then all
-  std::vector<int> counts_;               // points counted per slot (at most max_points_per_cell)
+  std::vector<int> counts_;               // points counted per slot (at most max_points_per_cell, if set)
 };
 
 }  // namespace ironbag

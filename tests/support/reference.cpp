@@ -52,7 +52,7 @@ std::map<std::array<int, 3>, ReferenceCell> reference_ndt(const Cloud& cloud, do
     const std::array<int, 3> key{v.x(), v.y(), v.z()};
     auto& list = members[key];
     if (list.empty()) first[key] = i;
-    if (static_cast<int>(list.size()) < max_points) list.push_back(cloud[i].cast<double>());
+    if (max_points == 0 || static_cast<int>(list.size()) < max_points) list.push_back(cloud[i].cast<double>());
   }
   std::map<std::array<int, 3>, ReferenceCell> cells;
   for (const auto& [key, list] : members) {

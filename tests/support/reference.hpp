@@ -28,7 +28,7 @@ void mean_covariance(const std::vector<Eigen::Vector3d>& points, Eigen::Vector3d
 /// Voxel index floor(coordinate / cell) of a point, computed in double.
 Eigen::Vector3i voxel_index(const Point& p, double cell_size_m);
 
-/// NDT cells of `cloud` by direct grouping: finite points only, at most `max_points` per cell
+/// NDT cells of `cloud` by direct grouping: finite points only, at most `max_points` per cell (0 = all)
 /// (the first in input order), cells with fewer than `min_points` dropped. Keyed by voxel.
 std::map<std::array<int, 3>, ReferenceCell> reference_ndt(const Cloud& cloud, double cell_size_m, int min_points,
                                                           int max_points);

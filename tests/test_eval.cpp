@@ -3,6 +3,7 @@
 // the JSON and an HTML report that headless Chromium renders.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "ironbag/classify/outlier.hpp"
 #include "ironbag/core/error.hpp"
 #include "ironbag/core/parallel.hpp"
 #include "ironbag/eval/confusion.hpp"
@@ -217,6 +219,7 @@ TEST(Evaluate, RoundsCountEveryTestScanOnceAndClassifyWellAboveChance) {
   EXPECT_EQ(r.confusion.total(), sum);
   EXPECT_GT(r.summary.mean_accuracy, 0.6) << "chance is 1/3";
   EXPECT_EQ(r.summary.known_rejection, 0.0) << "rejection is off";
+  EXPECT_TRUE(r.rejection_curve.empty()) << "no curve without rejection";
   EXPECT_GT(r.timing.mean_total_seconds, 0.0);
   EXPECT_FALSE(r.examples.empty());
   for (const auto& e : r.examples) EXPECT_FALSE(e.cell_means.empty()) << e.path;
@@ -243,6 +246,54 @@ TEST(Evaluate, RoundsCountEveryTestScanOnceAndClassifyWellAboveChance) {
   const std::string html = eval::report_html(r);
   EXPECT_EQ(html.find("src="), std::string::npos) << "the report must not load anything";
   EXPECT_EQ(html.find("href="), std::string::npos) << "the report must not link anything";
+}
+
+TEST(Evaluate, RejectionCurvePointsAreTheListedPAndTheConfigs) {
+  const std::vector<double> listed = eval::rejection_curve_p(0.999);
+  ASSERT_EQ(listed.size(), 10u) << "0.9 ... 1 - 1e-10; 0.999 is one of them";
+  EXPECT_EQ(listed[2], 0.999) << "the config's own value, not 1 - 1e-3";
+  EXPECT_NEAR(listed.front(), 0.9, 1e-15);
+  EXPECT_NEAR(listed.back(), 1.0 - 1e-10, 1e-20);
+  const std::vector<double> other = eval::rejection_curve_p(0.995);
+  ASSERT_EQ(other.size(), 11u);
+  EXPECT_EQ(other[2], 0.995);  // between 0.99 and 0.999
+  EXPECT_TRUE(std::is_sorted(other.begin(), other.end()));
+}
+
+TEST(Evaluate, RejectionCurveMatchesTheTableAtTheConfigsPAndRejectsLessAsPRises) {
+  const io::Dataset known = io::list_dataset(data().known.string());
+  const io::Dataset unknown = io::list_dataset(data().unknown.string());
+  eval::EvalOptions options;
+  options.rounds = 1;
+  options.timed_scans = 5;
+  const Config config = fast_config();
+  const eval::EvalResult r = eval::evaluate(known, &unknown, config, options);
+  ASSERT_EQ(r.rejection_curve.size(), 10u);
+  std::size_t own = 0;
+  for (std::size_t i = 0; i < r.rejection_curve.size(); ++i) {
+    const eval::RejectionPoint& point = r.rejection_curve[i];
+    EXPECT_DOUBLE_EQ(point.threshold, chi_squared_quantile(config.codebook.words - 1, point.p));
+    ASSERT_EQ(point.confusion.total(), r.confusion.total());
+    for (std::size_t row = 0; row < r.confusion.rows(); ++row)
+      EXPECT_EQ(point.confusion.failed(row), r.confusion.failed(row)) << "p does not change which scans fail";
+    if (point.p == config.outlier.p) {
+      ++own;
+      for (std::size_t row = 0; row < r.confusion.rows(); ++row)
+        for (std::size_t c = 0; c < r.confusion.columns(); ++c)
+          EXPECT_EQ(point.confusion.count(row, c), r.confusion.count(row, c)) << "row " << row << " column " << c;
+    }
+    if (i == 0) continue;
+    const eval::RejectionPoint& before = r.rejection_curve[i - 1];
+    EXPECT_GT(point.threshold, before.threshold);
+    // A higher threshold rejects a subset of what a lower one rejected.
+    EXPECT_LE(point.summary.known_rejection, before.summary.known_rejection);
+    EXPECT_LE(point.summary.unknown_rejection, before.summary.unknown_rejection);
+    EXPECT_GE(point.summary.overall_accuracy, before.summary.overall_accuracy);
+  }
+  EXPECT_EQ(own, 1u);
+  // The ends differ: the test's rejections depend on p at all.
+  EXPECT_GT(r.rejection_curve.front().summary.known_rejection + r.rejection_curve.front().summary.unknown_rejection,
+            r.rejection_curve.back().summary.known_rejection + r.rejection_curve.back().summary.unknown_rejection);
 }
 
 TEST(Evaluate, CommandWritesJsonAndAReportChromiumRenders) {
@@ -295,6 +346,20 @@ TEST(Evaluate, CommandWritesJsonAndAReportChromiumRenders) {
   }
   EXPECT_EQ(torus, 2u);
   EXPECT_EQ(object_scans, sum);
+  // The rejection curve: every point has its matrix and summary; the config's p is marked and
+  // repeats the total.
+  EXPECT_NE(run.out.find("at other values of outlier.p"), std::string::npos) << run.out;
+  const auto& curve = j.at("rejection_curve");
+  ASSERT_EQ(curve.size(), 10u);
+  std::size_t marked = 0;
+  for (const auto& point : curve) {
+    EXPECT_EQ(point.at("confusion").at("classifications").get<std::size_t>(), sum);
+    if (!point.at("config_p").get<bool>()) continue;
+    ++marked;
+    EXPECT_EQ(point.at("p"), 0.999);
+    EXPECT_EQ(point.at("summary"), total.at("summary"));
+  }
+  EXPECT_EQ(marked, 1u);
 
   const test::CommandResult render = test::run_command(std::string(IRONBAG_SOURCE_DIR) + "/scripts/check_report.sh " +
                                                        html_path.string() + " " + png_path.string());

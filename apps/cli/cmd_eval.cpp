@@ -86,6 +86,18 @@ void print_worst_objects(const eval::EvalResult& r) {
   }
 }
 
+// Table II's trade-off: the same classifications at other values of outlier.p.
+void print_rejection_curve(const eval::EvalResult& r) {
+  std::printf("the same classifications at other values of outlier.p (* = the config's):\n");
+  std::printf("  %-14s %9s %12s %16s %18s\n", "p", "threshold", "known mean", "knowns rejected", "unknowns rejected");
+  for (const eval::RejectionPoint& point : r.rejection_curve) {
+    char p[32];
+    std::snprintf(p, sizeof p, "%.10g%s", point.p, point.p == r.config.outlier.p ? " *" : "");
+    std::printf("  %-14s %9.2f %12s %16s %18s\n", p, point.threshold, pct(point.summary.mean_accuracy).c_str(),
+                pct(point.summary.known_rejection).c_str(), pct(point.summary.unknown_rejection).c_str());
+  }
+}
+
 void print_result(const eval::EvalResult& r) {
   std::printf("\n%s protocol, %zu rounds, rejection %s: confusion matrix of all rounds, row %% (count)\n",
               eval::to_string(r.options.protocol), r.rounds.size(), r.rejection ? "on" : "off");
@@ -100,6 +112,7 @@ void print_result(const eval::EvalResult& r) {
     for (std::size_t c = 0; c < r.summary.unknown_class_rejection.size(); ++c)
       std::printf("%s%s %s", c ? ", " : "", r.unknown.classes[c].c_str(), pct(r.summary.unknown_class_rejection[c]).c_str());
     std::printf("), of knowns %s\n", pct(r.summary.known_rejection).c_str());
+    print_rejection_curve(r);
   }
   if (r.summary.failed) std::printf("%zu scans gave no descriptor (counted as failed, i.e. wrong)\n", r.summary.failed);
   print_worst_objects(r);

@@ -2,12 +2,15 @@
 
 #include <tbb/info.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <set>
 #include <thread>
 
+#include "ironbag/classify/outlier.hpp"
 #include "ironbag/core/error.hpp"
 #include "ironbag/core/parallel.hpp"
 #include "ironbag/io/cloud_io.hpp"
@@ -47,6 +50,7 @@ struct TestItem {
 struct Outcome {
   int predicted = kFailed;
   int nearest = -1;
+  double d2 = 0.0;  ///< to the nearest class's Gaussian (with rejection on)
 };
 
 Outcome classify_item(Classifier& classifier, const TestItem& item, bool reject, Classification* timed) {
@@ -58,7 +62,7 @@ Outcome classify_item(Classifier& classifier, const TestItem& item, bool reject,
     return {};  // no descriptor: counted as failed
   }
   if (timed) *timed = c;
-  return {c.label >= 0 ? c.label : kRejected, c.nearest_class};
+  return {c.label >= 0 ? c.label : kRejected, c.nearest_class, c.d2};
 }
 
 std::vector<TestItem> test_items(const io::Dataset& known, const Split& split, const io::Dataset* unknown) {
@@ -185,9 +189,22 @@ void tally_objects(const std::vector<TestItem>& items, const std::vector<Outcome
   }
 }
 
+// Adds one round's outcomes to every point of the rejection curve, each decided at its own
+// threshold (failed scans stay failed).
+void tally_curve(const std::vector<TestItem>& items, const std::vector<Outcome>& outcomes,
+                 std::vector<RejectionPoint>& curve) {
+  for (RejectionPoint& point : curve)
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      const Outcome& o = outcomes[i];
+      const int predicted = o.predicted == kFailed ? kFailed : (o.d2 > point.threshold ? kRejected : o.nearest);
+      point.confusion.add(items[i].true_row, predicted);
+    }
+}
+
 RoundResult run_round(const io::Dataset& known, const io::Dataset* unknown, const Config& config,
                       const EvalOptions& options, int round, const EvalProgressFn& progress,
-                      std::vector<ExampleScan>* examples, std::map<std::pair<int, std::string>, ObjectResult>& objects) {
+                      std::vector<ExampleScan>* examples, std::map<std::pair<int, std::string>, ObjectResult>& objects,
+                      std::vector<RejectionPoint>& curve) {
   RoundResult r;
   r.round = round;
   const Split split = make_split(known, options.protocol, options.train_fraction, options.seed, round);
@@ -212,6 +229,7 @@ RoundResult run_round(const io::Dataset& known, const io::Dataset* unknown, cons
   for (std::size_t i = 0; i < items.size(); ++i) r.confusion.add(items[i].true_row, outcomes[i].predicted);
   r.summary = summarise(r.confusion);
   tally_objects(items, outcomes, static_cast<int>(known.classes.size()), r.confusion.columns(), objects);
+  tally_curve(items, outcomes, curve);
   if (examples)
     *examples = pick_examples(items, outcomes, r.confusion.rows(), static_cast<int>(known.classes.size()),
                               options.examples_per_row, config.ndt);
@@ -219,6 +237,24 @@ RoundResult run_round(const io::Dataset& known, const io::Dataset* unknown, cons
 }
 
 }  // namespace
+
+std::vector<double> rejection_curve_p(double config_p) {
+  std::vector<double> ps;
+  bool listed = false;
+  for (int k = 1; k <= 10; ++k) {
+    const double tail = std::pow(10.0, -k);
+    double p = 1.0 - tail;
+    // The config's p stands in for the listed value it equals up to rounding (0.999 and
+    // 1 - 1e-3), so that point uses the model's own threshold.
+    if (std::abs(p - config_p) <= 1e-9 * tail) {
+      p = config_p;
+      listed = true;
+    }
+    ps.push_back(p);
+  }
+  if (!listed) ps.insert(std::upper_bound(ps.begin(), ps.end(), config_p), config_p);
+  return ps;
+}
 
 MachineInfo machine_info(int threads_used) {
   MachineInfo m;
@@ -253,9 +289,13 @@ EvalResult evaluate(const io::Dataset& known, const io::Dataset* unknown, const 
   result.confusion = ConfusionMatrix(known.classes, unknown ? unknown->classes : std::vector<std::string>{},
                                      result.rejection);
   std::map<std::pair<int, std::string>, ObjectResult> objects;
+  if (result.rejection)
+    for (double p : rejection_curve_p(config.outlier.p))
+      result.rejection_curve.push_back({p, chi_squared_quantile(config.codebook.words - 1, p),
+                                        ConfusionMatrix(known.classes, unknown->classes, true), {}});
   for (int round = 0; round < options.rounds; ++round) {
     RoundResult r = run_round(known, unknown, config, options, round, progress,
-                              round == 0 ? &result.examples : nullptr, objects);
+                              round == 0 ? &result.examples : nullptr, objects, result.rejection_curve);
     result.confusion.merge(r.confusion);
     std::array<double, kStages> sums{};
     for (std::size_t s = 0; s < kStages; ++s) sums[s] = r.timing.mean_seconds[s] * static_cast<double>(r.timing.samples);
@@ -263,6 +303,7 @@ EvalResult evaluate(const io::Dataset& known, const io::Dataset* unknown, const 
     result.rounds.push_back(std::move(r));
   }
   result.summary = summarise(result.confusion);
+  for (RejectionPoint& point : result.rejection_curve) point.summary = summarise(point.confusion);
   for (auto& [key, o] : objects) result.objects.push_back(std::move(o));
   result.seconds_total = seconds_since(t0);
   return result;

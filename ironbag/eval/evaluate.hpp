@@ -94,6 +94,19 @@ struct ObjectResult {
   double accuracy() const { return scans ? static_cast<double>(right) / static_cast<double>(scans) : 0.0; }
 };
 
+/// Table II at another value of outlier.p, from the same classifications (issue 4: the
+/// trade-off between rejecting unknowns and keeping knowns). The kNN label does not depend on
+/// p, so a scan is rejected at p exactly when its d^2 exceeds the chi-squared quantile at p.
+struct RejectionPoint {
+  double p = 0;
+  double threshold = 0;      ///< chi-squared quantile with codebook.words - 1 degrees of freedom
+  ConfusionMatrix confusion;  ///< summed over the rounds
+  ConfusionSummary summary;
+};
+
+/// The values of p of EvalResult::rejection_curve: 0.9, 0.99, ..., 1 - 1e-10, and the config's.
+std::vector<double> rejection_curve_p(double config_p);
+
 struct EvalResult {
   Config config;
   EvalOptions options;
@@ -106,6 +119,9 @@ struct EvalResult {
   StageTimes timing;          ///< over every timed classification of every round
   std::vector<ExampleScan> examples;
   std::vector<ObjectResult> objects;  ///< every tested object, by row then name
+  /// With rejection on: the summed Table II at every p of rejection_curve_p(config.outlier.p),
+  /// in increasing p (the row at the config's p equals `confusion`). Empty without rejection.
+  std::vector<RejectionPoint> rejection_curve;
   double seconds_total = 0;
 };
 

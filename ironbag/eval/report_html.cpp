@@ -232,6 +232,21 @@ void examples_section(std::ostringstream& o, const EvalResult& r) {
   }
 }
 
+void rejection_section(std::ostringstream& o, const EvalResult& r) {
+  if (r.rejection_curve.empty()) return;
+  o << "<h2>Rejection at other values of p</h2><p>The same classifications, each rejected when its d&sup2; "
+       "exceeds the chi-squared quantile at p (bold: the config's p, the table above).</p>"
+       "<table><tr><th>p</th><th>threshold</th><th>known mean accuracy</th><th>knowns rejected</th>"
+       "<th>unknowns rejected</th></tr>";
+  for (const RejectionPoint& point : r.rejection_curve) {
+    const bool own = point.p == r.config.outlier.p;
+    o << "<tr" << (own ? " style='font-weight:bold'" : "") << "><td>" << fmt("%.10g", point.p) << "</td><td>"
+      << fmt("%.2f", point.threshold) << "</td><td>" << pct(point.summary.mean_accuracy) << "</td><td>"
+      << pct(point.summary.known_rejection) << "</td><td>" << pct(point.summary.unknown_rejection) << "</td></tr>";
+  }
+  o << "</table>";
+}
+
 }  // namespace
 
 std::string report_html(const EvalResult& r) {
@@ -247,6 +262,7 @@ std::string report_html(const EvalResult& r) {
     heat_map(o, round.confusion, kSmallCell, false);
     o << "<br>round " << round.round + 1 << ": " << pct(round.summary.mean_accuracy) << "</div>";
   }
+  rejection_section(o, r);
   timing_section(o, r);
   examples_section(o, r);
   o << "</body></html>\n";

@@ -123,6 +123,14 @@ std::string to_json(const EvalResult& result) {
                        {"said", said}});
   }
   j["objects"] = objects;
+  json curve = json::array();
+  for (const RejectionPoint& point : result.rejection_curve)
+    curve.push_back({{"p", point.p},
+                     {"threshold", point.threshold},
+                     {"config_p", point.p == result.config.outlier.p},
+                     {"confusion", confusion_json(point.confusion)},
+                     {"summary", summary_json(point.summary)}});
+  j["rejection_curve"] = curve;
   j["seconds_total"] = result.seconds_total;
   return j.dump(kIndent);
 }

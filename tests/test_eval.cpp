@@ -360,6 +360,9 @@ TEST(Evaluate, CommandWritesJsonAndAReportChromiumRenders) {
     EXPECT_EQ(point.at("summary"), total.at("summary"));
   }
   EXPECT_EQ(marked, 1u);
+  const std::string html = test::read_file(html_path);
+  EXPECT_NE(html.find("Rejection at other values of p"), std::string::npos);
+  EXPECT_NE(html.find("<tr style='font-weight:bold'><td>0.999</td>"), std::string::npos) << "the config's p in bold";
 
   const test::CommandResult render = test::run_command(std::string(IRONBAG_SOURCE_DIR) + "/scripts/check_report.sh " +
                                                        html_path.string() + " " + png_path.string());

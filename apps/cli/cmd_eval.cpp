@@ -152,7 +152,9 @@ void add_eval(CLI::App& app) {
   auto opt = std::make_shared<Options>();
   auto* cmd = app.add_subcommand("eval", "Evaluate as the paper does (Tables I/II): rounds of train/test splits");
   cmd->add_option("--data", opt->data, "Data set folder of known classes")->required()->check(CLI::ExistingDirectory);
-  cmd->add_option("--unknown", opt->unknown, "Data set of classes never trained (turns outlier rejection on; also shows the result at other values of outlier.p)")
+  cmd->add_option("--unknown", opt->unknown,
+                  "Data set of classes never trained (turns outlier rejection on; also shows the result at "
+                  "other values of outlier.p)")
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--protocol", opt->protocol, "random (paper: scans) or object (whole objects held out)")
       ->check(CLI::IsMember({"random", "object"}));

@@ -76,6 +76,8 @@ double chi_squared_quantile(int dof, double p) {
   return boost::math::quantile(boost::math::chi_squared_distribution<double>(dof), p);
 }
 
+double rejection_threshold(int words, double p) { return chi_squared_quantile(words - 1, p); }
+
 std::vector<ClassGaussian> fit_class_gaussians(const RowMatrixf& signatures, const std::vector<int>& labels,
                                                int classes, const OutlierConfig& config) {
   const Eigen::Index k = signatures.cols();

@@ -22,6 +22,10 @@ struct ClassGaussian {
 /// Chi-squared quantile with `dof` degrees of freedom at probability p (Boost.Math).
 double chi_squared_quantile(int dof, double p);
 
+/// The rejection threshold of a model with `words` code words at p (method.md §8): signatures
+/// sum to one, so d^2 has words - 1 degrees of freedom. Training and eval's curve over p use it.
+double rejection_threshold(int words, double p);
+
 /// One Gaussian per class from the rows of `signatures` whose label is that class. Throws
 /// InputError when a class has fewer than two signatures.
 std::vector<ClassGaussian> fit_class_gaussians(const RowMatrixf& signatures, const std::vector<int>& labels,

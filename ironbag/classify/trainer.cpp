@@ -172,7 +172,7 @@ Model train(const TrainingSource& source, const std::vector<std::string>& class_
     // 5. Class Gaussians and the chi-squared threshold (paper V-G).
     t = Clock::now();
     model.gaussians = fit_class_gaussians(model.signatures, model.labels, classes, config.outlier);
-    model.threshold = chi_squared_quantile(config.codebook.words - 1, config.outlier.p);
+    model.threshold = rejection_threshold(config.codebook.words, config.outlier.p);
     report.seconds_outliers = seconds_since(t);
     notify(options, TrainStage::Outliers, 1, 1);
   });

@@ -291,7 +291,7 @@ EvalResult evaluate(const io::Dataset& known, const io::Dataset* unknown, const 
   std::map<std::pair<int, std::string>, ObjectResult> objects;
   if (result.rejection)
     for (double p : rejection_curve_p(config.outlier.p))
-      result.rejection_curve.push_back({p, chi_squared_quantile(config.codebook.words - 1, p),
+      result.rejection_curve.push_back({p, rejection_threshold(config.codebook.words, p),
                                         ConfusionMatrix(known.classes, unknown->classes, true), {}});
   for (int round = 0; round < options.rounds; ++round) {
     RoundResult r = run_round(known, unknown, config, options, round, progress,

@@ -99,7 +99,7 @@ struct ObjectResult {
 /// p, so a scan is rejected at p exactly when its d^2 exceeds the chi-squared quantile at p.
 struct RejectionPoint {
   double p = 0;
-  double threshold = 0;      ///< chi-squared quantile with codebook.words - 1 degrees of freedom
+  double threshold = 0;      ///< rejection_threshold(codebook.words, p), as training computes it
   ConfusionMatrix confusion;  ///< summed over the rounds
   ConfusionSummary summary;
 };

@@ -10,6 +10,10 @@ namespace ironbag::sim {
 namespace {
 constexpr double kMinCameraZ = 0.05;      // [m] box corners nearer than this: cast every pixel
 constexpr double kJitterMarginSigmas = 4.0;  // rays may leave their pixel by this many sigmas
+// standard_normal_pair's radius is at most sqrt(-2 ln(2^-33)) = 6.77 (its u1 >= 2^-33): no ray
+// leaves its pixel by more than this many sigmas, whatever the draw.
+constexpr double kMaxJitterSigmas = 6.8;
+constexpr double kRangeSlack = 1e-4;          // relative: float rounding of the floor depth
 constexpr float kShadowEndFraction = 0.999F; // shadow rays stop just before the lit surface
 constexpr std::uint64_t kLateral = 1, kAxial = 3;  // noise streams
 
@@ -138,11 +142,29 @@ DepthFrame render(const Scene& scene, const Pose& pose, const SensorConfig& s, s
   const PixelRect rect = object_rect(scene, pose, k, lateral_margin, z_near);
   const double min_cos = std::cos(s.noise.max_incidence_deg * std::numbers::pi / 180.0);
 
+  // Outside the object's rectangle a pixel can only see the floor, or nothing. It has no depth
+  // when even the most downward ray its jitter can give meets the floor beyond the working range
+  // (or there is no floor below the eye): such pixels, most of the image from a standing height,
+  // are skipped without drawing their noise. The output is the same: the draws are per pixel.
+  const Eigen::Vector3d& eye = pose.translation();
+  const double height = eye.z() - scene.floor_z_m;
+  const bool floor_below = scene.floor && height > 0.0;
+  const double reach_dir_z = -height / s.max_range_m * (1.0 - kRangeSlack);  // rays steeper than this can be in range
+  const double r20 = pose.linear()(2, 0) / k.fx, r21 = pose.linear()(2, 1) / k.fy;
+  const double jitter_px = s.noise.lateral ? kMaxJitterSigmas * s.noise.lateral_sigma_px : 0.0;
+  const double max_dir_z_drop = jitter_px * std::hypot(r20, r21);
+  auto floor_out_of_range = [&](int u, int v) {
+    if (!floor_below) return true;
+    const double dir_z = r20 * (u - k.cx) + r21 * (v - k.cy) + pose.linear()(2, 2);
+    return dir_z - max_dir_z_drop > reach_dir_z;
+  };
+
   std::vector<CleanPixel> clean(static_cast<std::size_t>(w) * h);
   std::vector<float> z(clean.size(), 0.0F);
   for (int v = 0; v < h; ++v)
     for (int u = 0; u < w; ++u) {
       const std::size_t i = static_cast<std::size_t>(v) * w + u;
+      if (!(scene.object != nullptr && rect.contains(u, v)) && floor_out_of_range(u, v)) continue;
       clean[i] = cast_pixel(scene, pose, s, rect, u, v, seed);
       if (in_range_and_visible(clean[i], s, min_cos)) z[i] = clean[i].z;
     }

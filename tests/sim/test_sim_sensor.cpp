@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "ironbag/core/error.hpp"
 #include "ironbag/sim/depth_sensor.hpp"
@@ -44,6 +45,70 @@ TEST(SimSensor, OutOfRangeGivesNoDepth) {
   Scene scene;
   const DepthFrame f = render(scene, looking_down(5.0), exact_sensor(), 1);  // beyond 4.5 m
   for (float z : f.depth) ASSERT_EQ(z, 0.0F);
+}
+
+// A standing camera tilted 10 degrees down sees the floor near, the floor beyond the range and
+// the sky. render() skips the pixels that cannot reach the floor within range; this checks that
+// it skips none that can: against the depth of each pixel's ray computed here.
+struct TiltedFloorView {
+  Scene scene;  // floor only
+  Pose pose = look_at({0, 0, 1.5}, {3, 0, 1.5 - 3 * std::tan(10 * std::numbers::pi / 180)}, Eigen::Vector3d::UnitZ(), 0);
+  // Depth of the floor along the ray through the pixel centre; 0: the ray misses it.
+  double depth(const SensorConfig& s, int u, int v) const {
+    const auto& k = s.intrinsics;
+    const Eigen::Vector3d dir = pose.linear() * Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0);
+    return dir.z() < 0 ? -pose.translation().z() / dir.z() : 0.0;
+  }
+};
+
+TEST(SimSensor, TiltedFloorHasExactlyTheDepthsWithinRange) {
+  const TiltedFloorView view;
+  const SensorConfig s = exact_sensor();
+  const DepthFrame f = render(view.scene, view.pose, s, 1);
+  int in_range = 0, beyond = 0;
+  for (int v = 0; v < s.intrinsics.height; ++v)
+    for (int u = 0; u < s.intrinsics.width; ++u) {
+      const double t = view.depth(s, u, v);
+      const float z = f.depth[static_cast<std::size_t>(v) * s.intrinsics.width + u];
+      if (t >= s.min_range_m && t <= s.max_range_m) {
+        ++in_range;
+        ASSERT_NEAR(z, t, 1e-5 * t) << u << "," << v;
+      } else {
+        beyond += t > 0 ? 1 : 0;
+        ASSERT_EQ(z, 0.0F) << u << "," << v;
+      }
+    }
+  EXPECT_GT(in_range, 640 * 100);  // the view holds all three parts
+  EXPECT_GT(beyond, 640 * 20);
+  EXPECT_GT(640 * 480 - in_range - beyond, 640 * 100);
+}
+
+TEST(SimSensor, LateralJitterStillBringsFloorJustBeyondTheRangeIntoIt) {
+  const TiltedFloorView view;
+  SensorConfig s = exact_sensor();
+  s.noise.lateral = true;
+  const DepthFrame f = render(view.scene, view.pose, s, 7);
+  int near_edge = 0, near_edge_with_depth = 0;
+  for (int v = 0; v < s.intrinsics.height; ++v)
+    for (int u = 0; u < s.intrinsics.width; ++u) {
+      const double t = view.depth(s, u, v);
+      const float z = f.depth[static_cast<std::size_t>(v) * s.intrinsics.width + u];
+      if (t > 0 && t <= 0.95 * s.max_range_m) {
+        ASSERT_GT(z, 0.0F) << u << "," << v;
+      }
+      if (t == 0 || t > 1.5 * s.max_range_m) {
+        ASSERT_EQ(z, 0.0F) << u << "," << v;
+      }
+      if (t > s.max_range_m && t <= 1.01 * s.max_range_m) {
+        ++near_edge;
+        near_edge_with_depth += z > 0 ? 1 : 0;
+      }
+    }
+  // Pixels up to 1% beyond the range are 2 rows here, and a 0.8-pixel jitter brings some of
+  // their rays within it; a skip that ignored the jitter would leave them all empty.
+  ASSERT_GT(near_edge, 640);
+  EXPECT_GT(near_edge_with_depth, near_edge / 20);
+  EXPECT_LT(near_edge_with_depth, near_edge / 2);
 }
 
 TEST(SimSensor, CubeDepthMatchesAnalyticSilhouette) {

@@ -48,22 +48,27 @@ struct Scorer {
   const FloorRemovalConfig& config;
   // A point's error along its ray moves it off the plane by |n . ray| times as much; a jitter
   // of its ray (back-projected at the pixel centre) by z |(n_x, n_y)| times the angle.
-  double threshold_sq(const Plane& p, std::size_t i) const {
+  // `normal_xy` is |(n_x, n_y)| of the plane, computed once per plane.
+  double threshold_sq(const Plane& p, double normal_xy, std::size_t i) const {
     const double along = sigma[i].range * p.normal.dot(sigma[i].ray);
-    const double across = sigma[i].lateral * p.normal.head<2>().norm();
+    const double across = sigma[i].lateral * normal_xy;
     const double k = config.noise_sigmas;
     return std::max(config.min_threshold_m * config.min_threshold_m, k * k * (along * along + across * across));
   }
-  bool inlier(const Plane& p, std::size_t i) const {
+  bool inlier(const Plane& p, double normal_xy, std::size_t i) const {
     const double d = p.distance(points[i]);
-    return d * d <= threshold_sq(p, i);
+    return d * d <= threshold_sq(p, normal_xy, i);
   }
-  bool below(const Plane& p, std::size_t i) const {
+  // Inlier and "below the floor" tests of one point, sharing its distance and threshold.
+  void classify(const Plane& p, double normal_xy, std::size_t i, std::size_t& inliers, std::size_t& below) const {
     const double d = p.distance(points[i]);
-    if (d >= -config.below_margin_m) return false;
-    return d < -(std::sqrt(threshold_sq(p, i)) + config.below_margin_m);
+    const double t_sq = threshold_sq(p, normal_xy, i);
+    inliers += d * d <= t_sq ? 1 : 0;
+    if (d < -config.below_margin_m && d < -(std::sqrt(t_sq) + config.below_margin_m)) ++below;
   }
 };
+
+double normal_xy(const Plane& p) { return p.normal.head<2>().norm(); }
 
 std::optional<Plane> plane_through(const Point& a, const Point& b, const Point& c) {
   const Eigen::Vector3d n = (b - a).cast<double>().cross((c - a).cast<double>());
@@ -118,10 +123,8 @@ std::optional<Plane> best_hypothesis(const Scorer& s, const std::vector<std::uin
     const auto plane = plane_through(s.points[idx[0]], s.points[idx[1]], s.points[idx[2]]);
     if (!plane || (expected && plane->normal.dot(*expected) < min_cos)) continue;
     std::size_t count = 0, below = 0;
-    for (auto i : sample) {
-      count += s.inlier(*plane, i) ? 1 : 0;
-      below += s.below(*plane, i) ? 1 : 0;
-    }
+    const double n_xy = normal_xy(*plane);
+    for (auto i : sample) s.classify(*plane, n_xy, i, count, below);
     if (static_cast<double>(below) > s.config.max_below_fraction * static_cast<double>(sample.size())) continue;
     if (count > best_count) { best_count = count; best = plane; }
   }
@@ -143,8 +146,9 @@ FloorRemoval find_floor(const Cloud& points, const FloorRemovalConfig& config, c
   std::vector<std::uint32_t> inliers;
   for (int r = 0; r <= config.refine_iterations; ++r) {
     inliers.clear();
+    const double n_xy = normal_xy(*plane);
     for (std::size_t i = 0; i < points.size(); ++i)
-      if (scorer.inlier(*plane, i)) inliers.push_back(static_cast<std::uint32_t>(i));
+      if (scorer.inlier(*plane, n_xy, i)) inliers.push_back(static_cast<std::uint32_t>(i));
     if (r == config.refine_iterations) break;
     const auto refined = refit(points, inliers);
     if (!refined) break;

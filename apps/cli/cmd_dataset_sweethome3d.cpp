@@ -20,7 +20,7 @@ constexpr int kProgressSteps = 20;  // a progress line every 5 %
 
 struct Sh3dOptions {
   std::string catalog, out, unknown_out, classes, unknown_classes = "toy,rock,plant", preset = "quick";
-  std::string furniture = sim::kDefaultFurnitureDir, format = "pcd", resolution, capture;  // empty: the preset's
+  std::string furniture = sim::kDefaultFurnitureDir, format, resolution, capture;  // empty: the preset's
   double frame_rate_hz = 0;  // 0: the preset's
   double region_margin_m = *sim::ScanConfig{}.region_margin_m;
   bool no_region = false;
@@ -70,7 +70,7 @@ void run(const Sh3dOptions& o) {
   d.unknown_out_dir = o.unknown_out;
   d.classes = split_list(o.classes);
   d.unknown_classes = split_list(o.unknown_classes);
-  d.format = sim::scan_format_from_string(o.format);
+  if (!o.format.empty()) d.format = sim::scan_format_from_string(o.format);
   if (o.resolution == "qvga") d.scan.sensor.intrinsics = sim::CameraIntrinsics::qvga();
   else if (o.resolution == "vga") d.scan.sensor.intrinsics = sim::CameraIntrinsics::vga();
   else if (!o.resolution.empty()) throw InputError("--resolution must be vga or qvga, not '" + o.resolution + "'");
@@ -99,9 +99,12 @@ void add_dataset_sweethome3d(CLI::App& dataset) {
                   "At most N objects of each known class, drawn with the seed (the paper recorded 5; default: all)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--unknown-classes", opt->unknown_classes, "Classes written to --unknown-out")->capture_default_str();
-  cmd->add_option("--format", opt->format, "pcd (binary, float x y z) or png (16-bit mm + JSON intrinsics)")->capture_default_str();
-  cmd->add_option("--resolution", opt->resolution, "vga (640x480) or qvga (320x240, the sensor's other mode; "
-                                                   "the presets' choice, see docs/sim.md)");
+  cmd->add_option("--format", opt->format, "pcd (binary, float x y z; quick's choice) or png (16-bit mm + JSON "
+                                           "intrinsics, a seventh of the size; paper's choice)")
+      ->check(CLI::IsMember({"pcd", "png"}));
+  cmd->add_option("--resolution", opt->resolution, "vga (640x480, both presets' choice) or qvga (320x240, the "
+                                                   "sensor's other mode, a quarter of the points; see docs/sim.md)")
+      ->check(CLI::IsMember({"vga", "qvga"}));
   cmd->add_option("--capture", opt->capture, "views (independent random poses; quick's choice) or walk (each object's "
                                              "scans one walk around it, as the paper recorded; paper's choice)")
       ->check(CLI::IsMember({"views", "walk"}));

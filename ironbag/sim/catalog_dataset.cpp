@@ -25,8 +25,7 @@ constexpr int kQuickScans = 300;
 constexpr int kPaperKnownScans = 5000;      // paper section III: 2,000-5,000 images per category
 constexpr int kPaperUnknownScans = 4000;    // 3 unknown classes: about 12,000 unknown scans
 constexpr double kCmToM = 0.01;
-// The Xtion's depth frame rate in VGA, as the paper recorded (its QVGA mode can stream 60 Hz; the
-// paper preset renders QVGA only for the time and disk budgets, so it keeps the paper's 30 Hz).
+// The Xtion's depth frame rate in VGA, the mode the paper recorded and the presets render.
 constexpr double kXtionFrameRateHz = 30.0;
 
 struct Job {
@@ -155,17 +154,17 @@ DatasetOptions DatasetOptions::from_preset(DatasetPreset preset) {
   DatasetOptions o;
   o.scans_per_class = preset == DatasetPreset::Paper ? kPaperKnownScans : kQuickScans;
   o.unknown_scans_per_class = preset == DatasetPreset::Paper ? kPaperUnknownScans : kQuickScans;
-  // Quick: the sensor's VGA mode (640 x 480), as the paper recorded; it is 7 points more accurate
-  // than QVGA on the quick set (docs/evaluation.md); independent views (Capture::Views), so no
-  // two scans nearly coincide. Paper scale: the QVGA mode, a quarter of the points, so 37,000
-  // scans render in 15 minutes on 2 cores and fit in 3 GB (docs/sim.md); and recorded as the
-  // paper recorded (section III: moving around the object, over 1,000 depth images a minute):
-  // each object's scans are the consecutive frames of one walk at the Xtion's 30 Hz
-  // (Capture::Walk, docs/sim.md "Capture modes").
+  // Both: the sensor's VGA mode (640 x 480), as the paper recorded; it is 7 points more accurate
+  // than QVGA on the quick set and 10 on the paper-scale one (docs/evaluation.md). Quick:
+  // independent views (Capture::Views), so no two scans nearly coincide, written as PCD. Paper
+  // scale: recorded as the paper recorded (section III: moving around the object, over 1,000
+  // depth images a minute): each object's scans are the consecutive frames of one walk at the
+  // Xtion's 30 Hz (Capture::Walk, docs/sim.md "Capture modes"); written as 16-bit depth PNG in
+  // mm, the Xtion's own output, so the 37,000 scans fit issue 3's 3 GB (as PCD they take 7.8 GB).
   if (preset == DatasetPreset::Paper) {
-    o.scan.sensor.intrinsics = CameraIntrinsics::qvga();
     o.scan.views.capture = Capture::Walk;
     o.scan.views.frame_rate_hz = kXtionFrameRateHz;
+    o.format = ScanFormat::Png;
   }
   return o;
 }

@@ -45,10 +45,11 @@ struct DatasetOptions {
   ScanFormat format = ScanFormat::Pcd;
   std::uint64_t seed = 1;
   int threads = 0;                 ///< 0: all cores
-  /// The preset's scan counts and capture (quick: 300 per class at VGA 640 x 480, independent
-  /// views; paper: 5000 per known class, 4000 per unknown class, at the sensor's QVGA mode
-  /// 320 x 240 to meet the time and disk budgets of docs/sim.md, recorded as the paper recorded:
-  /// Capture::Walk at 30 Hz, every object's scans one continuous walk around it).
+  /// The preset's scan counts, capture and format, both at the sensor's VGA mode 640 x 480
+  /// (quick: 300 per class, independent views, PCD; paper: 5000 per known class, 4000 per
+  /// unknown class, recorded as the paper recorded: Capture::Walk at 30 Hz, every object's scans
+  /// one continuous walk around it, written as 16-bit depth PNG to meet the disk budget of
+  /// docs/sim.md).
   static DatasetOptions from_preset(DatasetPreset preset);
 };
 

@@ -222,13 +222,19 @@ TEST(SimWalk, RejectsBadConfigAndNames) {
   EXPECT_THROW(capture_from_string("run"), InputError);
 }
 
-TEST(SimWalk, ThePaperPresetWalksAtThirtyHertzAndTheQuickOneDrawsViews) {
+TEST(SimWalk, ThePaperPresetWalksAtThirtyHertzInPngAndTheQuickOneDrawsViewsInPcdBothAtVga) {
   const DatasetOptions paper = DatasetOptions::from_preset(DatasetPreset::Paper);
   EXPECT_EQ(paper.scan.views.capture, Capture::Walk);
   EXPECT_EQ(paper.scan.views.frame_rate_hz, 30.0);
-  EXPECT_EQ(paper.scan.sensor.intrinsics.width, CameraIntrinsics::qvga().width);
+  EXPECT_EQ(paper.scan.sensor.intrinsics.width, CameraIntrinsics::vga().width);
+  EXPECT_EQ(paper.scan.sensor.intrinsics.height, CameraIntrinsics::vga().height);
+  EXPECT_EQ(paper.format, ScanFormat::Png);
   EXPECT_EQ(paper.scans_per_class, 5000);
-  EXPECT_EQ(DatasetOptions::from_preset(DatasetPreset::Quick).scan.views.capture, Capture::Views);
+  EXPECT_EQ(paper.unknown_scans_per_class, 4000);
+  const DatasetOptions quick = DatasetOptions::from_preset(DatasetPreset::Quick);
+  EXPECT_EQ(quick.scan.views.capture, Capture::Views);
+  EXPECT_EQ(quick.scan.sensor.intrinsics.width, CameraIntrinsics::vga().width);
+  EXPECT_EQ(quick.format, ScanFormat::Pcd);
 }
 
 // A box on the floor, scanned at QVGA (fast).

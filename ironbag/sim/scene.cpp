@@ -144,8 +144,8 @@ DepthFrame render(const Scene& scene, const Pose& pose, const SensorConfig& s, s
 
   // Outside the object's rectangle a pixel can only see the floor, or nothing. It has no depth
   // when even the most downward ray its jitter can give meets the floor beyond the working range
-  // (or there is no floor below the eye): such pixels, most of the image from a standing height,
-  // are skipped without drawing their noise. The output is the same: the draws are per pixel.
+  // (or there is no floor below the eye): such pixels (the sky, the far floor) are skipped
+  // without drawing their noise. The output is the same: the draws are per pixel.
   const Eigen::Vector3d& eye = pose.translation();
   const double height = eye.z() - scene.floor_z_m;
   const bool floor_below = scene.floor && height > 0.0;

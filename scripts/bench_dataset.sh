@@ -12,16 +12,18 @@ CATALOG="$ROOT/../shared/data/sweethome3d-classes.tsv"
 [ -x "$CLI" ] || { echo "build the ironbag command first ($CLI)"; exit 1; }
 
 views() {  # single-thread render time per view, one class of person models, both sensor modes
-  for res in vga qvga; do
-    local out=/tmp/ironbag-bench-views-$res
+  local res fmt
+  for spec in vga:pcd vga:png qvga:pcd; do
+    res=${spec%:*} fmt=${spec#*:}
+    local out=/tmp/ironbag-bench-views-$res-$fmt
     rm -rf "$out"
     # 1 scan first: the model loading time, subtracted below
     local t0 t1
     t0=$( { /usr/bin/time -f "%U" "$CLI" dataset sweethome3d --catalog "$CATALOG" --out "$out" --classes human \
-            --scans-per-class 1 --threads 1 --resolution $res --quiet >/dev/null; } 2>&1 | tail -1)
+            --scans-per-class 1 --threads 1 --resolution "$res" --format "$fmt" --quiet >/dev/null; } 2>&1 | tail -1)
     t1=$( { /usr/bin/time -f "%U" "$CLI" dataset sweethome3d --catalog "$CATALOG" --out "$out" --classes human \
-            --scans-per-class 201 --threads 1 --resolution $res --quiet >/dev/null; } 2>&1 | tail -1)
-    echo "$res: $(echo "($t1 - $t0) * 1000 / 200" | bc -l | xargs printf "%.1f") ms CPU per view (one thread, human class; user time, robust on a shared machine)"
+            --scans-per-class 201 --threads 1 --resolution "$res" --format "$fmt" --quiet >/dev/null; } 2>&1 | tail -1)
+    echo "$res $fmt: $(echo "($t1 - $t0) * 1000 / 200" | bc -l | xargs printf "%.1f") ms CPU per view (one thread, human class; user time, robust on a shared machine)"
     rm -rf "$out"
   done
 }

@@ -91,9 +91,10 @@ bool write_rows(png_structp png, png_infop info, std::FILE* file, png_uint_32 wi
                 png_bytepp rows) {
   if (setjmp(png_jmpbuf(png))) return false;
   png_init_io(png, file);
-  // Measured on 300 rendered VGA object scans (mostly zeros around the object): no row filter at
-  // zlib level 1 writes in 1.9 ms and 27 KB what libpng's defaults (adaptive filters, level 6)
-  // write in 9.2 ms and 28 KB; filters only help smooth images, and a scan's zeros are not.
+  // Measured on 300 rendered VGA object scans: no row filter at zlib level 1 writes in 1.9 ms
+  // and 27 KB what libpng's defaults (adaptive row filters, level 6) write in 9.2 ms and 28 KB.
+  // Row filters pay off on smooth images; a scan is mostly zeros around the object, which
+  // compress as well without them.
   png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
   png_set_compression_level(png, 1);
   png_set_IHDR(png, info, width, height, kDepthBitDepth, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE,

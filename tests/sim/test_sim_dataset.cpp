@@ -199,6 +199,41 @@ TEST(SimCli, DatasetSweethome3dRendersARealModel) {
   EXPECT_GT(io::read_cloud(d.scans[0].path).size(), 50u);
 }
 
+// The paper preset writes VGA depth PNGs unless --format says otherwise.
+TEST(SimCli, DatasetPaperPresetWritesVgaPngAndFormatOverridesIt) {
+  if (!fs::exists(kDefaultFurnitureDir)) GTEST_SKIP() << "sweethome3d-furniture is not installed";
+  const test::TempDir dir;
+  std::string one = kHeader;
+  std::ifstream in(test::shared_dir() / "data" / "sweethome3d-classes.tsv");
+  for (std::string line; std::getline(in, line);)
+    if (line.find("\tchair-46\t") != std::string::npos) one += line + "\n";
+  test::write_file(dir / "one.tsv", one);
+  const std::string command = test::cli_path().string() + " dataset sweethome3d --catalog " + (dir / "one.tsv").string() +
+                              " --preset paper --scans-per-class 2 --quiet --out ";
+  const auto png = test::run_command(command + (dir / "png").string());
+  ASSERT_EQ(png.status, 0) << png.err;
+  const io::Dataset d = io::list_dataset((dir / "png").string());
+  ASSERT_EQ(d.scans.size(), 2u);
+  EXPECT_EQ(d.scans[0].path.substr(d.scans[0].path.size() - 4), ".png");
+  const nlohmann::json sidecar = nlohmann::json::parse(test::read_file(fs::path(d.scans[0].path).replace_extension(".json")));
+  EXPECT_EQ(sidecar.at("fx").get<double>(), CameraIntrinsics::vga().fx);
+  EXPECT_GT(io::read_cloud(d.scans[0].path).size(), 50u);
+
+  const auto pcd = test::run_command(command + (dir / "pcd").string() + " --format pcd");
+  ASSERT_EQ(pcd.status, 0) << pcd.err;
+  const io::Dataset p = io::list_dataset((dir / "pcd").string());
+  ASSERT_EQ(p.scans.size(), 2u);
+  EXPECT_EQ(p.scans[0].path.substr(p.scans[0].path.size() - 4), ".pcd");
+  // Same views, same depths: the PNG's millimetres are the PCD's depths rounded.
+  const Cloud a = io::read_cloud(d.scans[0].path), b = io::read_cloud(p.scans[0].path);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); i += 97) EXPECT_NEAR(a[i].z(), b[i].z(), 0.0005 + 1e-6) << i;
+
+  const auto bad = test::run_command(command + (dir / "bad").string() + " --format ply");
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.err.find("--format"), std::string::npos) << bad.err;
+}
+
 TEST(SimCli, ScanWritesPngWithIntrinsicsAndManifest) {
   const test::TempDir dir;
   test::write_file(dir / "cube.obj", kCubeObj);

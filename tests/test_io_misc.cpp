@@ -260,6 +260,42 @@ TEST(DepthPng, BrokenFilesThrowFormatErrorNotCrash) {
   }
 }
 
+// The reader skips zlib's Adler-32; the CRC-32 of the IDAT chunk still catches a changed byte.
+TEST(DepthPng, AChangedImageDataByteIsCaughtByTheChunkCrc) {
+  TempDir dir;
+  const std::string path = (dir / "full.png").string();
+  write_depth_png(path, two_pixel_image());
+  std::string bytes = ironbag::test::read_file(path);
+  const std::size_t idat = bytes.find("IDAT");
+  ASSERT_NE(idat, std::string::npos);
+  bytes[idat + 4 + 10] ^= 0x01;  // a byte of the compressed data
+  const std::string bad = write(dir, "idat.png", bytes);
+  expect_contains(error_of<FormatError>([&] { read_depth_png(bad); }), {bad, "bad PNG"});
+  expect_contains(error_of<FormatError>([&] { read_cloud(bad); }), {bad, "bad PNG"});
+}
+
+// read_cloud decodes into one buffer per thread: frames of other sizes, and a broken frame in
+// between, must not leave anything of one frame in the next.
+TEST(DepthPng, ReadCloudGivesEachFrameItsOwnPointsWhateverCameBefore) {
+  TempDir dir;
+  const std::string big = (dir / "big.png").string();
+  write_depth_png(big, two_pixel_image());
+  const std::string small = write(dir, "small.png", png_bytes(3, 2, 16, 0, grey16_rows({{0, 1000, 0}, {2000, 0, 3000}})));
+  const std::string cut = write(dir, "cut.png", ironbag::test::read_file(big).substr(0, 60));
+  const Cloud first = read_cloud(big);
+  ASSERT_EQ(first.size(), 2u);
+  const Cloud s = read_cloud(small);
+  ASSERT_EQ(s.size(), 3u);
+  EXPECT_FLOAT_EQ(s[0].z(), 1.0f);
+  EXPECT_FLOAT_EQ(s[1].z(), 2.0f);
+  EXPECT_FLOAT_EQ(s[2].z(), 3.0f);
+  EXPECT_FLOAT_EQ(s[2].x(), (2 - 319.5f) * 3.0f / 525.0f);
+  EXPECT_THROW(read_cloud(cut), FormatError);
+  EXPECT_EQ(read_cloud(big), first);
+  EXPECT_EQ(read_cloud(small), s);
+  EXPECT_EQ(read_cloud(big), depth_to_cloud(read_depth_png(big), Intrinsics{}));
+}
+
 TEST(DepthPng, InconsistentImagesAndIntrinsicsAreRejected) {
   DepthImage wrong;
   wrong.width = 4;

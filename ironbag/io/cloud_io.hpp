@@ -41,6 +41,9 @@ struct DepthImage {
 };
 
 DepthImage read_depth_png(const std::string& path);
+/// The same into `image`, reusing its storage: reading frames of one size into one image
+/// allocates nothing after the first. On error `image` holds no valid frame.
+void read_depth_png(const std::string& path, DepthImage& image);
 void write_depth_png(const std::string& path, const DepthImage& image);
 
 /// Back-projects every valid pixel: X = (u - cx) z / fx, Y = (v - cy) z / fy, Z = z.

@@ -40,7 +40,13 @@ Cloud read_cloud(const std::string& path, const Intrinsics& png_defaults) {
     case CloudFormat::Pcd: return read_pcd(path);
     case CloudFormat::Ply: return read_ply(path);
     case CloudFormat::Xyz: return read_xyz(path);
-    case CloudFormat::DepthPng: return depth_to_cloud(read_depth_png(path), intrinsics_for(path, png_defaults));
+    case CloudFormat::DepthPng: {
+      // One decode buffer per thread (600 KB for a VGA frame): allocating and zeroing it for
+      // every frame can cost more than decoding the frame.
+      thread_local DepthImage image;
+      read_depth_png(path, image);
+      return depth_to_cloud(image, intrinsics_for(path, png_defaults));
+    }
     case CloudFormat::Unknown: break;
   }
   throw FormatError(path, "unknown point cloud extension '" + std::filesystem::path(path).extension().string() +

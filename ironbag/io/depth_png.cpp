@@ -5,6 +5,8 @@
 // locals and is reached from C++ code that owns all buffers, so a jump skips no destructor.
 #include <png.h>
 
+#include <algorithm>
+#include <bit>
 #include <cerrno>
 #include <cmath>
 #include <csetjmp>
@@ -163,7 +165,7 @@ nlohmann::json parse_sidecar(const std::string& sidecar) {
 
 }  // namespace
 
-DepthImage read_depth_png(const std::string& path) {
+void read_depth_png(const std::string& path, DepthImage& image) {
   const std::string file = detail::read_whole_file(path);
   if (file.empty()) throw FormatError(path, "empty file");
   const auto* bytes = reinterpret_cast<const unsigned char*>(file.data());
@@ -177,6 +179,11 @@ DepthImage read_depth_png(const std::string& path) {
   if (structs.png) structs.info = png_create_info_struct(structs.png);
   if (!structs.info) throw IoError(path, "out of memory for the PNG decoder");
   png_set_read_fn(structs.png, &state, on_read);
+#ifdef PNG_IGNORE_ADLER32
+  // zlib's Adler-32 of the image data took a tenth of reading a VGA scan; the CRC-32 of every
+  // chunk, which libpng checks anyway, already covers the same bytes.
+  png_set_option(structs.png, PNG_IGNORE_ADLER32, PNG_OPTION_ON);
+#endif
   if (!read_info(structs.png, structs.info)) throw FormatError(path, std::string("bad PNG: ") + state.message);
 
   const png_uint_32 width = png_get_image_width(structs.png, structs.info);
@@ -189,17 +196,23 @@ DepthImage read_depth_png(const std::string& path) {
   if (static_cast<std::uint64_t>(width) * height > kMaxPixels)
     throw FormatError(path, "depth image of " + std::to_string(width) + " x " + std::to_string(height) +
                                 " pixels is larger than " + std::to_string(kMaxPixels) + " pixels");
-  std::vector<unsigned char> samples(static_cast<std::size_t>(width) * height * kBytesPerSample);
-  std::vector<png_bytep> rows = row_pointers(samples, height);
-  if (!read_rows(structs.png, structs.info, rows.data()))
-    throw FormatError(path, std::string("bad PNG: ") + state.message);
-
-  DepthImage image;
+  // libpng decodes straight into the image: PNG samples are big-endian, so it swaps them on a
+  // little-endian machine. The image keeps its storage, so a caller reading frames of one size
+  // into one image allocates nothing after the first.
+  if constexpr (std::endian::native == std::endian::little) png_set_swap(structs.png);
   image.width = static_cast<int>(width);
   image.height = static_cast<int>(height);
   image.depth.resize(static_cast<std::size_t>(width) * height);
-  for (std::size_t i = 0; i < image.depth.size(); ++i)
-    image.depth[i] = static_cast<std::uint16_t>((samples[2 * i] << 8) | samples[2 * i + 1]);
+  std::vector<png_bytep> rows(height);
+  for (png_uint_32 v = 0; v < height; ++v)
+    rows[v] = reinterpret_cast<png_bytep>(image.depth.data() + static_cast<std::size_t>(v) * width);
+  if (!read_rows(structs.png, structs.info, rows.data()))
+    throw FormatError(path, std::string("bad PNG: ") + state.message);
+}
+
+DepthImage read_depth_png(const std::string& path) {
+  DepthImage image;
+  read_depth_png(path, image);
   return image;
 }
 
@@ -240,16 +253,36 @@ Cloud depth_to_cloud(const DepthImage& image, const Intrinsics& intrinsics) {
       throw ConfigError(std::string("Intrinsics.") + key.name + " = " + std::to_string(value) +
                         (key.positive ? " must be finite and > 0" : " must be finite"));
   }
+  // A depth image is mostly zeros (no measurement) around the object: they are counted in one
+  // vectorised pass, and skipped four at a time with one 8-byte test. X and Y take a factor per
+  // column and per row, (u - cx) / fx and (v - cy) / fy, instead of two divisions per point.
+  const auto measured = static_cast<std::size_t>(
+      std::count_if(image.depth.begin(), image.depth.end(), [](std::uint16_t d) { return d != 0; }));
+  constexpr int kRun = 4;
+  static_assert(sizeof(std::uint64_t) == kRun * sizeof(std::uint16_t));
+  auto zero_run = [&](std::size_t i) {
+    std::uint64_t word = 0;
+    std::memcpy(&word, image.depth.data() + i, sizeof word);
+    return word == 0;
+  };
+  std::vector<double> column_factor(static_cast<std::size_t>(image.width));
+  for (int u = 0; u < image.width; ++u) column_factor[static_cast<std::size_t>(u)] = (u - intrinsics.cx) / intrinsics.fx;
   Cloud cloud;
-  cloud.reserve(image.depth.size());
-  for (int v = 0; v < image.height; ++v)
-    for (int u = 0; u < image.width; ++u) {
-      const std::uint16_t raw = image.depth[static_cast<std::size_t>(v) * image.width + u];
-      if (raw == 0) continue;  // no measurement
-      const double z = raw * intrinsics.depth_scale_m;
-      cloud.emplace_back(static_cast<float>((u - intrinsics.cx) * z / intrinsics.fx),
-                         static_cast<float>((v - intrinsics.cy) * z / intrinsics.fy), static_cast<float>(z));
+  cloud.reserve(measured);
+  for (int v = 0; v < image.height; ++v) {
+    const std::size_t row = static_cast<std::size_t>(v) * image.width;
+    const double row_factor = (v - intrinsics.cy) / intrinsics.fy;
+    for (int u = 0; u < image.width;) {
+      if (u + kRun <= image.width && zero_run(row + u)) { u += kRun; continue; }
+      const std::uint16_t raw = image.depth[row + u];
+      if (raw != 0) {  // 0: no measurement
+        const double z = raw * intrinsics.depth_scale_m;
+        cloud.emplace_back(static_cast<float>(column_factor[static_cast<std::size_t>(u)] * z),
+                           static_cast<float>(row_factor * z), static_cast<float>(z));
+      }
+      ++u;
     }
+  }
   return cloud;
 }
 

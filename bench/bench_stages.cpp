@@ -3,6 +3,7 @@
 // Run: build/bench/bench_stages   (scripts/bench.sh writes the figures to docs/benchmarks.md)
 #include <benchmark/benchmark.h>
 
+#include <filesystem>
 #include <random>
 
 #include "ironbag/ironbag.hpp"
@@ -63,6 +64,43 @@ void BM_Signature(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Signature)->Arg(100)->Arg(300)->Arg(1000);
+
+// A VGA depth frame like a rendered object scan: a 140-pixel disc of depths about 1.5 m (15,400
+// measured pixels, with millimetre noise) in a frame of zeros, written as PNG once.
+const std::string& depth_png_file() {
+  static const std::string path = [] {
+    io::DepthImage image{640, 480, std::vector<std::uint16_t>(640 * 480, 0)};
+    std::mt19937_64 rng(3);
+    std::uniform_int_distribution<int> noise(-3, 3);
+    for (int v = 0; v < image.height; ++v)
+      for (int u = 0; u < image.width; ++u)
+        if ((u - 320) * (u - 320) + (v - 240) * (v - 240) <= 70 * 70)
+          image.depth[static_cast<std::size_t>(v) * image.width + u] = static_cast<std::uint16_t>(1500 + u / 4 + noise(rng));
+    const std::string file = (std::filesystem::temp_directory_path() / "ironbag-bench-depth.png").string();
+    io::write_depth_png(file, image);
+    return file;
+  }();
+  return path;
+}
+
+void BM_ReadDepthPng(benchmark::State& state) {
+  std::size_t points = 0;
+  for (auto _ : state) {
+    const Cloud cloud = io::read_cloud(depth_png_file());
+    points = cloud.size();
+    benchmark::DoNotOptimize(cloud.data());
+  }
+  state.counters["points"] = static_cast<double>(points);
+}
+BENCHMARK(BM_ReadDepthPng);
+
+void BM_WriteDepthPng(benchmark::State& state) {
+  const io::DepthImage image = io::read_depth_png(depth_png_file());
+  const std::string file = depth_png_file() + ".write.png";
+  for (auto _ : state) io::write_depth_png(file, image);
+  std::filesystem::remove(file);
+}
+BENCHMARK(BM_WriteDepthPng);
 
 void BM_Knn(benchmark::State& state, IndexKind kind) {
   const Eigen::Index n = state.range(0), k = 50;

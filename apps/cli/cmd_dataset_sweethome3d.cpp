@@ -90,8 +90,9 @@ void add_dataset_sweethome3d(CLI::App& dataset) {
   cmd->add_option("--catalog", opt->catalog, "Catalog TSV (e.g. ../shared/data/sweethome3d-classes.tsv)")->required();
   cmd->add_option("--out", opt->out, "Folder for the known classes: OUT/<class>/<object>/<scan>")->required();
   cmd->add_option("--unknown-out", opt->unknown_out, "Folder for the unknown classes (not rendered without it)");
-  cmd->add_option("--preset", opt->preset, "quick (~300 scans per class, views) or paper (5000 per known "
-                                           "class, 4000 per unknown class, 30 Hz walks)")->capture_default_str();
+  cmd->add_option("--preset", opt->preset, "quick (~300 scans per class, views, PCD) or paper (5000 per known "
+                                           "class, 4000 per unknown class, 30 Hz walks, PNG); both VGA")
+      ->capture_default_str();
   cmd->add_option("--scans-per-class", opt->scans_per_class, "Scans per class, known and unknown (overrides the preset)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--classes", opt->classes, "Only these classes, comma-separated (default: all)");

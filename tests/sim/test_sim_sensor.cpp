@@ -53,11 +53,22 @@ TEST(SimSensor, OutOfRangeGivesNoDepth) {
 struct TiltedFloorView {
   Scene scene;  // floor only
   Pose pose = look_at({0, 0, 1.5}, {3, 0, 1.5 - 3 * std::tan(10 * std::numbers::pi / 180)}, Eigen::Vector3d::UnitZ(), 0);
-  // Depth of the floor along the ray through the pixel centre; 0: the ray misses it.
-  double depth(const SensorConfig& s, int u, int v) const {
+  struct Pixel {
+    int u = 0, v = 0;
+    double t = 0;  ///< depth of the floor along the ray through the pixel centre; 0: it misses
+    float z = 0;   ///< depth rendered
+  };
+  // Every pixel of `f`, rendered with `s` from this view.
+  std::vector<Pixel> pixels(const SensorConfig& s, const DepthFrame& f) const {
     const auto& k = s.intrinsics;
-    const Eigen::Vector3d dir = pose.linear() * Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0);
-    return dir.z() < 0 ? -pose.translation().z() / dir.z() : 0.0;
+    std::vector<Pixel> out;
+    for (int v = 0; v < k.height; ++v)
+      for (int u = 0; u < k.width; ++u) {
+        const Eigen::Vector3d dir = pose.linear() * Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0);
+        out.push_back({u, v, dir.z() < 0 ? -pose.translation().z() / dir.z() : 0.0,
+                       f.depth[static_cast<std::size_t>(v) * k.width + u]});
+      }
+    return out;
   }
 };
 
@@ -66,18 +77,15 @@ TEST(SimSensor, TiltedFloorHasExactlyTheDepthsWithinRange) {
   const SensorConfig s = exact_sensor();
   const DepthFrame f = render(view.scene, view.pose, s, 1);
   int in_range = 0, beyond = 0;
-  for (int v = 0; v < s.intrinsics.height; ++v)
-    for (int u = 0; u < s.intrinsics.width; ++u) {
-      const double t = view.depth(s, u, v);
-      const float z = f.depth[static_cast<std::size_t>(v) * s.intrinsics.width + u];
-      if (t >= s.min_range_m && t <= s.max_range_m) {
-        ++in_range;
-        ASSERT_NEAR(z, t, 1e-5 * t) << u << "," << v;
-      } else {
-        beyond += t > 0 ? 1 : 0;
-        ASSERT_EQ(z, 0.0F) << u << "," << v;
-      }
+  for (const auto& [u, v, t, z] : view.pixels(s, f)) {
+    if (t >= s.min_range_m && t <= s.max_range_m) {
+      ++in_range;
+      ASSERT_NEAR(z, t, 1e-5 * t) << u << "," << v;
+    } else {
+      beyond += t > 0 ? 1 : 0;
+      ASSERT_EQ(z, 0.0F) << u << "," << v;
     }
+  }
   EXPECT_GT(in_range, 640 * 100);  // the view holds all three parts
   EXPECT_GT(beyond, 640 * 20);
   EXPECT_GT(640 * 480 - in_range - beyond, 640 * 100);
@@ -89,21 +97,18 @@ TEST(SimSensor, LateralJitterStillBringsFloorJustBeyondTheRangeIntoIt) {
   s.noise.lateral = true;
   const DepthFrame f = render(view.scene, view.pose, s, 7);
   int near_edge = 0, near_edge_with_depth = 0;
-  for (int v = 0; v < s.intrinsics.height; ++v)
-    for (int u = 0; u < s.intrinsics.width; ++u) {
-      const double t = view.depth(s, u, v);
-      const float z = f.depth[static_cast<std::size_t>(v) * s.intrinsics.width + u];
-      if (t > 0 && t <= 0.95 * s.max_range_m) {
-        ASSERT_GT(z, 0.0F) << u << "," << v;
-      }
-      if (t == 0 || t > 1.5 * s.max_range_m) {
-        ASSERT_EQ(z, 0.0F) << u << "," << v;
-      }
-      if (t > s.max_range_m && t <= 1.01 * s.max_range_m) {
-        ++near_edge;
-        near_edge_with_depth += z > 0 ? 1 : 0;
-      }
+  for (const auto& [u, v, t, z] : view.pixels(s, f)) {
+    if (t > 0 && t <= 0.95 * s.max_range_m) {
+      ASSERT_GT(z, 0.0F) << u << "," << v;
     }
+    if (t == 0 || t > 1.5 * s.max_range_m) {
+      ASSERT_EQ(z, 0.0F) << u << "," << v;
+    }
+    if (t > s.max_range_m && t <= 1.01 * s.max_range_m) {
+      ++near_edge;
+      near_edge_with_depth += z > 0 ? 1 : 0;
+    }
+  }
   // Pixels up to 1% beyond the range are 2 rows here, and a 0.8-pixel jitter brings some of
   // their rays within it; a skip that ignored the jitter would leave them all empty.
   ASSERT_GT(near_edge, 640);

@@ -34,19 +34,6 @@ void SensorConfig::validate() const {
   require(noise.projector_baseline_m >= 0, "noise.projector_baseline_m");
 }
 
-// sensor.md "Noise": sigma_z(z) = 0.0012 + 0.0019 (z - 0.4)^2 for incidence under ~60 degrees;
-// Nguyen et al. add 0.0001/sqrt(z) * theta^2 / (pi/2 - theta)^2, which rises sharply at grazing.
-double axial_sigma(const NoiseConfig& noise, double z_m, double incidence_rad) {
-  const double dz = z_m - noise.axial_z0_m;
-  const double base = noise.axial_a_m + noise.axial_b_per_m * dz * dz;
-  const double rest = std::max(std::numbers::pi / 2 - incidence_rad, kMinNorm);
-  return base + noise.axial_angle_c_m / std::sqrt(z_m) * incidence_rad * incidence_rad / (rest * rest);
-}
-
-double quantisation_step(const NoiseConfig& noise, double z_m) {
-  return noise.quantisation_k_per_m * z_m * z_m;
-}
-
 // Disparity is proportional to 1/z and read in fixed sub-pixel steps, so 1/z is quantised
 // uniformly; the depth step is then k z^2 (Khoshelham & Elberink 2012).
 double quantise_depth(const NoiseConfig& noise, double z_m) {

@@ -1,7 +1,10 @@
 #pragma once
 // A PrimeSense (Asus Xtion / Kinect v1) depth sensor: geometry, working range and the published
 // noise model of ../shared/docs/sensor.md. Every noise term can be switched off on its own.
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <numbers>
 #include <string>
 
 #include <Eigen/Geometry>
@@ -52,9 +55,18 @@ struct SensorConfig {
 };
 
 /// Axial noise sigma [m] at depth z [m] and incidence angle theta [rad] (sensor.md, Nguyen et al.).
-double axial_sigma(const NoiseConfig& noise, double z_m, double incidence_rad);
+/// sensor.md "Noise": sigma_z(z) = 0.0012 + 0.0019 (z - 0.4)^2 for incidence under ~60 degrees;
+/// Nguyen et al. add 0.0001/sqrt(z) * theta^2 / (pi/2 - theta)^2, which rises sharply at grazing.
+/// Inline (as quantisation_step) so that the floor removal's per-point loop vectorises.
+inline double axial_sigma(const NoiseConfig& noise, double z_m, double incidence_rad) {
+  constexpr double kMinRest = 1e-9;  // (pi/2 - theta) never below this: no division by zero
+  const double dz = z_m - noise.axial_z0_m;
+  const double base = noise.axial_a_m + noise.axial_b_per_m * dz * dz;
+  const double rest = std::max(std::numbers::pi / 2 - incidence_rad, kMinRest);
+  return base + noise.axial_angle_c_m / std::sqrt(z_m) * incidence_rad * incidence_rad / (rest * rest);
+}
 /// Depth step [m] of the disparity quantisation at depth z: k z^2.
-double quantisation_step(const NoiseConfig& noise, double z_m);
+inline double quantisation_step(const NoiseConfig& noise, double z_m) { return noise.quantisation_k_per_m * z_m * z_m; }
 /// Rounds z to the disparity grid: 1/z is quantised in steps of k.
 double quantise_depth(const NoiseConfig& noise, double z_m);
 

@@ -34,14 +34,6 @@ void SensorConfig::validate() const {
   require(noise.projector_baseline_m >= 0, "noise.projector_baseline_m");
 }
 
-// Disparity is proportional to 1/z and read in fixed sub-pixel steps, so 1/z is quantised
-// uniformly; the depth step is then k z^2 (Khoshelham & Elberink 2012).
-double quantise_depth(const NoiseConfig& noise, double z_m) {
-  const double k = noise.quantisation_k_per_m;
-  const double steps = std::round(1.0 / (z_m * k));
-  return steps > 0 ? 1.0 / (steps * k) : z_m;
-}
-
 Pose look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, const Eigen::Vector3d& up,
              double roll_rad) {
   const Eigen::Vector3d forward = target - eye;

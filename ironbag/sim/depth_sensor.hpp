@@ -67,8 +67,14 @@ inline double axial_sigma(const NoiseConfig& noise, double z_m, double incidence
 }
 /// Depth step [m] of the disparity quantisation at depth z: k z^2.
 inline double quantisation_step(const NoiseConfig& noise, double z_m) { return noise.quantisation_k_per_m * z_m * z_m; }
-/// Rounds z to the disparity grid: 1/z is quantised in steps of k.
-double quantise_depth(const NoiseConfig& noise, double z_m);
+/// Rounds z to the disparity grid: 1/z is quantised in steps of k. Disparity is proportional to
+/// 1/z and read in fixed sub-pixel steps, so 1/z is quantised uniformly; the depth step is then
+/// k z^2 (Khoshelham & Elberink 2012). Inline, so that the render's loop over pixels vectorises.
+inline double quantise_depth(const NoiseConfig& noise, double z_m) {
+  const double k = noise.quantisation_k_per_m;
+  const double steps = std::round(1.0 / (z_m * k));
+  return steps > 0 ? 1.0 / (steps * k) : z_m;
+}
 
 /// Camera pose: camera-to-world transform. Camera frame as the sensor gives points:
 /// x right, y down, z forward (optical axis).

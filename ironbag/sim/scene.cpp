@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 
+#include "ironbag/core/simd.hpp"
 #include "ironbag/sim/depth_sensor_rng.hpp"
 
 namespace ironbag::sim {
@@ -93,26 +95,36 @@ bool in_range_and_visible(const CleanPixel& p, const SensorConfig& s, double min
   return !s.noise.grazing_dropout || p.cos_incidence >= min_cos;
 }
 
+// One neighbour offset (du, its row given) of edge_mask over the pixels [u_begin, u_end) of a
+// row: a lit pixel is dropped when that neighbour has no depth or differs by more than
+// jump_relative * z. Vectorised (IRONBAG_HOT_LOOP); the test is exact in every version.
+IRONBAG_HOT_LOOP
+void edge_row(const float* __restrict row, const float* __restrict neighbour_row, int u_begin, int u_end, int du,
+              double jump_relative, std::uint8_t* __restrict drop) {
+  for (int u = u_begin; u < u_end; ++u) {
+    const float zc = row[u], zn = neighbour_row[u + du];
+    const bool jump = static_cast<double>(std::abs(zn - zc)) > jump_relative * static_cast<double>(std::min(zn, zc));
+    drop[u] |= static_cast<std::uint8_t>((zc > 0.0F) & ((zn <= 0.0F) | jump));
+  }
+}
+
 // sensor.md "Missing depth ... at depth discontinuities": a pixel loses its depth when a
 // neighbour within edge_dropout_px has none or differs by more than edge_jump_relative * z.
-std::vector<char> edge_mask(const std::vector<float>& z, int w, int h, const NoiseConfig& n) {
-  std::vector<char> drop(z.size(), 0);
+// Each neighbour offset is one vectorised pass over the rows.
+std::vector<std::uint8_t> edge_mask(const std::vector<float>& z, int w, int h, const NoiseConfig& n) {
+  std::vector<std::uint8_t> drop(z.size(), 0);
   const int r = n.edge_dropout_px;
-  for (int v = 0; v < h; ++v)
-    for (int u = 0; u < w; ++u) {
-      const float zc = z[static_cast<std::size_t>(v) * w + u];
-      if (zc <= 0.0F) continue;
-      for (int dv = -r; dv <= r && !drop[static_cast<std::size_t>(v) * w + u]; ++dv)
-        for (int du = -r; du <= r; ++du) {
-          const int uu = u + du, vv = v + dv;
-          if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
-          const float zn = z[static_cast<std::size_t>(vv) * w + uu];
-          if (zn <= 0.0F || std::abs(zn - zc) > n.edge_jump_relative * std::min(zn, zc)) {
-            drop[static_cast<std::size_t>(v) * w + u] = 1;
-            break;
-          }
-        }
+  for (int v = 0; v < h; ++v) {
+    const float* row = z.data() + static_cast<std::size_t>(v) * w;
+    std::uint8_t* drop_row = drop.data() + static_cast<std::size_t>(v) * w;
+    for (int dv = -r; dv <= r; ++dv) {
+      const int vv = v + dv;
+      if (vv < 0 || vv >= h) continue;
+      const float* neighbour_row = z.data() + static_cast<std::size_t>(vv) * w;
+      for (int du = -r; du <= r; ++du)
+        edge_row(row, neighbour_row, std::max(0, -du), std::min(w, w - du), du, n.edge_jump_relative, drop_row);
     }
+  }
   return drop;
 }
 
@@ -124,12 +136,23 @@ bool in_projector_shadow(const Scene& scene, const Pose& pose, const SensorConfi
   return scene.object->occluded(projector.cast<float>(), (point - projector).cast<float>(), kShadowEndFraction);
 }
 
-float noisy_depth(float z, float cos_incidence, const NoiseConfig& n, std::uint64_t seed, std::uint64_t pixel) {
+// The depth with its axial noise; the quantisation follows in quantise_depths.
+double noisy_depth(float z, float cos_incidence, const NoiseConfig& n, std::uint64_t seed, std::uint64_t pixel) {
   double d = z;
   if (n.axial) d += axial_sigma(n, z, std::acos(std::clamp(static_cast<double>(cos_incidence), 0.0, 1.0))) *
                     standard_normal_pair(seed, pixel, kAxial).a;
-  if (n.quantisation && d > 0.0) d = quantise_depth(n, d);
-  return static_cast<float>(d);
+  return d;
+}
+
+// The disparity quantisation of the depths, vectorised (IRONBAG_HOT_LOOP; with
+// -ffp-contract=off every version rounds alike). Depths at or below zero stay as they are.
+IRONBAG_HOT_LOOP
+void quantise_depths(double* __restrict depth, std::size_t n, const NoiseConfig& config) {
+  const NoiseConfig noise = config;  // a local copy: the stores cannot change it
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d = depth[i];
+    depth[i] = d > 0.0 ? quantise_depth(noise, d) : d;
+  }
 }
 }  // namespace
 
@@ -169,7 +192,7 @@ DepthFrame render(const Scene& scene, const Pose& pose, const SensorConfig& s, s
       if (in_range_and_visible(clean[i], s, min_cos)) z[i] = clean[i].z;
     }
   if (s.noise.edge_dropout) {
-    const std::vector<char> drop = edge_mask(z, w, h, s.noise);
+    const std::vector<std::uint8_t> drop = edge_mask(z, w, h, s.noise);
     for (std::size_t i = 0; i < z.size(); ++i)
       if (drop[i]) z[i] = 0.0F;
   }
@@ -178,7 +201,10 @@ DepthFrame render(const Scene& scene, const Pose& pose, const SensorConfig& s, s
   const PixelRect shadow_rect{std::max(0, rect.u0 - static_cast<int>(shadow_px) - 1), rect.v0,
                               std::min(w - 1, rect.u1 + static_cast<int>(shadow_px) + 1), rect.v1};
 
-  DepthFrame frame{w, h, std::vector<float>(z.size(), 0.0F), std::vector<PixelSource>(z.size(), PixelSource::None)};
+  // The lit pixels' depths with their noise: each draws its own numbers, then all are quantised
+  // in one loop. A depth that ends at or below zero is no depth.
+  std::vector<std::uint32_t> lit;
+  std::vector<double> depth;
   for (int v = 0; v < h; ++v)
     for (int u = 0; u < w; ++u) {
       const std::size_t i = static_cast<std::size_t>(v) * w + u;
@@ -186,10 +212,17 @@ DepthFrame render(const Scene& scene, const Pose& pose, const SensorConfig& s, s
       if (s.noise.projector_shadow && scene.object != nullptr && shadow_rect.contains(u, v) &&
           in_projector_shadow(scene, pose, s, u, v, z[i]))
         continue;
-      frame.depth[i] = noisy_depth(z[i], clean[i].cos_incidence, s.noise, seed, i);
-      if (frame.depth[i] > 0.0F) frame.source[i] = clean[i].source;
-      else frame.depth[i] = 0.0F;
+      lit.push_back(static_cast<std::uint32_t>(i));
+      depth.push_back(noisy_depth(z[i], clean[i].cos_incidence, s.noise, seed, i));
     }
+  if (s.noise.quantisation) quantise_depths(depth.data(), depth.size(), s.noise);
+  DepthFrame frame{w, h, std::vector<float>(z.size(), 0.0F), std::vector<PixelSource>(z.size(), PixelSource::None)};
+  for (std::size_t j = 0; j < lit.size(); ++j) {
+    const float d = static_cast<float>(depth[j]);
+    if (!(d > 0.0F)) continue;
+    frame.depth[lit[j]] = d;
+    frame.source[lit[j]] = clean[lit[j]].source;
+  }
   return frame;
 }
 

@@ -64,6 +64,29 @@ add_test(NAME results_do_not_depend_on_the_instruction_set
                  -DBASELINE=$<TARGET_FILE:isa_dump_baseline> -DAVX2=$<TARGET_FILE:isa_dump_avx2>
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/isa/compare.cmake)
 
+# The same for the simulator's dispatched loops (render, floor removal): its sources that those
+# need, built again against each variant of the stages.
+if(TARGET ironbag_sim)
+  set(IRONBAG_SIM_ISA_SOURCES scene.cpp floor.cpp depth_sensor.cpp depth_sensor_rng.cpp raycaster.cpp mesh.cpp)
+  list(TRANSFORM IRONBAG_SIM_ISA_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/ironbag/sim/)
+  foreach(variant IN ITEMS baseline avx2)
+    add_library(ironbag_sim_${variant} STATIC ${IRONBAG_SIM_ISA_SOURCES})
+    target_link_libraries(ironbag_sim_${variant} PUBLIC ironbag_${variant} PRIVATE embree assimp::assimp)
+    ironbag_optimise(ironbag_sim_${variant})
+  endforeach()
+  foreach(variant IN ITEMS dispatched baseline avx2)
+    add_executable(isa_dump_sim_${variant} isa/isa_dump_sim.cpp)
+    ironbag_warnings(isa_dump_sim_${variant})
+  endforeach()
+  target_link_libraries(isa_dump_sim_dispatched PRIVATE ironbag_sim)
+  target_link_libraries(isa_dump_sim_baseline PRIVATE ironbag_sim_baseline)
+  target_link_libraries(isa_dump_sim_avx2 PRIVATE ironbag_sim_avx2)
+  add_test(NAME sim_results_do_not_depend_on_the_instruction_set
+           COMMAND ${CMAKE_COMMAND} -DDISPATCHED=$<TARGET_FILE:isa_dump_sim_dispatched>
+                   -DBASELINE=$<TARGET_FILE:isa_dump_sim_baseline> -DAVX2=$<TARGET_FILE:isa_dump_sim_avx2>
+                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/isa_sim -P ${CMAKE_CURRENT_SOURCE_DIR}/isa/compare.cmake)
+endif()
+
 # The library installs and a find_package consumer builds against it (style habit 8).
 add_test(NAME install_and_consume
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR}

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <memory>
 #include <numbers>
+#include <utility>
 
 #include <Eigen/Eigenvalues>
 
@@ -243,13 +244,17 @@ std::optional<Plane> best_hypothesis(const FloorPoints& sample, const FloorRemov
 FloorRemoval find_floor(const Cloud& points, const FloorRemovalConfig& config, const SensorConfig* sensor,
                         const std::optional<Eigen::Vector3d>& expected_normal, std::uint64_t seed) {
   FloorRemoval out;
-  for (std::size_t i = 0; i < points.size(); ++i) out.kept.push_back(static_cast<std::uint32_t>(i));
-  if (points.size() < kPointsPerHypothesis) return out;
+  auto no_floor = [&] {  // no floor: every point kept
+    out.kept.resize(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) out.kept[i] = static_cast<std::uint32_t>(i);
+    return std::move(out);
+  };
+  if (points.size() < kPointsPerHypothesis) return no_floor();
   const FloorPoints all = floor_points(points, config, sensor);
   std::optional<Eigen::Vector3d> expected;
   if (expected_normal) expected = expected_normal->normalized();
   auto plane = best_hypothesis(gather(all, draw_sample(points.size(), config.sample_points, seed)), config, expected, seed);
-  if (!plane) return out;
+  if (!plane) return no_floor();
   std::vector<std::uint32_t> inliers;
   std::vector<std::uint8_t> is_inlier(points.size());
   for (int r = 0; r <= config.refine_iterations; ++r) {
@@ -262,16 +267,14 @@ FloorRemoval find_floor(const Cloud& points, const FloorRemovalConfig& config, c
     if (!refined) break;
     plane = refined;
   }
-  if (static_cast<double>(inliers.size()) < config.min_inlier_fraction * static_cast<double>(points.size())) return out;
+  if (static_cast<double>(inliers.size()) < config.min_inlier_fraction * static_cast<double>(points.size()))
+    return no_floor();
   out.found = true;
   out.plane = *plane;
   out.removed = inliers.size();
-  out.kept.clear();
-  std::size_t next = 0;
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    if (next < inliers.size() && inliers[next] == i) { ++next; continue; }
-    out.kept.push_back(static_cast<std::uint32_t>(i));
-  }
+  out.kept.reserve(points.size() - inliers.size());
+  for (std::size_t i = 0; i < points.size(); ++i)  // is_inlier holds the last pass: the inliers
+    if (!is_inlier[i]) out.kept.push_back(static_cast<std::uint32_t>(i));
   return out;
 }
 

@@ -52,17 +52,20 @@ foreach(variant IN ITEMS baseline avx2)
 endforeach()
 target_compile_definitions(ironbag_baseline PUBLIC IRONBAG_NO_DISPATCH)
 target_compile_definitions(ironbag_avx2 PUBLIC IRONBAG_NO_AVX512)
-foreach(variant IN ITEMS dispatched baseline avx2)
-  add_executable(isa_dump_${variant} isa/isa_dump.cpp)
-  ironbag_warnings(isa_dump_${variant})
-endforeach()
-target_link_libraries(isa_dump_dispatched PRIVATE ironbag)
-target_link_libraries(isa_dump_baseline PRIVATE ironbag_baseline)
-target_link_libraries(isa_dump_avx2 PRIVATE ironbag_avx2)
-add_test(NAME results_do_not_depend_on_the_instruction_set
-         COMMAND ${CMAKE_COMMAND} -DDISPATCHED=$<TARGET_FILE:isa_dump_dispatched>
-                 -DBASELINE=$<TARGET_FILE:isa_dump_baseline> -DAVX2=$<TARGET_FILE:isa_dump_avx2>
-                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/isa/compare.cmake)
+# Test `name`: tests/isa/<dump>.cpp built against the `dispatched` library and its `baseline`
+# and `avx2` builds must print the same (tests/isa/compare.cmake).
+function(ironbag_isa_test name dump dispatched baseline avx2)
+  foreach(variant IN ITEMS dispatched baseline avx2)
+    add_executable(${dump}_${variant} isa/${dump}.cpp)
+    ironbag_warnings(${dump}_${variant})
+    target_link_libraries(${dump}_${variant} PRIVATE ${${variant}})
+  endforeach()
+  add_test(NAME ${name}
+           COMMAND ${CMAKE_COMMAND} -DDISPATCHED=$<TARGET_FILE:${dump}_dispatched>
+                   -DBASELINE=$<TARGET_FILE:${dump}_baseline> -DAVX2=$<TARGET_FILE:${dump}_avx2>
+                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/${dump} -P ${CMAKE_CURRENT_SOURCE_DIR}/isa/compare.cmake)
+endfunction()
+ironbag_isa_test(results_do_not_depend_on_the_instruction_set isa_dump ironbag ironbag_baseline ironbag_avx2)
 
 # The same for the simulator's dispatched loops (render, floor removal): its sources that those
 # need, built again against each variant of the stages.
@@ -74,17 +77,8 @@ if(TARGET ironbag_sim)
     target_link_libraries(ironbag_sim_${variant} PUBLIC ironbag_${variant} PRIVATE embree assimp::assimp)
     ironbag_optimise(ironbag_sim_${variant})
   endforeach()
-  foreach(variant IN ITEMS dispatched baseline avx2)
-    add_executable(isa_dump_sim_${variant} isa/isa_dump_sim.cpp)
-    ironbag_warnings(isa_dump_sim_${variant})
-  endforeach()
-  target_link_libraries(isa_dump_sim_dispatched PRIVATE ironbag_sim)
-  target_link_libraries(isa_dump_sim_baseline PRIVATE ironbag_sim_baseline)
-  target_link_libraries(isa_dump_sim_avx2 PRIVATE ironbag_sim_avx2)
-  add_test(NAME sim_results_do_not_depend_on_the_instruction_set
-           COMMAND ${CMAKE_COMMAND} -DDISPATCHED=$<TARGET_FILE:isa_dump_sim_dispatched>
-                   -DBASELINE=$<TARGET_FILE:isa_dump_sim_baseline> -DAVX2=$<TARGET_FILE:isa_dump_sim_avx2>
-                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/isa_sim -P ${CMAKE_CURRENT_SOURCE_DIR}/isa/compare.cmake)
+  ironbag_isa_test(sim_results_do_not_depend_on_the_instruction_set isa_dump_sim ironbag_sim ironbag_sim_baseline
+                   ironbag_sim_avx2)
 endif()
 
 # The library installs and a find_package consumer builds against it (style habit 8).

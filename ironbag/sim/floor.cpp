@@ -38,7 +38,6 @@ class FloorPoints {
   FloorView view() const {
     return {array(kX), array(kY), array(kZ), array(kRx), array(kRy), array(kRz), array(kRange), array(kLateral), n_};
   }
-  std::size_t size() const { return n_; }
   enum : std::size_t { kX, kY, kZ, kRx, kRy, kRz, kRange, kLateral, kArrays };
 
  private:

@@ -1,50 +1,48 @@
 cmake_minimum_required(VERSION 3.24)
-project(ironbag VERSION 0.1.0 LANGUAGES CXX
+project(ironbag VERSION 0.2.0 LANGUAGES CXX
         DESCRIPTION "IRON-BAG: classify humans and objects in depth data (NDT maps + bag of IRON words)")
 
-option(IRONBAG_BUILD_SIM "Build the virtual depth sensor (Embree, assimp, libzip)" ON)
-option(IRONBAG_BUILD_CLI "Build the ironbag command" ON)
-option(IRONBAG_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
+option(IRONBAG_BUILD_SIM "Build the virtual depth sensor, ironbag::sim (Embree, assimp, libzip)" ON)
+option(IRONBAG_BUILD_CLI "Build the ironbag command (needs IRONBAG_BUILD_SIM)" ON)
+option(IRONBAG_BUILD_TESTS "Build the tests (need IRONBAG_BUILD_SIM and IRONBAG_BUILD_CLI)" ${PROJECT_IS_TOP_LEVEL})
 option(IRONBAG_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
 
 if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   # A default for direct `cmake -B build` use; a parent project's choice is never overridden.
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
+foreach(needs_sim IN ITEMS IRONBAG_BUILD_CLI IRONBAG_BUILD_TESTS IRONBAG_BUILD_BENCH)
+  if(${needs_sim} AND NOT IRONBAG_BUILD_SIM)
+    message(FATAL_ERROR "${needs_sim} needs IRONBAG_BUILD_SIM=ON (the command, the tests and the benchmarks render their data)")
+  endif()
+endforeach()
 
 include(GNUInstallDirs)
 include(cmake/ironbagWarnings.cmake)
+include(cmake/ironbagLayer.cmake)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nanoflann 1.4 REQUIRED)
 find_package(TBB 2021 REQUIRED)
 find_package(Boost 1.74 REQUIRED)            # header-only parts: Math (chi-squared), CRC
 find_package(nlohmann_json 3.10 REQUIRED)
+
+# ---- the layers: core <- io <- eval, core <- io <- sim (cmake/ironbagLayer.cmake) ------------
+# core: the method itself (ndt, iron, bag, classify with the model file, segment).
+ironbag_layer(core FOLDERS core ndt iron bag classify segment
+              PUBLIC Eigen3::Eigen TBB::tbb
+              PRIVATE nanoflann::nanoflann Boost::headers nlohmann_json::nlohmann_json)
+target_compile_definitions(ironbag_core PRIVATE IRONBAG_VERSION="${PROJECT_VERSION}")
+
+# io: point-cloud and depth-image files, data-set folders.
 find_package(PNG REQUIRED)
 find_package(liblzf 3.6 REQUIRED)          # PCD binary_compressed
+ironbag_layer(io FOLDERS io PUBLIC ironbag::core PRIVATE nlohmann_json::nlohmann_json PNG::PNG liblzf::liblzf)
 
-# ---- the core library: one folder per module ------------------------------------------------
-file(GLOB IRONBAG_CORE_SOURCES CONFIGURE_DEPENDS
-     ironbag/core/*.cpp ironbag/ndt/*.cpp ironbag/iron/*.cpp ironbag/bag/*.cpp
-     ironbag/classify/*.cpp ironbag/segment/*.cpp ironbag/io/*.cpp ironbag/eval/*.cpp
-     ironbag/sim/shapes.cpp)
-file(GLOB_RECURSE IRONBAG_CORE_HEADERS CONFIGURE_DEPENDS ironbag/*.hpp)
-list(FILTER IRONBAG_CORE_HEADERS EXCLUDE REGEX "/sim/")
-list(APPEND IRONBAG_CORE_HEADERS ${CMAKE_CURRENT_SOURCE_DIR}/ironbag/sim/shapes.hpp)
+# eval: the paper's evaluation protocols, JSON results and the HTML report.
+ironbag_layer(eval FOLDERS eval PUBLIC ironbag::core ironbag::io PRIVATE nlohmann_json::nlohmann_json)
 
-add_library(ironbag ${IRONBAG_CORE_SOURCES})
-add_library(ironbag::ironbag ALIAS ironbag)
-target_sources(ironbag PUBLIC FILE_SET HEADERS BASE_DIRS ${CMAKE_CURRENT_SOURCE_DIR} FILES ${IRONBAG_CORE_HEADERS})
-target_compile_features(ironbag PUBLIC cxx_std_20)
-set_target_properties(ironbag PROPERTIES POSITION_INDEPENDENT_CODE ON VERSION ${PROJECT_VERSION})
-target_link_libraries(ironbag
-  PUBLIC Eigen3::Eigen TBB::tbb
-  PRIVATE nanoflann::nanoflann Boost::headers nlohmann_json::nlohmann_json PNG::PNG liblzf::liblzf)
-target_compile_definitions(ironbag PRIVATE IRONBAG_VERSION="${PROJECT_VERSION}")
-ironbag_warnings(ironbag)
-ironbag_optimise(ironbag)
-
-# ---- the virtual sensor (issue 3): heavy dependencies stay outside the core ------------------
+# sim: the virtual PrimeSense sensor over 3D models, and analytic demo shapes.
 if(IRONBAG_BUILD_SIM)
   find_package(embree 3 REQUIRED)
   find_package(assimp REQUIRED)
@@ -52,19 +50,18 @@ if(IRONBAG_BUILD_SIM)
   # finds the library alone.
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
-  file(GLOB IRONBAG_SIM_SOURCES CONFIGURE_DEPENDS ironbag/sim/*.cpp)
-  list(FILTER IRONBAG_SIM_SOURCES EXCLUDE REGEX "/sim/shapes.cpp$")
-  file(GLOB IRONBAG_SIM_HEADERS CONFIGURE_DEPENDS ironbag/sim/*.hpp)
-  list(FILTER IRONBAG_SIM_HEADERS EXCLUDE REGEX "/sim/shapes.hpp$")
-  add_library(ironbag_sim ${IRONBAG_SIM_SOURCES})
-  add_library(ironbag::sim ALIAS ironbag_sim)
-  set_target_properties(ironbag_sim PROPERTIES EXPORT_NAME sim POSITION_INDEPENDENT_CODE ON)
-  target_sources(ironbag_sim PUBLIC FILE_SET HEADERS BASE_DIRS ${CMAKE_CURRENT_SOURCE_DIR} FILES ${IRONBAG_SIM_HEADERS})
-  target_link_libraries(ironbag_sim PUBLIC ironbag PRIVATE embree assimp::assimp PkgConfig::LIBZIP
-                        nlohmann_json::nlohmann_json TBB::tbb)
-  ironbag_warnings(ironbag_sim)
-  ironbag_optimise(ironbag_sim)
+  ironbag_layer(sim FOLDERS sim PUBLIC ironbag::core ironbag::io
+                PRIVATE embree assimp::assimp PkgConfig::LIBZIP nlohmann_json::nlohmann_json)
 endif()
+
+# What most users link: the method and the file readers (ironbag/ironbag.hpp).
+add_library(ironbag INTERFACE)
+add_library(ironbag::ironbag ALIAS ironbag)
+target_link_libraries(ironbag INTERFACE ironbag::core ironbag::io)
+set_target_properties(ironbag PROPERTIES EXPORT_NAME ironbag)
+target_sources(ironbag INTERFACE FILE_SET HEADERS BASE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
+               FILES ${CMAKE_CURRENT_SOURCE_DIR}/ironbag/ironbag.hpp)
+list(APPEND IRONBAG_INSTALL_TARGETS ironbag)
 
 if(IRONBAG_BUILD_CLI)
   add_subdirectory(apps/cli)
@@ -79,10 +76,6 @@ endif()
 
 # ---- install: headers, libraries, command, CMake package -------------------------------------
 include(CMakePackageConfigHelpers)
-set(IRONBAG_INSTALL_TARGETS ironbag)
-if(TARGET ironbag_sim)
-  list(APPEND IRONBAG_INSTALL_TARGETS ironbag_sim)
-endif()
 install(TARGETS ${IRONBAG_INSTALL_TARGETS} EXPORT ironbagTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -1,19 +1,23 @@
 # The two commands of the README:
-#   make demo   install missing Debian packages, build, make the built-in data, train, evaluate
-#   make test   install missing Debian packages, build, run every test
+#   make demo   install missing Debian packages, build the command, make the built-in data, train, evaluate
+#   make test   install missing Debian packages, build everything, run every test
 BUILD ?= build
 JOBS ?= $(shell nproc)
 
-.PHONY: setup build demo test bench clean
+.PHONY: setup configure build demo test bench clean
 
 setup:
 	bash scripts/setup.sh
 
-build: setup
+configure: setup
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
+
+build: configure
 	cmake --build $(BUILD) -j $(JOBS)
 
-demo: build
+# The demo runs the command only, so it builds the command only (not the tests and benchmarks).
+demo: configure
+	cmake --build $(BUILD) -j $(JOBS) --target ironbag_cli
 	bash scripts/demo.sh $(BUILD)
 
 test: build

@@ -1,5 +1,5 @@
 find_package(benchmark REQUIRED)
 add_executable(bench_stages bench_stages.cpp)
-target_link_libraries(bench_stages PRIVATE ironbag benchmark::benchmark)
+target_link_libraries(bench_stages PRIVATE ironbag::core ironbag::io ironbag::sim benchmark::benchmark)
 ironbag_warnings(bench_stages)
 ironbag_optimise(bench_stages)

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "ironbag/ironbag.hpp"
+#include "ironbag/sim/shapes.hpp"
 
 namespace {
 

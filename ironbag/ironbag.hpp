@@ -1,5 +1,7 @@
 #pragma once
-// Umbrella header: the whole core API.
+// Umbrella header: the method (ironbag::core) and the file readers (ironbag::io); link
+// ironbag::ironbag. The evaluation (ironbag/eval/) and the virtual sensor (ironbag/sim/) have
+// headers and targets of their own.
 #include "ironbag/bag/codebook.hpp"
 #include "ironbag/bag/signature.hpp"
 #include "ironbag/bag/standardise.hpp"
@@ -7,6 +9,7 @@
 #include "ironbag/classify/classifier.hpp"
 #include "ironbag/classify/knn.hpp"
 #include "ironbag/classify/model.hpp"
+#include "ironbag/classify/model_file.hpp"
 #include "ironbag/classify/neighbour_index.hpp"
 #include "ironbag/classify/outlier.hpp"
 #include "ironbag/classify/trainer.hpp"
@@ -16,7 +19,5 @@
 #include "ironbag/core/version.hpp"
 #include "ironbag/io/cloud_io.hpp"
 #include "ironbag/io/dataset.hpp"
-#include "ironbag/io/model_file.hpp"
 #include "ironbag/iron/descriptor.hpp"
 #include "ironbag/ndt/ndt_map.hpp"
-#include "ironbag/sim/shapes.hpp"

@@ -1,45 +1,38 @@
 find_package(GTest REQUIRED)
-include(GoogleTest)
 
-# Shared helpers for tests (synthetic data, brute-force references).
+# Shared helpers for tests (synthetic data, brute-force references, paths, temp folders).
 file(GLOB IRONBAG_TEST_SUPPORT CONFIGURE_DEPENDS support/*.cpp)
 add_library(ironbag_test_support STATIC ${IRONBAG_TEST_SUPPORT})
-target_include_directories(ironbag_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ironbag_test_support PUBLIC ironbag GTest::gtest)
+target_include_directories(ironbag_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
+target_link_libraries(ironbag_test_support PUBLIC ironbag::core ironbag::io ironbag::sim GTest::gtest)
 target_compile_definitions(ironbag_test_support PUBLIC
   IRONBAG_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
   IRONBAG_CLI="$<TARGET_FILE:ironbag_cli>"
   IRONBAG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-# One test program per tests/test_<name>.cpp; tests/sim/test_*.cpp need the simulator.
-file(GLOB IRONBAG_TESTS CONFIGURE_DEPENDS test_*.cpp)
+# One test program per tests/test_<name>.cpp and tests/sim/test_<name>.cpp, each one ctest test:
+# a program's expensive fixtures (trained models, rendered data) are built once for all its
+# cases (SetUpTestSuite), not once per case as a ctest process per case would.
+file(GLOB IRONBAG_TESTS CONFIGURE_DEPENDS test_*.cpp sim/test_*.cpp)
 foreach(src IN LISTS IRONBAG_TESTS)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE ironbag_test_support GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_link_libraries(${name} PRIVATE ironbag_test_support ironbag::eval GTest::gtest_main
+                        nlohmann_json::nlohmann_json)
   ironbag_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  add_test(NAME ${name} COMMAND ${name} --gtest_brief=1)
+  set_tests_properties(${name} PROPERTIES TIMEOUT 900)
 endforeach()
-
-if(TARGET ironbag_sim)
-  file(GLOB IRONBAG_SIM_TESTS CONFIGURE_DEPENDS sim/test_*.cpp)
-  foreach(src IN LISTS IRONBAG_SIM_TESTS)
-    get_filename_component(name ${src} NAME_WE)
-    add_executable(${name} ${src})
-    target_link_libraries(${name} PRIVATE ironbag_test_support ironbag_sim GTest::gtest_main nlohmann_json::nlohmann_json)
-    ironbag_warnings(${name})
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
-  endforeach()
-endif()
+# The programs that run the command need it built.
+add_dependencies(test_cli ironbag_cli)
 
 # Results must not depend on the instruction set the hot loops run on (ironbag/core/simd.hpp):
-# the stages' sources are built a second time with runtime dispatch off, and one program prints
-# every hot-loop result with each build (tests/isa).
-file(GLOB IRONBAG_STAGE_SOURCES CONFIGURE_DEPENDS
+# the stages' sources are built a second time with runtime dispatch off, and a third time
+# without the AVX-512 versions (IRONBAG_NO_AVX512), so that the AVX2 ones are checked on CPUs
+# that have AVX-512 too; one program prints every hot-loop result with each build (tests/isa).
+file(GLOB_RECURSE IRONBAG_STAGE_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/ironbag/core/*.cpp ${PROJECT_SOURCE_DIR}/ironbag/ndt/*.cpp
      ${PROJECT_SOURCE_DIR}/ironbag/iron/*.cpp ${PROJECT_SOURCE_DIR}/ironbag/bag/*.cpp)
-# A third build leaves out the AVX-512 versions (IRONBAG_NO_AVX512), so that the AVX2 ones are
-# checked on CPUs that have AVX-512 too.
 foreach(variant IN ITEMS baseline avx2)
   add_library(ironbag_${variant} STATIC ${IRONBAG_STAGE_SOURCES}
               ${PROJECT_SOURCE_DIR}/ironbag/classify/neighbour_index.cpp ${PROJECT_SOURCE_DIR}/ironbag/sim/shapes.cpp)
@@ -52,8 +45,8 @@ foreach(variant IN ITEMS baseline avx2)
 endforeach()
 target_compile_definitions(ironbag_baseline PUBLIC IRONBAG_NO_DISPATCH)
 target_compile_definitions(ironbag_avx2 PUBLIC IRONBAG_NO_AVX512)
-# Test `name`: tests/isa/<dump>.cpp built against the `dispatched` library and its `baseline`
-# and `avx2` builds must print the same (tests/isa/compare.cmake).
+# Test `name`: tests/isa/<dump>.cpp built against the libraries `dispatched`, `baseline` and
+# `avx2` must print the same (tests/isa/compare.cmake).
 function(ironbag_isa_test name dump dispatched baseline avx2)
   foreach(variant IN ITEMS dispatched baseline avx2)
     add_executable(${dump}_${variant} isa/${dump}.cpp)
@@ -65,23 +58,23 @@ function(ironbag_isa_test name dump dispatched baseline avx2)
                    -DBASELINE=$<TARGET_FILE:${dump}_baseline> -DAVX2=$<TARGET_FILE:${dump}_avx2>
                    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/${dump} -P ${CMAKE_CURRENT_SOURCE_DIR}/isa/compare.cmake)
 endfunction()
-ironbag_isa_test(results_do_not_depend_on_the_instruction_set isa_dump ironbag ironbag_baseline ironbag_avx2)
+ironbag_isa_test(results_do_not_depend_on_the_instruction_set isa_dump "ironbag::core;ironbag::sim"
+                 ironbag_baseline ironbag_avx2)
 
 # The same for the simulator's dispatched loops (render, floor removal): its sources that those
 # need, built again against each variant of the stages.
-if(TARGET ironbag_sim)
-  set(IRONBAG_SIM_ISA_SOURCES scene.cpp floor.cpp depth_sensor.cpp depth_sensor_rng.cpp raycaster.cpp mesh.cpp)
-  list(TRANSFORM IRONBAG_SIM_ISA_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/ironbag/sim/)
-  foreach(variant IN ITEMS baseline avx2)
-    add_library(ironbag_sim_${variant} STATIC ${IRONBAG_SIM_ISA_SOURCES})
-    target_link_libraries(ironbag_sim_${variant} PUBLIC ironbag_${variant} PRIVATE embree assimp::assimp)
-    ironbag_optimise(ironbag_sim_${variant})
-  endforeach()
-  ironbag_isa_test(sim_results_do_not_depend_on_the_instruction_set isa_dump_sim ironbag_sim ironbag_sim_baseline
-                   ironbag_sim_avx2)
-endif()
+set(IRONBAG_SIM_ISA_SOURCES scene.cpp floor.cpp depth_sensor.cpp depth_sensor_rng.cpp raycaster.cpp mesh.cpp)
+list(TRANSFORM IRONBAG_SIM_ISA_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/ironbag/sim/)
+foreach(variant IN ITEMS baseline avx2)
+  add_library(ironbag_sim_${variant} STATIC ${IRONBAG_SIM_ISA_SOURCES})
+  target_link_libraries(ironbag_sim_${variant} PUBLIC ironbag_${variant} PRIVATE embree assimp::assimp)
+  ironbag_optimise(ironbag_sim_${variant})
+endforeach()
+ironbag_isa_test(sim_results_do_not_depend_on_the_instruction_set isa_dump_sim ironbag::sim ironbag_sim_baseline
+                 ironbag_sim_avx2)
 
-# The library installs and a find_package consumer builds against it (style habit 8).
+# The library installs, and find_package consumers build against it (examples/consumer links
+# ironbag::core alone, examples/consumer_sim ironbag::sim).
 add_test(NAME install_and_consume
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR}
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)

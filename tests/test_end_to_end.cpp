@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "ironbag/ironbag.hpp"
+#include "ironbag/sim/shapes.hpp"
 #include "support/shapes_data.hpp"
 
 namespace ironbag {

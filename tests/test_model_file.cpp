@@ -18,7 +18,7 @@
 
 #include "ironbag/core/error.hpp"
 #include "ironbag/core/version.hpp"
-#include "ironbag/io/model_file.hpp"
+#include "ironbag/classify/model_file.hpp"
 #include "support/paths.hpp"
 
 namespace ironbag {
@@ -167,7 +167,7 @@ void expect_same_model(const Model& a, const Model& b) {
 /// The ModelFileError message of loading `path`, or a test failure.
 std::string load_error(const fs::path& path) {
   try {
-    io::load_model(path.string());
+    load_model(path.string());
   } catch (const ModelFileError& e) {
     EXPECT_EQ(e.path(), path.string());
     return e.what();
@@ -202,8 +202,8 @@ TEST(ModelFile, SaveLoadIsBitExact) {
   TempDir dir;
   const Model model = small_model(1);
   const fs::path path = dir / "model.ibm";
-  io::save_model(model, path.string());
-  expect_same_model(io::load_model(path.string()), model);
+  save_model(model, path.string());
+  expect_same_model(load_model(path.string()), model);
   EXPECT_EQ(entries(dir.path()), std::vector<std::string>{"model.ibm"});
 }
 
@@ -211,7 +211,7 @@ TEST(ModelFile, LayoutIsSelfDescribing) {
   TempDir dir;
   const Model model = small_model(2);
   const fs::path path = dir / "model.ibm";
-  io::save_model(model, path.string());
+  save_model(model, path.string());
   const std::string bytes = test::read_file(path);
 
   ASSERT_GT(bytes.size(), kHeaderOffset + kCrcBytes);
@@ -277,7 +277,7 @@ TEST(ModelFile, LayoutIsSelfDescribing) {
 TEST(ModelFile, EveryFlippedByteIsDetected) {
   TempDir dir;
   const fs::path path = dir / "model.ibm";
-  io::save_model(small_model(3), path.string());
+  save_model(small_model(3), path.string());
   const std::string good = test::read_file(path);
   ASSERT_LT(good.size(), 10000u) << "keep the model small: every byte is tried";
   const fs::path patched = dir / "flipped.ibm";
@@ -296,7 +296,7 @@ TEST(ModelFile, EveryFlippedByteIsDetected) {
     for (const unsigned char mask : {0x01, 0x80, 0xFF}) {
       put_byte(i, static_cast<char>(static_cast<unsigned char>(good[i]) ^ mask));
       try {
-        io::load_model(patched.string());
+        load_model(patched.string());
         ADD_FAILURE() << "byte " << i << " ^ " << int(mask) << " not detected";
       } catch (const ModelFileError& e) {
         ++detected;
@@ -310,13 +310,13 @@ TEST(ModelFile, EveryFlippedByteIsDetected) {
   }
   EXPECT_EQ(test::read_file(patched), good);
   EXPECT_EQ(detected, static_cast<int>(3 * good.size()));
-  expect_same_model(io::load_model(path.string()), small_model(3));  // the original still loads
+  expect_same_model(load_model(path.string()), small_model(3));  // the original still loads
 }
 
 TEST(ModelFile, TruncationIsDetected) {
   TempDir dir;
   const fs::path path = dir / "model.ibm";
-  io::save_model(small_model(4), path.string());
+  save_model(small_model(4), path.string());
   const std::string good = test::read_file(path);
   const std::size_t header_end = kHeaderOffset + split(good).header_text.size();
   for (const std::size_t cut : {std::size_t{0}, std::size_t{5}, std::size_t{8}, std::size_t{19}, std::size_t{23}}) {
@@ -338,7 +338,7 @@ TEST(ModelFile, TruncationIsDetected) {
 TEST(ModelFile, FutureVersionAsksForAnUpgrade) {
   TempDir dir;
   const fs::path path = dir / "model.ibm";
-  io::save_model(small_model(5), path.string());
+  save_model(small_model(5), path.string());
   std::string bytes = test::read_file(path);
   put_le<std::uint32_t>(bytes, 8, 2);
   reseal(bytes);
@@ -356,15 +356,15 @@ TEST(ModelFile, ModelsWrittenBeforeWhiteningEpsilonReadAsExactWhitening) {
   Model model = small_model(6);
   model.config.whitening.epsilon = 0.75;
   const fs::path path = dir / "model.ibm";
-  io::save_model(model, path.string());
+  save_model(model, path.string());
   Parts p = split(test::read_file(path));
   ASSERT_EQ(p.header["config"]["whitening"]["epsilon"], 0.75);
-  EXPECT_EQ(io::load_model(path.string()).config.whitening.epsilon, 0.75);
+  EXPECT_EQ(load_model(path.string()).config.whitening.epsilon, 0.75);
 
   p.header["config"]["whitening"].erase("epsilon");
   const fs::path old_path = dir / "old.ibm";
   test::write_file(old_path, assemble(p));
-  const Model old = io::load_model(old_path.string());
+  const Model old = load_model(old_path.string());
   EXPECT_EQ(old.config.whitening.epsilon, 0.0);
   Model expected = model;
   expected.config.whitening.epsilon = 0.0;
@@ -396,9 +396,9 @@ TEST(ModelFile, HostileHeadersNeverEscapeAsOtherErrors) {
 TEST(ModelFile, ResealedButInconsistentFilesAreRejected) {
   TempDir dir;
   const fs::path path = dir / "model.ibm";
-  io::save_model(small_model(6), path.string());
+  save_model(small_model(6), path.string());
   const Parts good = split(test::read_file(path));
-  ASSERT_NO_THROW(io::load_model(path.string()));
+  ASSERT_NO_THROW(load_model(path.string()));
 
   struct Case {
     std::string what, expected;
@@ -495,7 +495,7 @@ TEST(ModelFile, ResealedButInconsistentFilesAreRejected) {
   }
   // The untouched parts reassemble into a loadable model (the cases above fail for their reason).
   test::write_file(dir / "again.ibm", assemble(good));
-  expect_same_model(io::load_model((dir / "again.ibm").string()), small_model(6));
+  expect_same_model(load_model((dir / "again.ibm").string()), small_model(6));
 }
 
 TEST(ModelFile, SaveRejectsInconsistentModels) {
@@ -526,21 +526,21 @@ TEST(ModelFile, SaveRejectsInconsistentModels) {
   for (const auto& [what, spoil] : cases) {
     Model m = small_model(7);
     spoil(m);
-    EXPECT_THROW(io::save_model(m, path.string()), InputError) << what;
+    EXPECT_THROW(save_model(m, path.string()), InputError) << what;
     EXPECT_TRUE(entries(dir.path()).empty()) << what;
   }
   Model bad_config = small_model(7);
   bad_config.config.knn.neighbours = 0;
-  EXPECT_THROW(io::save_model(bad_config, path.string()), ConfigError);
+  EXPECT_THROW(save_model(bad_config, path.string()), ConfigError);
   EXPECT_TRUE(entries(dir.path()).empty());
 }
 
 TEST(ModelFile, SavingReplacesTheOldModelAndLeavesNoTemporaryFile) {
   TempDir dir;
   const fs::path path = dir / "model.ibm";
-  io::save_model(small_model(8), path.string());
-  io::save_model(small_model(9), path.string());
-  expect_same_model(io::load_model(path.string()), small_model(9));
+  save_model(small_model(8), path.string());
+  save_model(small_model(9), path.string());
+  expect_same_model(load_model(path.string()), small_model(9));
   EXPECT_EQ(entries(dir.path()), std::vector<std::string>{"model.ibm"});
 }
 
@@ -570,13 +570,13 @@ class FileSizeLimit {
 TEST(ModelFile, FailedWriteLeavesTheOldModelUntouched) {
   TempDir dir;
   const fs::path path = dir / "model.ibm";
-  io::save_model(small_model(10), path.string());
+  save_model(small_model(10), path.string());
   const std::string before = test::read_file(path);
   std::string message;
   {
     const FileSizeLimit limit(before.size() / 2);  // the new model's write fails halfway
     try {
-      io::save_model(small_model(11), path.string());
+      save_model(small_model(11), path.string());
     } catch (const IoError& e) {
       message = e.what();
     }
@@ -594,7 +594,7 @@ TEST(ModelFile, TargetThatCannotBeReplacedGivesIoError) {
   fs::create_directory(target);
   test::write_file(target / "keep.txt", "x");
   try {
-    io::save_model(small_model(12), target.string());
+    save_model(small_model(12), target.string());
     ADD_FAILURE() << "saved over a directory";
   } catch (const IoError& e) {
     EXPECT_EQ(e.path(), target.string());
@@ -605,7 +605,7 @@ TEST(ModelFile, TargetThatCannotBeReplacedGivesIoError) {
 
   const fs::path orphan = dir / "no-such-dir" / "model.ibm";
   try {
-    io::save_model(small_model(12), orphan.string());
+    save_model(small_model(12), orphan.string());
     ADD_FAILURE() << "saved into a missing directory";
   } catch (const IoError& e) {
     EXPECT_EQ(e.path(), orphan.string());

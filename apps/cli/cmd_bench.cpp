@@ -10,7 +10,7 @@
 #include "ironbag/classify/classifier.hpp"
 #include "ironbag/core/error.hpp"
 #include "ironbag/io/cloud_io.hpp"
-#include "ironbag/io/model_file.hpp"
+#include "ironbag/classify/model_file.hpp"
 
 namespace ironbag::cli {
 
@@ -31,7 +31,7 @@ void add_bench(CLI::App& app) {
   cmd->add_option("--limit", opt->limit, "At most this many clouds (spread over the whole set; 0 = all)");
   cmd->add_option("--index", opt->index, "Nearest-neighbour search")->check(CLI::IsMember({"scan", "kdtree"}));
   cmd->callback([opt] {
-    const Model model = io::load_model(opt->model);
+    const Model model = load_model(opt->model);
     const io::Dataset dataset = io::list_dataset(opt->data);
     std::vector<std::size_t> picks;
     const std::size_t n = dataset.scans.size();

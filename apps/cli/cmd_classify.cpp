@@ -7,7 +7,7 @@
 #include "ironbag/classify/classifier.hpp"
 #include "ironbag/core/error.hpp"
 #include "ironbag/io/cloud_io.hpp"
-#include "ironbag/io/model_file.hpp"
+#include "ironbag/classify/model_file.hpp"
 
 namespace ironbag::cli {
 
@@ -55,7 +55,7 @@ void add_classify(CLI::App& app) {
   cmd->add_flag("--json", opt->json, "One JSON object per line");
   cmd->add_flag("--no-reject", opt->no_reject, "Turn outlier rejection off (never answer `unknown`)");
   cmd->callback([opt] {
-    const Model model = io::load_model(opt->model);
+    const Model model = load_model(opt->model);
     Classifier classifier(model);
     ClassifyOptions options;
     options.reject = !opt->no_reject;

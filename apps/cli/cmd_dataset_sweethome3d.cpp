@@ -1,5 +1,5 @@
 // ironbag dataset sweethome3d: the built-in data set rendered from Debian's sweethome3d-furniture
-// models by the virtual PrimeSense sensor (issue 3; library: ironbag/sim/catalog_dataset.hpp).
+// models by the virtual PrimeSense sensor (library: ironbag/sim/catalog_dataset.hpp).
 #include <cstdio>
 #include <memory>
 #include <sstream>
@@ -7,14 +7,10 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "ironbag/core/error.hpp"
-
-#ifdef IRONBAG_WITH_SIM
 #include "ironbag/sim/catalog_dataset.hpp"
-#endif
 
 namespace ironbag::cli {
 
-#ifdef IRONBAG_WITH_SIM
 namespace {
 constexpr int kProgressSteps = 20;  // a progress line every 5 %
 
@@ -119,17 +115,5 @@ void add_dataset_sweethome3d(CLI::App& dataset) {
   cmd->add_flag("--quiet", opt->quiet, "No progress lines (warnings and the summary are still printed)");
   cmd->callback([opt] { run(*opt); });
 }
-
-#else
-
-void add_dataset_sweethome3d(CLI::App& dataset) {
-  auto* cmd = dataset.add_subcommand("sweethome3d", "(this build has no simulator)");
-  cmd->allow_extras();
-  cmd->callback([] {
-    throw Error("'dataset sweethome3d' needs the simulator: this build has none (configure with -DIRONBAG_BUILD_SIM=ON)");
-  });
-}
-
-#endif
 
 }  // namespace ironbag::cli

@@ -1,25 +1,20 @@
 // ironbag scan: renders depth scans of one mesh with the virtual PrimeSense sensor
-// (issue 3; library: ironbag/sim/scanner_folder.hpp).
+// (library: ironbag/sim/scanner_folder.hpp).
+#include <tbb/task_arena.h>
+
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
 #include "commands.hpp"
 #include "common.hpp"
 #include "ironbag/core/error.hpp"
-
-#ifdef IRONBAG_WITH_SIM
-#include <algorithm>
-#include <filesystem>
-
-#include <tbb/task_arena.h>
-
 #include "ironbag/sim/mesh.hpp"
 #include "ironbag/sim/scanner_folder.hpp"
-#endif
 
 namespace ironbag::cli {
 
-#ifdef IRONBAG_WITH_SIM
 namespace {
 constexpr double kCmToM = 0.01;
 constexpr int kProgressSteps = 10;
@@ -100,15 +95,5 @@ void add_scan(CLI::App& app) {
   cmd->add_flag("--quiet", opt->quiet, "No progress lines");
   cmd->callback([opt] { run(*opt); });
 }
-
-#else
-
-void add_scan(CLI::App& app) {
-  auto* cmd = app.add_subcommand("scan", "(this build has no simulator)");
-  cmd->allow_extras();
-  cmd->callback([] { throw Error("'scan' needs the simulator: this build has none (configure with -DIRONBAG_BUILD_SIM=ON)"); });
-}
-
-#endif
 
 }  // namespace ironbag::cli

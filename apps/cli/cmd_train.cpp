@@ -3,7 +3,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "ironbag/io/model_file.hpp"
+#include "ironbag/classify/model_file.hpp"
 
 namespace ironbag::cli {
 
@@ -35,7 +35,7 @@ void add_train(CLI::App& app) {
     options.progress = progress_printer(opt->quiet);
     TrainReport report;
     const Model model = train(source, dataset.classes, config, options, &report);
-    io::save_model(model, opt->out);
+    save_model(model, opt->out);
     print_train_summary(report, dataset.classes);
     std::printf("model written to %s\n", opt->out.c_str());
   });

@@ -1,29 +1,49 @@
-// Train on generated shapes and classify held-out ones, through the installed library.
+// Train on clouds made here (the surfaces of boxes and of spheres, in several sizes) and classify
+// held-out ones, through the installed core library alone.
+#include <cmath>
 #include <cstdio>
-#include <ironbag/ironbag.hpp>
+#include <random>
+#include <ironbag/classify/classifier.hpp>
+#include <ironbag/classify/trainer.hpp>
+#include <ironbag/core/version.hpp>
+
+namespace {
+// Points on the surface of a box (shape 0) or a sphere (shape 1) about `size` metres across,
+// as a depth camera 2 m away sees its front half, with 2 mm of noise.
+ironbag::Cloud surface(int shape, double size, std::mt19937& rng) {
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::normal_distribution<float> noise(0.0f, 0.002f);
+  const float h = static_cast<float>(size / 2);
+  ironbag::Cloud cloud;
+  while (cloud.size() < 6000) {
+    Eigen::Vector3f p(u(rng), u(rng), u(rng));
+    if (shape == 0) p[static_cast<int>(rng() % 3)] = (rng() % 2) ? 1.0f : -1.0f;  // a face of the cube
+    else if (p.norm() > 1e-3f) p.normalize();
+    else continue;
+    if (p.z() > 0.2f) continue;  // the back is hidden
+    p *= h;
+    cloud.push_back(p + Eigen::Vector3f(noise(rng), noise(rng), 2.0f + noise(rng)));
+  }
+  return cloud;
+}
+}  // namespace
 
 int main() {
-  using namespace ironbag;
-  const std::vector<sim::Shape> shapes{sim::Shape::Box, sim::Shape::Sphere, sim::Shape::Table};
-  std::vector<Cloud> clouds;
+  std::mt19937 rng(7);
+  std::vector<ironbag::Cloud> clouds;
   std::vector<int> labels;
-  std::vector<std::string> names;
-  for (std::size_t c = 0; c < shapes.size(); ++c) {
-    names.push_back(sim::to_string(shapes[c]));
-    for (int i = 0; i < 25; ++i) {
-      clouds.push_back(sim::scan_shape(shapes[c], 1000 * c + i));
-      labels.push_back(static_cast<int>(c));
-    }
+  for (int i = 0; i < 60; ++i) {
+    clouds.push_back(surface(i % 2, 0.6 + 0.02 * (i % 10), rng));
+    labels.push_back(i % 2);
   }
-  Config config;
-  config.codebook.words = 20;
-  const Model model = train(InMemorySource(clouds, labels), names, config);
-  Classifier classifier(model);
-  int correct = 0, total = 0;
-  for (std::size_t c = 0; c < shapes.size(); ++c)
-    for (int i = 0; i < 5; ++i, ++total)
-      correct += classifier.classify(sim::scan_shape(shapes[c], 99000 + 1000 * c + i), {.reject = false}).label ==
-                 static_cast<int>(c);
-  std::printf("ironbag %s: accuracy %g (%d of %d)\n", version(), double(correct) / total, correct, total);
+  ironbag::Config config;
+  config.codebook.words = 10;
+  const ironbag::Model model = ironbag::train(ironbag::InMemorySource(clouds, labels), {"box", "sphere"}, config);
+  ironbag::Classifier classifier(model);
+  int correct = 0;
+  const int total = 20;
+  for (int i = 0; i < total; ++i)
+    correct += classifier.classify(surface(i % 2, 0.65 + 0.01 * i, rng), {.reject = false}).label == i % 2;
+  std::printf("ironbag %s: accuracy %g (%d of %d)\n", ironbag::version(), double(correct) / total, correct, total);
   return correct * 10 >= total * 8 ? 0 : 1;
 }

@@ -22,4 +22,8 @@ struct Model {
   double threshold = 0.0;               ///< chi-squared(K-1) quantile at config.outlier.p
 };
 
+/// Empty when the parts of `model` fit together (dimensions, labels, one Gaussian per class,
+/// finite values, distinct class names), else what is wrong. Saving and loading check it.
+std::string find_inconsistency(const Model& model);
+
 }  // namespace ironbag

@@ -6,7 +6,7 @@
 
 #include "ironbag/core/error.hpp"
 #include "ironbag/io/cloud_io.hpp"
-#include "ironbag/io/detail_text.hpp"
+#include "ironbag/io/detail/text.hpp"
 
 namespace ironbag::io {
 

@@ -18,7 +18,7 @@
 
 #include "ironbag/core/error.hpp"
 #include "ironbag/io/cloud_io.hpp"
-#include "ironbag/io/detail_bytes.hpp"
+#include "ironbag/io/detail/bytes.hpp"
 
 namespace ironbag::io {
 

@@ -9,10 +9,10 @@
 
 #include "ironbag/core/error.hpp"
 #include "ironbag/io/cloud_io.hpp"
-#include "ironbag/io/detail_bytes.hpp"
-#include "ironbag/io/detail_lzf.hpp"
-#include "ironbag/io/detail_pcd_header.hpp"
-#include "ironbag/io/detail_text.hpp"
+#include "ironbag/io/detail/bytes.hpp"
+#include "ironbag/io/detail/lzf.hpp"
+#include "ironbag/io/detail/pcd_header.hpp"
+#include "ironbag/io/detail/text.hpp"
 
 namespace ironbag::io {
 

@@ -7,9 +7,9 @@
 
 #include "ironbag/core/error.hpp"
 #include "ironbag/io/cloud_io.hpp"
-#include "ironbag/io/detail_bytes.hpp"
-#include "ironbag/io/detail_ply_header.hpp"
-#include "ironbag/io/detail_text.hpp"
+#include "ironbag/io/detail/bytes.hpp"
+#include "ironbag/io/detail/ply_header.hpp"
+#include "ironbag/io/detail/text.hpp"
 
 namespace ironbag::io {
 

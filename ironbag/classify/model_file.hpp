@@ -4,14 +4,20 @@
 // Written to a temporary file beside the target and renamed, so a crash never leaves a
 // half-written model. Loading checks everything and throws ModelFileError naming the file.
 #include <string>
+#include <string_view>
 
 #include "ironbag/classify/model.hpp"
 
-namespace ironbag::io {
+namespace ironbag {
 
 inline constexpr int kModelFormatVersion = 1;
 
+/// Writes `model` to `path` atomically. Throws InputError for an inconsistent model (naming the
+/// problem), ConfigError for an invalid config, IoError when the file cannot be written.
 void save_model(const Model& model, const std::string& path);
+/// Reads the model at `path`. Throws ModelFileError naming the file and the problem.
 Model load_model(const std::string& path);
+/// The same from the bytes of a model file held in memory; `name` stands for the file in messages.
+Model load_model_from_memory(std::string_view bytes, const std::string& name = "<memory>");
 
-}  // namespace ironbag::io
+}  // namespace ironbag

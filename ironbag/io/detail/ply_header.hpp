@@ -10,7 +10,7 @@
 #include <string_view>
 #include <vector>
 
-#include "ironbag/io/detail_bytes.hpp"
+#include "ironbag/io/detail/bytes.hpp"
 
 namespace ironbag::io::detail {
 

@@ -1,4 +1,4 @@
-#include "ironbag/io/detail_bytes.hpp"
+#include "ironbag/io/detail/bytes.hpp"
 
 #include <cerrno>
 #include <cstdio>

@@ -1,4 +1,4 @@
-#include "ironbag/io/detail_lzf.hpp"
+#include "ironbag/io/detail/lzf.hpp"
 
 // LZF through Debian's liblzf (liblzf-dev, installed by scripts/setup.sh; CMake target
 // liblzf::liblzf).

@@ -1,4 +1,4 @@
-#include "ironbag/io/detail_text.hpp"
+#include "ironbag/io/detail/text.hpp"
 
 #include <array>
 #include <charconv>

@@ -1,9 +1,9 @@
-#include "ironbag/io/detail_pcd_header.hpp"
+#include "ironbag/io/detail/pcd_header.hpp"
 
 #include <algorithm>
 
 #include "ironbag/core/error.hpp"
-#include "ironbag/io/detail_text.hpp"
+#include "ironbag/io/detail/text.hpp"
 
 namespace ironbag::io::detail {
 

@@ -1,10 +1,10 @@
-#include "ironbag/io/detail_ply_header.hpp"
+#include "ironbag/io/detail/ply_header.hpp"
 
 #include <algorithm>
 #include <optional>
 
 #include "ironbag/core/error.hpp"
-#include "ironbag/io/detail_text.hpp"
+#include "ironbag/io/detail/text.hpp"
 
 namespace ironbag::io::detail {
 

@@ -1,36 +1,30 @@
-#include "ironbag/io/model_file.hpp"
+#include "ironbag/classify/model_file.hpp"
 
 // The layout is specified in docs/model-format.md: preamble (magic, version, header length),
 // JSON header, binary sections, CRC-32. Every size read from a file is checked against the
 // file's real size before anything is allocated from it.
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <atomic>
 #include <bit>
 #include <boost/crc.hpp>
-#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <ctime>
-#include <filesystem>
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
 #include <string_view>
-#include <system_error>
 #include <utility>
 #include <vector>
 
+#include "ironbag/core/detail/bytes.hpp"
+#include "ironbag/core/detail/file.hpp"
 #include "ironbag/core/error.hpp"
 #include "ironbag/core/version.hpp"
 
-namespace ironbag::io {
+namespace ironbag {
 namespace {
 
 using nlohmann::json;
@@ -45,34 +39,22 @@ constexpr std::size_t kCrcBytes = sizeof(std::uint32_t);                        
 constexpr std::size_t kMinFileBytes = kHeaderOffset + kCrcBytes;
 constexpr std::uint64_t kElementBytes = 4;  // f32 and i32
 constexpr const char* kFormatName = "ironbag-model";
-constexpr int kHeaderIndent = 2;       // the header is meant to be read by people too
-constexpr mode_t kNewFileMode = 0666;  // rw for everyone, less the umask, like any new file
-/// Chi-squared(K-1) needs K-1 >= 1 degrees of freedom (method.md §8).
-constexpr Eigen::Index kMinWords = 2;
+constexpr int kHeaderIndent = 2;  // the header is meant to be read by people too
 
 static_assert(sizeof(float) == kElementBytes && std::numeric_limits<float>::is_iec559);
 static_assert(sizeof(int) == kElementBytes);
 
-constexpr unsigned kBitsPerByte = 8;
-constexpr unsigned kByteMask = 0xFF;
-
-std::string errno_text(int error) { return std::error_code(error, std::generic_category()).message(); }
-
-// ---- little-endian integers, whatever the host -----------------------------------------------
+// ---- little-endian scalars, whatever the host ------------------------------------------------
 
 template <class U>
 void append_le(std::string& out, U value) {
-  for (std::size_t i = 0; i < sizeof(U); ++i)
-    out.push_back(static_cast<char>((value >> (kBitsPerByte * i)) & kByteMask));
+  detail::store(out, value, std::endian::little);
 }
 
 /// Reads a U at `offset`; the caller has checked that sizeof(U) bytes are there.
 template <class U>
 U read_le(std::string_view bytes, std::size_t offset) {
-  U value = 0;
-  for (std::size_t i = 0; i < sizeof(U); ++i)
-    value |= static_cast<U>(static_cast<unsigned char>(bytes[offset + i])) << (kBitsPerByte * i);
-  return value;
+  return detail::load<U>(bytes.data() + offset, std::endian::little);
 }
 
 std::uint32_t crc32(std::string_view bytes) {
@@ -186,49 +168,6 @@ class SectionReader {
   std::set<std::string> used_;
 };
 
-// ---- consistency: shared by save (InputError) and load (ModelFileError) ---------------------
-
-std::string check_shapes(const Model& m) {
-  const auto classes = static_cast<int>(m.class_names.size());
-  const Eigen::Index input = m.whitening.mean.size(), whitened = m.whitening.transform.cols();
-  const Eigen::Index words = m.codebook.rows(), n = m.signatures.rows();
-  if (input != m.config.iron.dimension())
-    return "whitening input dimension " + std::to_string(input) + " differs from the IRON descriptor length " +
-           std::to_string(m.config.iron.dimension());
-  if (m.whitening.transform.rows() != input) return "whitening transform rows differ from the mean's length";
-  if (whitened < 1 || whitened > input) return "whitened dimension must be in [1, input dimension]";
-  if (words < kMinWords) return "the code book needs at least " + std::to_string(kMinWords) + " words";
-  if (m.codebook.cols() != whitened) return "code book columns differ from the whitened dimension";
-  if (n < 1 || m.signatures.cols() != words) return "signatures must be N >= 1 rows of one value per word";
-  if (static_cast<Eigen::Index>(m.labels.size()) != n) return "there must be one label per training signature";
-  for (const int label : m.labels)
-    if (label < 0 || label >= classes) return "label " + std::to_string(label) + " is not a class index";
-  if (static_cast<int>(m.gaussians.size()) != classes) return "there must be one gaussian per class";
-  for (const ClassGaussian& g : m.gaussians)
-    if (g.mean.size() != words || g.inverse_cov.rows() != words || g.inverse_cov.cols() != words)
-      return "every class gaussian must have a mean of one value per word and a words x words inverse";
-  return {};
-}
-
-std::string check_values(const Model& m) {
-  if (m.class_names.empty()) return "there must be at least one class";
-  std::set<std::string> unique;
-  for (const std::string& name : m.class_names)
-    if (name.empty() || !unique.insert(name).second) return "class names must be non-empty and distinct";
-  if (!std::isfinite(m.threshold) || m.threshold < 0.0) return "the threshold must be finite and >= 0";
-  bool finite = m.whitening.mean.allFinite() && m.whitening.transform.allFinite() && m.codebook.allFinite() &&
-                m.signatures.allFinite();
-  for (const ClassGaussian& g : m.gaussians) finite = finite && g.mean.allFinite() && g.inverse_cov.allFinite();
-  if (!finite) return "a matrix holds a NaN or an infinity";
-  return {};
-}
-
-/// Empty when the model is consistent, else what is wrong.
-std::string find_inconsistency(const Model& m) {
-  std::string problem = check_values(m);
-  return problem.empty() ? check_shapes(m) : problem;
-}
-
 // ---- writing ----------------------------------------------------------------------------------
 
 std::string utc_now_iso8601() {
@@ -280,69 +219,6 @@ std::string encode_model(const Model& m) {
   return file;
 }
 
-std::string temp_path_for(const std::string& target) {
-  static std::atomic<unsigned long long> counter{0};
-  return target + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
-}
-
-/// Removes the temporary file on scope exit unless the rename made it the target.
-class TempFileGuard {
- public:
-  explicit TempFileGuard(std::string path) : path_(std::move(path)) {}
-  ~TempFileGuard() {
-    if (!committed_) ::unlink(path_.c_str());
-  }
-  TempFileGuard(const TempFileGuard&) = delete;
-  TempFileGuard& operator=(const TempFileGuard&) = delete;
-  void commit() { committed_ = true; }
-
- private:
-  std::string path_;
-  bool committed_ = false;
-};
-
-/// 0 on success, else the errno of the failing write.
-int write_all(int fd, std::string_view bytes) {
-  while (!bytes.empty()) {
-    const ssize_t written = ::write(fd, bytes.data(), bytes.size());
-    if (written < 0) {
-      if (errno == EINTR) continue;
-      return errno;
-    }
-    bytes.remove_prefix(static_cast<std::size_t>(written));
-  }
-  return 0;
-}
-
-/// Makes the rename itself durable. Best effort: the new model is already in place, and a
-/// failure here only matters after a power loss, so it cannot be reported as a failed save.
-void sync_parent_directory(const std::string& path) {
-  std::filesystem::path parent = std::filesystem::path(path).parent_path();
-  if (parent.empty()) parent = ".";
-  const int fd = ::open(parent.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd < 0) return;
-  ::fsync(fd);
-  ::close(fd);
-}
-
-/// Temporary file beside the target, written, fsynced, renamed onto the target (atomic on
-/// POSIX): readers see the old model or the new one, never a part.
-void write_atomically(const std::string& path, std::string_view bytes) {
-  const std::string temp = temp_path_for(path);
-  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, kNewFileMode);
-  if (fd < 0) throw IoError(path, "cannot create the temporary file " + temp + ": " + errno_text(errno));
-  TempFileGuard guard(temp);
-  int error = write_all(fd, bytes);
-  if (error == 0 && ::fsync(fd) != 0) error = errno;
-  if (::close(fd) != 0 && error == 0) error = errno;
-  if (error != 0) throw IoError(path, "cannot write the temporary file " + temp + ": " + errno_text(error));
-  std::error_code ec;
-  std::filesystem::rename(temp, path, ec);
-  if (ec) throw IoError(path, "cannot replace the model file: " + ec.message());
-  guard.commit();
-  sync_parent_directory(path);
-}
-
 // ---- reading: preamble and checksum -----------------------------------------------------------
 
 /// Size, magic and version: all that can be checked before the file is read whole. `start`
@@ -361,47 +237,20 @@ void check_start(std::string_view start, std::uint64_t file_size, const std::str
     throw ModelFileError(path, "unknown model format version " + std::to_string(version));
 }
 
-/// Reads bytes [done, bytes.size()) of the open file; returns how many bytes it holds in all
-/// (fewer when the file shrank meanwhile). Throws on a read error.
-std::size_t read_into(int fd, std::string& bytes, std::size_t done, const std::string& path) {
-  while (done < bytes.size()) {
-    const ssize_t got = ::read(fd, bytes.data() + done, bytes.size() - done);
-    if (got < 0 && errno == EINTR) continue;
-    if (got < 0) throw ModelFileError(path, "cannot read: " + errno_text(errno));
-    if (got == 0) break;
-    done += static_cast<std::size_t>(got);
-  }
-  return done;
-}
-
-/// Closes a file descriptor on scope exit.
-class FdCloser {
- public:
-  explicit FdCloser(int fd) : fd_(fd) {}
-  ~FdCloser() { ::close(fd_); }
-  FdCloser(const FdCloser&) = delete;
-  FdCloser& operator=(const FdCloser&) = delete;
-
- private:
-  int fd_;
-};
-
 /// The whole file, read only once its first bytes look like a model: a large file of another
 /// kind is never loaded into memory.
 std::string read_model_bytes(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw ModelFileError(path, "cannot open: " + errno_text(errno));
-  const FdCloser closer(fd);
-  struct stat info {};
-  if (::fstat(fd, &info) != 0) throw ModelFileError(path, "cannot open: " + errno_text(errno));
-  if (!S_ISREG(info.st_mode)) throw ModelFileError(path, "cannot open: not a regular file");
-  const auto file_size = static_cast<std::uint64_t>(info.st_size);
-  std::string bytes(std::min<std::uint64_t>(file_size, kHeaderOffset), '\0');
-  bytes.resize(read_into(fd, bytes, 0, path));
-  check_start(bytes, bytes.size() < kHeaderOffset ? bytes.size() : file_size, path);  // shrank: too short
-  const std::size_t start = bytes.size();
-  bytes.resize(static_cast<std::size_t>(file_size));
-  bytes.resize(read_into(fd, bytes, start, path));
+  detail::InputFile file;
+  std::string problem;
+  if (!file.open(path, problem)) throw ModelFileError(path, problem);
+  std::string bytes(std::min<std::uint64_t>(file.size(), kHeaderOffset), '\0');
+  std::size_t done = 0;
+  if (!file.read_into(bytes, done, problem)) throw ModelFileError(path, problem);
+  bytes.resize(done);
+  check_start(bytes, bytes.size() < kHeaderOffset ? bytes.size() : file.size(), path);  // shrank: too short
+  bytes.resize(static_cast<std::size_t>(file.size()));
+  if (!file.read_into(bytes, done, problem)) throw ModelFileError(path, problem);
+  bytes.resize(done);
   return bytes;
 }
 
@@ -612,14 +461,15 @@ void save_model(const Model& model, const std::string& path) {
   model.config.validate();
   if (const std::string problem = find_inconsistency(model); !problem.empty())
     throw InputError("cannot save the model to " + path + ": " + problem);
-  write_atomically(path, encode_model(model));
+  detail::write_file_atomically(path, encode_model(model), "model file");
 }
 
-Model load_model(const std::string& path) {
-  const std::string bytes = read_model_bytes(path);
-  const std::uint64_t header_length = check_preamble(bytes, path);
-  check_crc(bytes, header_length, path);  // before the header is trusted (docs/model-format.md)
-  return decode_model(bytes, header_length, path);
+Model load_model(const std::string& path) { return load_model_from_memory(read_model_bytes(path), path); }
+
+Model load_model_from_memory(std::string_view bytes, const std::string& name) {
+  const std::uint64_t header_length = check_preamble(bytes, name);
+  check_crc(bytes, header_length, name);  // before the header is trusted (docs/model-format.md)
+  return decode_model(bytes, header_length, name);
 }
 
-}  // namespace ironbag::io
+}  // namespace ironbag

@@ -1,14 +1,13 @@
 #pragma once
-// Private helpers of the io module: whole-file reading/writing and byte-order aware loads and
-// stores of scalars (PCD binary data is little-endian, PLY may be either).
-#include <algorithm>
+// Private helpers of the io module: whole-file reading/writing and the scalar types of PCD
+// fields and PLY properties (loads and stores in either byte order: core/detail/bytes.hpp).
 #include <bit>
 #include <cstddef>
 #include <cstdint>
-#include <cstring>
 #include <string>
 #include <string_view>
-#include <type_traits>
+
+#include "ironbag/core/detail/bytes.hpp"
 
 namespace ironbag::io::detail {
 
@@ -31,27 +30,8 @@ inline bool is_real(ScalarType type) {
   return type.kind == ScalarKind::Float && (type.size == 4 || type.size == 8);
 }
 
-/// Loads a T stored in byte order `order` at `p` (no alignment needed; caller checked bounds).
-template <typename T>
-T load(const char* p, std::endian order) {
-  static_assert(std::is_trivially_copyable_v<T>);
-  char bytes[sizeof(T)];
-  std::memcpy(bytes, p, sizeof(T));
-  if (order != std::endian::native) std::reverse(bytes, bytes + sizeof(T));
-  T value;
-  std::memcpy(&value, bytes, sizeof(T));
-  return value;
-}
-
-/// Appends `value` to `out` in byte order `order`.
-template <typename T>
-void store(std::string& out, T value, std::endian order) {
-  static_assert(std::is_trivially_copyable_v<T>);
-  char bytes[sizeof(T)];
-  std::memcpy(bytes, &value, sizeof(T));
-  if (order != std::endian::native) std::reverse(bytes, bytes + sizeof(T));
-  out.append(bytes, sizeof(T));
-}
+using ironbag::detail::load;
+using ironbag::detail::store;
 
 /// Loads a coordinate of a real type (precondition: is_real(type)) as float.
 inline float load_real(const char* p, ScalarType type, std::endian order) {

@@ -1,0 +1,55 @@
+#include "ironbag/classify/model.hpp"
+
+#include <cmath>
+#include <set>
+#include <string>
+
+namespace ironbag {
+namespace {
+
+/// Chi-squared(K-1) needs K-1 >= 1 degrees of freedom (docs/method.md §8).
+constexpr Eigen::Index kMinWords = 2;
+
+std::string check_shapes(const Model& m) {
+  const auto classes = static_cast<int>(m.class_names.size());
+  const Eigen::Index input = m.whitening.mean.size(), whitened = m.whitening.transform.cols();
+  const Eigen::Index words = m.codebook.rows(), n = m.signatures.rows();
+  if (input != m.config.iron.dimension())
+    return "whitening input dimension " + std::to_string(input) + " differs from the IRON descriptor length " +
+           std::to_string(m.config.iron.dimension());
+  if (m.whitening.transform.rows() != input) return "whitening transform rows differ from the mean's length";
+  if (whitened < 1 || whitened > input) return "whitened dimension must be in [1, input dimension]";
+  if (words < kMinWords) return "the code book needs at least " + std::to_string(kMinWords) + " words";
+  if (m.codebook.cols() != whitened) return "code book columns differ from the whitened dimension";
+  if (n < 1 || m.signatures.cols() != words) return "signatures must be N >= 1 rows of one value per word";
+  if (static_cast<Eigen::Index>(m.labels.size()) != n) return "there must be one label per training signature";
+  for (const int label : m.labels)
+    if (label < 0 || label >= classes) return "label " + std::to_string(label) + " is not a class index";
+  if (static_cast<int>(m.gaussians.size()) != classes) return "there must be one gaussian per class";
+  for (const ClassGaussian& g : m.gaussians)
+    if (g.mean.size() != words || g.inverse_cov.rows() != words || g.inverse_cov.cols() != words)
+      return "every class gaussian must have a mean of one value per word and a words x words inverse";
+  return {};
+}
+
+std::string check_values(const Model& m) {
+  if (m.class_names.empty()) return "there must be at least one class";
+  std::set<std::string> unique;
+  for (const std::string& name : m.class_names)
+    if (name.empty() || !unique.insert(name).second) return "class names must be non-empty and distinct";
+  if (!std::isfinite(m.threshold) || m.threshold < 0.0) return "the threshold must be finite and >= 0";
+  bool finite = m.whitening.mean.allFinite() && m.whitening.transform.allFinite() && m.codebook.allFinite() &&
+                m.signatures.allFinite();
+  for (const ClassGaussian& g : m.gaussians) finite = finite && g.mean.allFinite() && g.inverse_cov.allFinite();
+  if (!finite) return "a matrix holds a NaN or an infinity";
+  return {};
+}
+
+}  // namespace
+
+std::string find_inconsistency(const Model& m) {
+  std::string problem = check_values(m);
+  return problem.empty() ? check_shapes(m) : problem;
+}
+
+}  // namespace ironbag

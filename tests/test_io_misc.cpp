@@ -15,6 +15,7 @@
 
 namespace {
 
+using ironbag::CameraIntrinsics;
 using ironbag::Cloud;
 using ironbag::ConfigError;
 using ironbag::FormatError;
@@ -158,6 +159,11 @@ TEST(DepthPng, WriteReadRoundTrip) {
   EXPECT_EQ(back.depth, image.depth);
 }
 
+/// The back-projection of a whole depth image (core/camera.hpp).
+Cloud back_projected(const DepthImage& image, const CameraIntrinsics& k = {}) {
+  return back_project(image.depth, image.width, image.height, k);
+}
+
 DepthImage two_pixel_image() {
   DepthImage image;
   image.width = 640;
@@ -169,7 +175,7 @@ DepthImage two_pixel_image() {
 }
 
 TEST(DepthPng, BackProjectionOfKnownPixelsByHand) {
-  const Cloud cloud = depth_to_cloud(two_pixel_image(), Intrinsics{});
+  const Cloud cloud = back_projected(two_pixel_image());
   ASSERT_EQ(cloud.size(), 2u);  // zeros are "no measurement"
   // X = (u - cx) z / fx, Y = (v - cy) z / fy with fx = fy = 525, cx = 319.5, cy = 239.5.
   EXPECT_FLOAT_EQ(cloud[0].x(), -319.5f / 525.0f);
@@ -188,12 +194,12 @@ TEST(DepthPng, ReadCloudUsesSidecarIntrinsicsWhenPresent) {
   ASSERT_EQ(plain.size(), 2u);
   EXPECT_FLOAT_EQ(plain[1].x(), 0.37904762f);
 
-  Intrinsics defaults;
+  CameraIntrinsics defaults;
   defaults.fx = 600.0;
   EXPECT_EQ(intrinsics_for(path, defaults).fx, 600.0);  // no sidecar: the defaults given
 
   write(dir, "frame.json", R"({"fx": 500, "cx": 320.5, "depth_scale_m": 0.0001})");
-  const Intrinsics k = intrinsics_for(path, defaults);
+  const CameraIntrinsics k = intrinsics_for(path, defaults);
   EXPECT_EQ(k.fx, 500.0);
   EXPECT_EQ(k.fy, 525.0);  // not in the sidecar: from `defaults`
   EXPECT_EQ(k.cx, 320.5);
@@ -293,7 +299,7 @@ TEST(DepthPng, ReadCloudGivesEachFrameItsOwnPointsWhateverCameBefore) {
   EXPECT_THROW(read_cloud(cut), FormatError);
   EXPECT_EQ(read_cloud(big), first);
   EXPECT_EQ(read_cloud(small), s);
-  EXPECT_EQ(read_cloud(big), depth_to_cloud(read_depth_png(big), Intrinsics{}));
+  EXPECT_EQ(read_cloud(big), back_projected(read_depth_png(big)));
 }
 
 TEST(DepthPng, InconsistentImagesAndIntrinsicsAreRejected) {
@@ -301,12 +307,12 @@ TEST(DepthPng, InconsistentImagesAndIntrinsicsAreRejected) {
   wrong.width = 4;
   wrong.height = 4;
   wrong.depth.assign(15, 1);
-  expect_contains(error_of<InputError>([&] { depth_to_cloud(wrong, Intrinsics{}); }), {"4 x 4", "15"});
+  expect_contains(error_of<InputError>([&] { back_projected(wrong); }), {"4 x 4", "15"});
   TempDir dir;
   EXPECT_THROW(write_depth_png((dir / "w.png").string(), wrong), InputError);
-  Intrinsics bad;
+  CameraIntrinsics bad;
   bad.fy = 0.0;
-  expect_contains(error_of<ConfigError>([&] { depth_to_cloud(two_pixel_image(), bad); }), {"fy"});
+  expect_contains(error_of<ConfigError>([&] { back_projected(two_pixel_image(), bad); }), {"fy"});
   const std::string unwritable = (dir / "no-such-dir" / "x.png").string();
   expect_contains(error_of<IoError>([&] { write_depth_png(unwritable, two_pixel_image()); }), {unwritable});
 }

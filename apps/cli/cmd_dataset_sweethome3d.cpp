@@ -67,8 +67,8 @@ void run(const Sh3dOptions& o) {
   d.classes = split_list(o.classes);
   d.unknown_classes = split_list(o.unknown_classes);
   if (!o.format.empty()) d.format = sim::scan_format_from_string(o.format);
-  if (o.resolution == "qvga") d.scan.sensor.intrinsics = sim::CameraIntrinsics::qvga();
-  else if (o.resolution == "vga") d.scan.sensor.intrinsics = sim::CameraIntrinsics::vga();
+  if (o.resolution == "qvga") d.scan.sensor.intrinsics = CameraIntrinsics::qvga();
+  else if (o.resolution == "vga") d.scan.sensor.intrinsics = CameraIntrinsics::vga();
   else if (!o.resolution.empty()) throw InputError("--resolution must be vga or qvga, not '" + o.resolution + "'");
   if (!o.capture.empty()) d.scan.views.capture = sim::capture_from_string(o.capture);
   if (o.frame_rate_hz > 0) d.scan.views.frame_rate_hz = o.frame_rate_hz;

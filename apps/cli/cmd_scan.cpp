@@ -42,7 +42,7 @@ void run(const ScanOptions& o) {
   job.source = o.mesh;
   job.views = o.views;
   job.format = sim::scan_format_from_string(o.format);
-  if (o.resolution == "qvga") job.config.sensor.intrinsics = sim::CameraIntrinsics::qvga();
+  if (o.resolution == "qvga") job.config.sensor.intrinsics = CameraIntrinsics::qvga();
   else if (o.resolution != "vga") throw InputError("--resolution must be vga or qvga, not '" + o.resolution + "'");
   job.config.views.capture = sim::capture_from_string(o.capture);
   job.config.views.frame_rate_hz = o.frame_rate_hz;

@@ -29,7 +29,7 @@ void add_train(CLI::App& app) {
     if (!opt->quiet)
       std::fprintf(stderr, "data set %s: %zu scans in %zu classes\n", opt->data.c_str(), dataset.scans.size(),
                    dataset.classes.size());
-    DatasetSource source(dataset);
+    io::DatasetSource source(dataset);
     TrainOptions options;
     options.threads = opt->threads;
     options.progress = progress_printer(opt->quiet);

@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
-#include <numeric>
 #include <sstream>
 
 #include "ironbag/core/error.hpp"
@@ -22,15 +21,6 @@ Config load_config(const std::string& path) {
   text << in.rdbuf();
   return config_from_json(text.str(), path);
 }
-
-DatasetSource::DatasetSource(const io::Dataset& dataset, std::vector<std::size_t> scans)
-    : dataset_(dataset), scans_(std::move(scans)) {}
-
-DatasetSource::DatasetSource(const io::Dataset& dataset) : dataset_(dataset), scans_(dataset.scans.size()) {
-  std::iota(scans_.begin(), scans_.end(), std::size_t{0});
-}
-
-Cloud DatasetSource::cloud(std::size_t i) const { return io::read_cloud(dataset_.scans[scans_[i]].path); }
 
 std::function<void(const TrainProgress&)> progress_printer(bool quiet) {
   if (quiet) return {};

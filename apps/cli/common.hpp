@@ -1,5 +1,5 @@
 #pragma once
-// Helpers shared by the subcommands: config files, data-set sources, progress lines.
+// Helpers shared by the subcommands: config files, progress lines, option parsing.
 #include <optional>
 #include <string>
 
@@ -13,21 +13,6 @@ namespace ironbag::cli {
 
 /// The paper's defaults, overridden by the JSON file at `path` when it is not empty.
 Config load_config(const std::string& path);
-
-/// Training clouds read from disk on demand (thread-safe).
-class DatasetSource : public TrainingSource {
- public:
-  DatasetSource(const io::Dataset& dataset, std::vector<std::size_t> scans);
-  explicit DatasetSource(const io::Dataset& dataset);
-  std::size_t size() const override { return scans_.size(); }
-  int label(std::size_t i) const override { return dataset_.scans[scans_[i]].class_index; }
-  Cloud cloud(std::size_t i) const override;
-  std::string name(std::size_t i) const override { return dataset_.scans[scans_[i]].path; }
-
- private:
-  const io::Dataset& dataset_;
-  std::vector<std::size_t> scans_;
-};
 
 /// Prints training progress lines to stderr ("descriptors: 512/2100 clouds" ...).
 std::function<void(const TrainProgress&)> progress_printer(bool quiet);

@@ -27,20 +27,6 @@ constexpr std::size_t kChunk = 256;
 /// Scans per parallel block (one Classifier each: its construction is cheap next to this).
 constexpr std::size_t kBlock = 16;
 
-/// Training clouds read from disk on demand (read_cloud is thread-safe).
-class ScanListSource : public TrainingSource {
- public:
-  ScanListSource(const io::Dataset& dataset, const std::vector<std::size_t>& scans) : dataset_(dataset), scans_(scans) {}
-  std::size_t size() const override { return scans_.size(); }
-  int label(std::size_t i) const override { return dataset_.scans[scans_[i]].class_index; }
-  Cloud cloud(std::size_t i) const override { return io::read_cloud(dataset_.scans[scans_[i]].path); }
-  std::string name(std::size_t i) const override { return dataset_.scans[scans_[i]].path; }
-
- private:
-  const io::Dataset& dataset_;
-  const std::vector<std::size_t>& scans_;
-};
-
 struct TestItem {
   const std::string* path;
   int true_row;
@@ -219,7 +205,7 @@ RoundResult run_round(const io::Dataset& known, const io::Dataset* unknown, cons
     train_options.progress = [&](const TrainProgress& p) {
       progress({round, options.rounds, EvalPhase::Training, p, 0, 0});
     };
-  const Model model = train(ScanListSource(known, split.train), known.classes, config, train_options, &r.training);
+  const Model model = train(io::DatasetSource(known, split.train), known.classes, config, train_options, &r.training);
   const std::vector<TestItem> items = test_items(known, split, unknown);
   const bool reject = unknown != nullptr;
   const auto t0 = Clock::now();

@@ -1,9 +1,15 @@
 #pragma once
-// Reading and writing point clouds. Every reader throws IoError/FormatError naming the file and
-// the problem; none prints. Non-finite points are skipped by the readers.
+// Reading and writing point clouds and depth images. Every reader throws IoError/FormatError
+// naming the file and the problem; none prints. read_cloud keeps the finite points; read_frame
+// keeps every point in the file's order, as an organized frame needs.
 #include <array>
+#include <cstdint>
+#include <optional>
 #include <string>
+#include <string_view>
+#include <vector>
 
+#include "ironbag/core/camera.hpp"
 #include "ironbag/core/types.hpp"
 
 namespace ironbag::io {
@@ -27,13 +33,6 @@ void write_ply(const std::string& path, const Cloud& cloud, PlyEncoding encoding
 Cloud read_xyz(const std::string& path);
 void write_xyz(const std::string& path, const Cloud& cloud);
 
-/// Pinhole intrinsics of a depth camera (pixels). Defaults: the PrimeSense values of
-/// ../shared/docs/sensor.md.
-struct Intrinsics {
-  double fx = 525.0, fy = 525.0, cx = 319.5, cy = 239.5;
-  double depth_scale_m = 0.001;  ///< metres per depth unit (PNG holds millimetres)
-};
-
 /// A 16-bit depth image, row-major, 0 = no measurement.
 struct DepthImage {
   int width = 0, height = 0;
@@ -44,20 +43,50 @@ DepthImage read_depth_png(const std::string& path);
 /// The same into `image`, reusing its storage: reading frames of one size into one image
 /// allocates nothing after the first. On error `image` holds no valid frame.
 void read_depth_png(const std::string& path, DepthImage& image);
+/// The same from a PNG file's bytes held in memory (`name` stands for the file in messages).
+void decode_depth_png(std::string_view bytes, const std::string& name, DepthImage& image);
 void write_depth_png(const std::string& path, const DepthImage& image);
 
-/// Back-projects every valid pixel: X = (u - cx) z / fx, Y = (v - cy) z / fy, Z = z.
-Cloud depth_to_cloud(const DepthImage& image, const Intrinsics& intrinsics);
+/// The intrinsics for `png_path`: `defaults` overridden by the JSON sidecar `<png_path minus
+/// .png>.json` (keys fx fy cx cy depth_scale_m, any subset) when it exists.
+CameraIntrinsics intrinsics_for(const std::string& png_path, const CameraIntrinsics& defaults = {});
+/// The same from a sidecar's text (`name` stands for the sidecar in messages).
+CameraIntrinsics parse_intrinsics(std::string_view json_text, const CameraIntrinsics& defaults,
+                                  const std::string& name);
 
-/// Intrinsics for `png_path`: those in the JSON sidecar `<png_path minus .png>.json` (keys fx fy
-/// cx cy depth_scale_m, any subset) when it exists, else `defaults`.
-Intrinsics intrinsics_for(const std::string& png_path, const Intrinsics& defaults = {});
-
-/// Reads any supported file by its extension (.pcd .ply .xyz .txt .png). PNG uses
-/// intrinsics_for(path, png_defaults). Throws FormatError for an unknown extension.
-Cloud read_cloud(const std::string& path, const Intrinsics& png_defaults = {});
-
+/// The formats the readers know, chosen by extension (.pcd .ply .xyz .txt .png, any case).
+enum class CloudFormat { Pcd, Ply, Xyz, DepthPng };
+/// The format of `path` by its extension; empty when no reader knows it.
+std::optional<CloudFormat> format_of(const std::string& path);
 /// True when read_cloud knows the extension of `path`.
 bool is_cloud_file(const std::string& path);
+
+/// Reads any supported file by its extension; only the finite points are kept. A depth PNG is
+/// back-projected with intrinsics_for(path, png_defaults). Throws FormatError for an unknown
+/// extension or a malformed file, IoError when it cannot be read.
+Cloud read_cloud(const std::string& path, const CameraIntrinsics& png_defaults = {});
+
+/// A cloud as its file holds it: every point in the file's order, non-finite ones included. An
+/// organized cloud (a PCD with HEIGHT > 1, a depth image) has one point per pixel, row-major,
+/// NaN where there is no measurement; others have height 1.
+struct Frame {
+  Cloud points;
+  int width = 0, height = 0;
+  bool organized() const { return height > 1; }
+  /// Sets width x height (must equal points.size()); throws FormatError naming `name` when the
+  /// size does not fit an int.
+  void set_size(std::uint64_t w, std::uint64_t h, const std::string& name);
+};
+
+/// Reads a file whole, keeping every point in order (see Frame).
+Frame read_frame(const std::string& path, const CameraIntrinsics& png_defaults = {});
+
+/// The readers on a file's bytes held in memory, without touching the file system: `name`
+/// stands for the file in messages, and a depth PNG uses `png_intrinsics` (no sidecar is read).
+/// decode_cloud keeps the finite points, decode_frame all of them (as read_cloud, read_frame).
+Cloud decode_cloud(std::string_view bytes, CloudFormat format, const std::string& name,
+                   const CameraIntrinsics& png_intrinsics = {});
+Frame decode_frame(std::string_view bytes, CloudFormat format, const std::string& name,
+                   const CameraIntrinsics& png_intrinsics = {});
 
 }  // namespace ironbag::io

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <map>
+#include <numeric>
 
 #include "ironbag/core/error.hpp"
 #include "ironbag/io/cloud_io.hpp"
@@ -95,5 +96,14 @@ Dataset list_dataset(const std::string& root) {
   for (Found& f : found) dataset.scans.push_back({std::move(f.path), class_index.at(f.class_name), std::move(f.object)});
   return dataset;
 }
+
+DatasetSource::DatasetSource(const Dataset& dataset) : dataset_(dataset), scans_(dataset.scans.size()) {
+  std::iota(scans_.begin(), scans_.end(), std::size_t{0});
+}
+
+DatasetSource::DatasetSource(const Dataset& dataset, std::vector<std::size_t> scans)
+    : dataset_(dataset), scans_(std::move(scans)) {}
+
+Cloud DatasetSource::cloud(std::size_t i) const { return read_cloud(dataset_.scans[scans_[i]].path); }
 
 }  // namespace ironbag::io

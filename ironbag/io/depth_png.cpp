@@ -1,5 +1,5 @@
 // Depth images as 16-bit greyscale PNG holding millimetres (../shared/docs/sensor.md, the
-// TUM RGB-D convention), their JSON intrinsics sidecar, and pinhole back-projection.
+// TUM RGB-D convention) and their JSON intrinsics sidecar (back-projection: core/camera.hpp).
 //
 // libpng reports errors by longjmp. Every function that calls setjmp below keeps only trivial
 // locals and is reached from C++ code that owns all buffers, so a jump skips no destructor.
@@ -137,15 +137,15 @@ void check_image(const DepthImage& image) {
 
 struct IntrinsicsKey {
   const char* name;
-  double Intrinsics::*field;
+  double CameraIntrinsics::*field;
   bool positive;  ///< must be > 0 (focal lengths, scale); centres may be anything finite
 };
 constexpr IntrinsicsKey kIntrinsicsKeys[] = {
-    {"fx", &Intrinsics::fx, true},
-    {"fy", &Intrinsics::fy, true},
-    {"cx", &Intrinsics::cx, false},
-    {"cy", &Intrinsics::cy, false},
-    {"depth_scale_m", &Intrinsics::depth_scale_m, true},
+    {"fx", &CameraIntrinsics::fx, true},
+    {"fy", &CameraIntrinsics::fy, true},
+    {"cx", &CameraIntrinsics::cx, false},
+    {"cy", &CameraIntrinsics::cy, false},
+    {"depth_scale_m", &CameraIntrinsics::depth_scale_m, true},
 };
 
 const IntrinsicsKey* find_key(const std::string& name) {
@@ -154,19 +154,13 @@ const IntrinsicsKey* find_key(const std::string& name) {
   return nullptr;
 }
 
-nlohmann::json parse_sidecar(const std::string& sidecar) {
-  const std::string text = detail::read_whole_file(sidecar);
-  try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw FormatError(sidecar, std::string("invalid JSON: ") + e.what());
-  }
-}
-
 }  // namespace
 
 void read_depth_png(const std::string& path, DepthImage& image) {
-  const std::string file = detail::read_whole_file(path);
+  decode_depth_png(detail::read_whole_file(path), path, image);
+}
+
+void decode_depth_png(std::string_view file, const std::string& path, DepthImage& image) {
   if (file.empty()) throw FormatError(path, "empty file");
   const auto* bytes = reinterpret_cast<const unsigned char*>(file.data());
   if (file.size() < kSignatureBytes || png_sig_cmp(bytes, 0, kSignatureBytes) != 0)
@@ -245,61 +239,30 @@ void write_depth_png(const std::string& path, const DepthImage& image) {
   if (std::fclose(file.release()) != 0) throw IoError(path, "write error: " + std::string(std::strerror(errno)));
 }
 
-Cloud depth_to_cloud(const DepthImage& image, const Intrinsics& intrinsics) {
-  check_image(image);
-  for (const IntrinsicsKey& key : kIntrinsicsKeys) {
-    const double value = intrinsics.*key.field;
-    if (!std::isfinite(value) || (key.positive && value <= 0.0))
-      throw ConfigError(std::string("Intrinsics.") + key.name + " = " + std::to_string(value) +
-                        (key.positive ? " must be finite and > 0" : " must be finite"));
-  }
-  // A depth image is mostly zeros (no measurement) around the object: they are counted in one
-  // vectorised pass, and skipped four at a time with one 8-byte test. X and Y take a factor per
-  // column and per row, (u - cx) / fx and (v - cy) / fy, instead of two divisions per point.
-  const auto measured = static_cast<std::size_t>(
-      std::count_if(image.depth.begin(), image.depth.end(), [](std::uint16_t d) { return d != 0; }));
-  constexpr int kRun = 4;
-  static_assert(sizeof(std::uint64_t) == kRun * sizeof(std::uint16_t));
-  auto zero_run = [&](std::size_t i) {
-    std::uint64_t word = 0;
-    std::memcpy(&word, image.depth.data() + i, sizeof word);
-    return word == 0;
-  };
-  std::vector<double> column_factor(static_cast<std::size_t>(image.width));
-  for (int u = 0; u < image.width; ++u) column_factor[static_cast<std::size_t>(u)] = (u - intrinsics.cx) / intrinsics.fx;
-  Cloud cloud;
-  cloud.reserve(measured);
-  for (int v = 0; v < image.height; ++v) {
-    const std::size_t row = static_cast<std::size_t>(v) * image.width;
-    const double row_factor = (v - intrinsics.cy) / intrinsics.fy;
-    for (int u = 0; u < image.width;) {
-      if (u + kRun <= image.width && zero_run(row + u)) { u += kRun; continue; }
-      const std::uint16_t raw = image.depth[row + u];
-      if (raw != 0) {  // 0: no measurement
-        const double z = raw * intrinsics.depth_scale_m;
-        cloud.emplace_back(static_cast<float>(column_factor[static_cast<std::size_t>(u)] * z),
-                           static_cast<float>(row_factor * z), static_cast<float>(z));
-      }
-      ++u;
-    }
-  }
-  return cloud;
-}
-
-Intrinsics intrinsics_for(const std::string& png_path, const Intrinsics& defaults) {
+CameraIntrinsics intrinsics_for(const std::string& png_path, const CameraIntrinsics& defaults) {
   const std::string sidecar = std::filesystem::path(png_path).replace_extension(".json").string();
   std::error_code ec;
   const bool found = std::filesystem::exists(sidecar, ec);
   if (ec) throw IoError(sidecar, "cannot check for the intrinsics sidecar: " + ec.message());
   if (!found) return defaults;
-  const nlohmann::json json = parse_sidecar(sidecar);
+  return parse_intrinsics(detail::read_whole_file(sidecar), defaults, sidecar);
+}
+
+CameraIntrinsics parse_intrinsics(std::string_view text, const CameraIntrinsics& defaults, const std::string& sidecar) {
+  nlohmann::json json;
+  try {
+    json = nlohmann::json::parse(text.begin(), text.end());
+  } catch (const nlohmann::json::exception& e) {
+    throw FormatError(sidecar, std::string("invalid JSON: ") + e.what());
+  }
   if (!json.is_object()) throw FormatError(sidecar, "intrinsics sidecar must be a JSON object");
-  Intrinsics intrinsics = defaults;
+  CameraIntrinsics intrinsics = defaults;
   for (const auto& [name, value] : json.items()) {
     const IntrinsicsKey* key = find_key(name);
     if (!key) throw FormatError(sidecar, "unknown key '" + name + "' (expected fx fy cx cy depth_scale_m)");
     if (!value.is_number()) throw FormatError(sidecar, "key '" + name + "' must be a number");
     const double number = value.get<double>();
+    if (!std::isfinite(number)) throw FormatError(sidecar, "key '" + name + "' must be finite");
     if (key->positive && !(number > 0.0)) throw FormatError(sidecar, "key '" + name + "' must be > 0");
     intrinsics.*key->field = number;
   }

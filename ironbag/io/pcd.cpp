@@ -10,6 +10,7 @@
 #include "ironbag/core/error.hpp"
 #include "ironbag/io/cloud_io.hpp"
 #include "ironbag/io/detail/bytes.hpp"
+#include "ironbag/io/detail/decode.hpp"
 #include "ironbag/io/detail/lzf.hpp"
 #include "ironbag/io/detail/pcd_header.hpp"
 #include "ironbag/io/detail/text.hpp"
@@ -28,6 +29,9 @@ constexpr std::size_t kXyzBytes = 3 * sizeof(float);  ///< one written point
 constexpr std::size_t kMinAsciiValueBytes = 2;
 
 bool finite(const Point& p) { return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z()); }
+
+/// What a reader keeps of the points: the finite ones, or all of them in the file's order.
+bool keep(const Point& p, bool all) { return all || finite(p); }
 
 std::string truncated(std::uint64_t got, const PcdHeader& header, const std::string& what) {
   return "truncated: " + what + " holds " + std::to_string(got) + " of the " +
@@ -50,7 +54,7 @@ bool parse_coordinate(std::string_view token, std::size_t size, float& value) {
   return true;
 }
 
-Cloud read_ascii(std::string_view file, const PcdHeader& header, const std::string& path) {
+Cloud read_ascii(std::string_view file, const PcdHeader& header, const std::string& path, bool all) {
   const std::array<std::size_t, 3> slots = ascii_slots(header);
   const std::size_t remaining = file.size() - header.data_offset;
   Cloud cloud;
@@ -73,7 +77,7 @@ Cloud read_ascii(std::string_view file, const PcdHeader& header, const std::stri
       if (!parse_coordinate(tokens[slots[axis]], header.fields[header.xyz[axis]].type.size, p[axis]))
         throw FormatError(path, "line " + line_number() + ": bad number '" + std::string(tokens[slots[axis]]) + "'");
     ++read;
-    if (finite(p)) cloud.push_back(p);
+    if (keep(p, all)) cloud.push_back(p);
   }
   if (read < header.points) throw FormatError(path, truncated(read, header, "ascii data"));
   while (lines.next(line))
@@ -84,7 +88,7 @@ Cloud read_ascii(std::string_view file, const PcdHeader& header, const std::stri
 
 /// Reads the points of binary data whose field f of point i sits at field_base[f] + i*stride[f].
 Cloud read_strided(std::string_view data, const PcdHeader& header, const std::array<std::size_t, 3>& base,
-                   const std::array<std::size_t, 3>& stride) {
+                   const std::array<std::size_t, 3>& stride, bool all) {
   Cloud cloud;
   cloud.reserve(header.points);
   for (std::size_t i = 0; i < header.points; ++i) {
@@ -93,7 +97,7 @@ Cloud read_strided(std::string_view data, const PcdHeader& header, const std::ar
       const detail::ScalarType type = header.fields[header.xyz[axis]].type;
       p[axis] = detail::load_real(data.data() + base[axis] + i * stride[axis], type, kPcdByteOrder);
     }
-    if (finite(p)) cloud.push_back(p);
+    if (keep(p, all)) cloud.push_back(p);
   }
   return cloud;
 }
@@ -107,17 +111,17 @@ std::array<std::size_t, 3> field_offsets(const PcdHeader& header) {
   return offsets;
 }
 
-Cloud read_binary(std::string_view file, const PcdHeader& header, const std::string& path) {
+Cloud read_binary(std::string_view file, const PcdHeader& header, const std::string& path, bool all) {
   const std::string_view data = file.substr(header.data_offset);
   const std::uint64_t available = data.size() / header.point_bytes;
   if (available < header.points)
     throw FormatError(path, truncated(available, header, "binary data") + " (" + std::to_string(data.size()) +
                                 " bytes, " + std::to_string(header.point_bytes) + " per point)");
   const std::size_t step = header.point_bytes;
-  return read_strided(data, header, field_offsets(header), {step, step, step});
+  return read_strided(data, header, field_offsets(header), {step, step, step}, all);
 }
 
-Cloud read_compressed(std::string_view file, const PcdHeader& header, const std::string& path) {
+Cloud read_compressed(std::string_view file, const PcdHeader& header, const std::string& path, bool all) {
   const std::string_view data = file.substr(header.data_offset);
   if (data.size() < kCompressedPrefixBytes)
     throw FormatError(path, "truncated: binary_compressed data has no size prefix (" + std::to_string(data.size()) +
@@ -140,7 +144,7 @@ Cloud read_compressed(std::string_view file, const PcdHeader& header, const std:
     base[axis] *= header.points;
     stride[axis] = header.fields[header.xyz[axis]].type.size;
   }
-  return read_strided(*plain, header, base, stride);
+  return read_strided(*plain, header, base, stride, all);
 }
 
 std::string pcd_header_text(std::size_t points, PcdEncoding encoding) {
@@ -185,16 +189,22 @@ void append_compressed(std::string& out, const Cloud& cloud, const std::string& 
 
 }  // namespace
 
-Cloud read_pcd(const std::string& path) {
-  const std::string file = detail::read_whole_file(path);
-  if (file.empty()) throw FormatError(path, "empty file");
-  const PcdHeader header = detail::parse_pcd_header(file, path);
+Cloud read_pcd(const std::string& path) { return detail::decode_pcd(detail::read_whole_file(path), path, false).points; }
+
+Frame detail::decode_pcd(std::string_view file, const std::string& name, bool all) {
+  if (file.empty()) throw FormatError(name, "empty file");
+  const PcdHeader header = detail::parse_pcd_header(file, name);
+  Frame frame;
   switch (header.data) {
-    case PcdData::Ascii: return read_ascii(file, header, path);
-    case PcdData::Binary: return read_binary(file, header, path);
-    case PcdData::BinaryCompressed: return read_compressed(file, header, path);
+    case PcdData::Ascii: frame.points = read_ascii(file, header, name, all); break;
+    case PcdData::Binary: frame.points = read_binary(file, header, name, all); break;
+    case PcdData::BinaryCompressed: frame.points = read_compressed(file, header, name, all); break;
   }
-  throw FormatError(path, "unknown DATA encoding");
+  // Every point kept: the header's WIDTH x HEIGHT (the header check makes it POINTS, and the
+  // data holds them all).
+  if (all) frame.set_size(header.width, header.height, name);
+  else frame.set_size(frame.points.size(), 1, name);
+  return frame;
 }
 
 void write_pcd(const std::string& path, const Cloud& cloud, PcdEncoding encoding) {

@@ -8,6 +8,7 @@
 #include "ironbag/core/error.hpp"
 #include "ironbag/io/cloud_io.hpp"
 #include "ironbag/io/detail/bytes.hpp"
+#include "ironbag/io/detail/decode.hpp"
 #include "ironbag/io/detail/ply_header.hpp"
 #include "ironbag/io/detail/text.hpp"
 
@@ -42,8 +43,8 @@ std::string truncated(const PlyElement& element, std::uint64_t done) {
 
 class BinaryReader {
  public:
-  BinaryReader(std::string_view data, std::endian order, const std::string& path)
-      : data_(data), order_(order), path_(path) {}
+  BinaryReader(std::string_view data, std::endian order, const std::string& path, bool all)
+      : data_(data), order_(order), path_(path), all_(all) {}
 
   Cloud read(const PlyHeader& header) {
     Cloud cloud;
@@ -101,7 +102,7 @@ class BinaryReader {
         if (axes[k] < 0) skip_property(property, element, i);
         else p[axes[k]] = detail::load_real(take(property.type.size, element, i), property.type, order_);
       }
-      if (finite(p)) cloud.push_back(p);
+      if (all_ || finite(p)) cloud.push_back(p);
     }
   }
 
@@ -109,14 +110,15 @@ class BinaryReader {
   std::size_t pos_ = 0;
   std::endian order_;
   const std::string& path_;
+  bool all_;  ///< keep every vertex, non-finite ones too
 };
 
 // ---- ascii: one element entry per line ----------------------------------------------------------
 
 class AsciiReader {
  public:
-  AsciiReader(std::string_view file, const PlyHeader& header, const std::string& path)
-      : lines_(file, header.data_offset), first_line_(header.data_line), path_(path) {}
+  AsciiReader(std::string_view file, const PlyHeader& header, const std::string& path, bool all)
+      : lines_(file, header.data_offset), first_line_(header.data_line), path_(path), all_(all) {}
 
   Cloud read(const PlyHeader& header) {
     Cloud cloud;
@@ -129,7 +131,7 @@ class AsciiReader {
         if (!next_entry()) throw FormatError(path_, truncated(element, i));
         Point p;
         read_entry(element, is_vertex ? vertex : none, p);
-        if (is_vertex && finite(p)) cloud.push_back(p);
+        if (is_vertex && (all_ || finite(p))) cloud.push_back(p);
       }
     }
     std::string_view line;
@@ -192,6 +194,7 @@ class AsciiReader {
   detail::LineReader lines_;
   std::size_t first_line_;
   const std::string& path_;
+  bool all_;  ///< keep every vertex, non-finite ones too
   std::vector<std::string_view> tokens_;
 };
 
@@ -207,17 +210,22 @@ std::string ply_header_text(std::size_t points, PlyEncoding encoding) {
 
 }  // namespace
 
-Cloud read_ply(const std::string& path) {
-  const std::string file = detail::read_whole_file(path);
-  if (file.empty()) throw FormatError(path, "empty file");
-  const PlyHeader header = detail::parse_ply_header(file, path);
-  const std::string_view data = std::string_view(file).substr(header.data_offset);
+Cloud read_ply(const std::string& path) { return detail::decode_ply(detail::read_whole_file(path), path, false).points; }
+
+Frame detail::decode_ply(std::string_view file, const std::string& name, bool all) {
+  if (file.empty()) throw FormatError(name, "empty file");
+  const PlyHeader header = detail::parse_ply_header(file, name);
+  const std::string_view data = file.substr(header.data_offset);
+  Frame frame;
   switch (header.format) {
-    case PlyFormat::Ascii: return AsciiReader(file, header, path).read(header);
-    case PlyFormat::BinaryLittleEndian: return BinaryReader(data, std::endian::little, path).read(header);
-    case PlyFormat::BinaryBigEndian: return BinaryReader(data, std::endian::big, path).read(header);
+    case PlyFormat::Ascii: frame.points = AsciiReader(file, header, name, all).read(header); break;
+    case PlyFormat::BinaryLittleEndian:
+      frame.points = BinaryReader(data, std::endian::little, name, all).read(header);
+      break;
+    case PlyFormat::BinaryBigEndian: frame.points = BinaryReader(data, std::endian::big, name, all).read(header); break;
   }
-  throw FormatError(path, "unknown PLY format");
+  frame.set_size(frame.points.size(), 1, name);
+  return frame;
 }
 
 void write_ply(const std::string& path, const Cloud& cloud, PlyEncoding encoding) {

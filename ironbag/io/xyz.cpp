@@ -6,6 +6,7 @@
 #include "ironbag/core/error.hpp"
 #include "ironbag/io/cloud_io.hpp"
 #include "ironbag/io/detail/bytes.hpp"
+#include "ironbag/io/detail/decode.hpp"
 #include "ironbag/io/detail/text.hpp"
 
 namespace ironbag::io {
@@ -27,9 +28,10 @@ std::string_view strip_comment(std::string_view line) {
 
 }  // namespace
 
-Cloud read_xyz(const std::string& path) {
-  const std::string file = detail::read_whole_file(path);
-  if (file.empty()) throw FormatError(path, "empty file");
+Cloud read_xyz(const std::string& path) { return detail::decode_xyz(detail::read_whole_file(path), path, false).points; }
+
+Frame detail::decode_xyz(std::string_view file, const std::string& name, bool all) {
+  if (file.empty()) throw FormatError(name, "empty file");
   Cloud cloud;
   cloud.reserve(file.size() / kMinPointBytes + 1);
   detail::LineReader lines(file);
@@ -40,14 +42,17 @@ Cloud read_xyz(const std::string& path) {
     if (tokens.empty()) continue;
     const auto where = [&] { return "line " + std::to_string(lines.line_number()) + ": "; };
     if (tokens.size() < kCoordinates)
-      throw FormatError(path, where() + "expected x y z, found " + std::to_string(tokens.size()) + " values");
+      throw FormatError(name, where() + "expected x y z, found " + std::to_string(tokens.size()) + " values");
     Point p;
     for (std::size_t axis = 0; axis < kCoordinates; ++axis)
       if (!detail::parse_number(tokens[axis], p[axis]))
-        throw FormatError(path, where() + "bad number '" + std::string(tokens[axis]) + "'");
-    if (finite(p)) cloud.push_back(p);
+        throw FormatError(name, where() + "bad number '" + std::string(tokens[axis]) + "'");
+    if (all || finite(p)) cloud.push_back(p);
   }
-  return cloud;
+  Frame frame;
+  frame.points = std::move(cloud);
+  frame.set_size(frame.points.size(), 1, name);
+  return frame;
 }
 
 void write_xyz(const std::string& path, const Cloud& cloud) {

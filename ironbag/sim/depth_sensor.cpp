@@ -25,6 +25,7 @@ void SensorConfig::validate() const {
   const auto& k = intrinsics;
   require(k.width > 0 && k.height > 0, "intrinsics width/height");
   require(k.fx > 0 && k.fy > 0, "intrinsics fx/fy");
+  k.validate();  // finite values and a positive depth unit
   require(min_range_m > 0 && max_range_m > min_range_m, "min_range_m/max_range_m");
   require(noise.axial_a_m >= 0 && noise.axial_b_per_m >= 0 && noise.axial_angle_c_m >= 0, "noise.axial_*");
   require(noise.quantisation_k_per_m > 0, "noise.quantisation_k_per_m");

@@ -9,17 +9,9 @@
 
 #include <Eigen/Geometry>
 
-namespace ironbag::sim {
+#include "ironbag/core/camera.hpp"
 
-/// Pinhole geometry of the depth image (sensor.md "Geometry").
-struct CameraIntrinsics {
-  int width = 640, height = 480;
-  double fx = 525.0, fy = 525.0, cx = 319.5, cy = 239.5;
-  /// The sensor's VGA mode (the default values).
-  static CameraIntrinsics vga() { return {}; }
-  /// The sensor's QVGA mode: half the resolution, same field of view.
-  static CameraIntrinsics qvga() { return {320, 240, 262.5, 262.5, 159.5, 119.5}; }
-};
+namespace ironbag::sim {
 
 /// Noise terms of sensor.md "Noise". All on by default; each can be switched off.
 struct NoiseConfig {
@@ -46,7 +38,7 @@ struct NoiseConfig {
 
 /// The whole sensor model.
 struct SensorConfig {
-  CameraIntrinsics intrinsics;
+  CameraIntrinsics intrinsics;  ///< pinhole geometry (sensor.md "Geometry"); ironbag/core/camera.hpp
   double min_range_m = 0.5;  ///< working range (sensor.md: 0.5-0.8 m to 3.5-4.5 m)
   double max_range_m = 4.5;
   NoiseConfig noise;

@@ -170,7 +170,7 @@ Scan scan_view(const Scene& scene, const View& view, const ScanConfig& config, s
   check_region(config);  // the sensor is checked by render, as the walk by walk_view
   const DepthFrame frame = render(scene, view.pose, config.sensor, hash_combine(seed, kRenderStream));
   std::vector<std::uint32_t> pixels;
-  const Cloud cloud = frame_to_cloud(frame, config.sensor.intrinsics, &pixels);
+  const Cloud cloud = back_project(frame.depth, frame.width, frame.height, config.sensor.intrinsics, &pixels);
   std::optional<Eigen::Vector3d> up;
   if (config.gravity_prior) up = view.pose.linear().transpose() * Eigen::Vector3d::UnitZ();
   FloorRemoval floor = find_floor(cloud, config.floor, &config.sensor, up, hash_combine(seed, kFloorStream));

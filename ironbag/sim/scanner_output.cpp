@@ -11,7 +11,6 @@
 
 namespace ironbag::sim {
 namespace {
-constexpr double kDepthScaleM = 0.001;  // PNG depth unit: millimetres (sensor.md "Geometry")
 constexpr int kJsonIndent = 1;
 
 std::uintmax_t file_size(const std::string& path) {
@@ -29,7 +28,7 @@ void write_text(const std::string& path, const std::string& text) {
 io::DepthImage to_depth_image(const Scan& scan, const CameraIntrinsics& k) {
   io::DepthImage image{k.width, k.height, std::vector<std::uint16_t>(static_cast<std::size_t>(k.width) * k.height, 0)};
   for (std::size_t i = 0; i < scan.points.size(); ++i) {
-    const double mm = std::round(scan.points[i].z() / kDepthScaleM);
+    const double mm = std::round(scan.points[i].z() / k.depth_scale_m);
     image.depth[scan.pixels[i]] = static_cast<std::uint16_t>(std::clamp(mm, 1.0, 65535.0));
   }
   return image;
@@ -100,7 +99,7 @@ std::uintmax_t write_scan(const std::string& stem, const Scan& scan, const Camer
     return file_size(path);
   }
   io::write_depth_png(path, to_depth_image(scan, k));
-  const nlohmann::json sidecar = {{"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}, {"depth_scale_m", kDepthScaleM}};
+  const nlohmann::json sidecar = {{"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}, {"depth_scale_m", k.depth_scale_m}};
   write_text(stem + ".json", sidecar.dump());
   return file_size(path) + file_size(stem + ".json");
 }

@@ -226,18 +226,4 @@ DepthFrame render(const Scene& scene, const Pose& pose, const SensorConfig& s, s
   return frame;
 }
 
-Cloud frame_to_cloud(const DepthFrame& frame, const CameraIntrinsics& k, std::vector<std::uint32_t>* pixels) {
-  Cloud cloud;
-  if (pixels != nullptr) pixels->clear();
-  for (int v = 0; v < frame.height; ++v)
-    for (int u = 0; u < frame.width; ++u) {
-      const std::size_t i = static_cast<std::size_t>(v) * frame.width + u;
-      const float z = frame.depth[i];
-      if (z <= 0.0F) continue;
-      cloud.emplace_back(static_cast<float>((u - k.cx) / k.fx * z), static_cast<float>((v - k.cy) / k.fy * z), z);
-      if (pixels != nullptr) pixels->push_back(static_cast<std::uint32_t>(i));
-    }
-  return cloud;
-}
-
 }  // namespace ironbag::sim

@@ -32,9 +32,4 @@ struct DepthFrame {
 /// with the noise on). Throws ConfigError for an invalid sensor config.
 DepthFrame render(const Scene& scene, const Pose& pose, const SensorConfig& sensor, std::uint64_t seed);
 
-/// Back-projects every pixel with depth: X = (u - cx) z / fx, Y = (v - cy) z / fy, Z = z, in
-/// the camera frame. `pixels` (optional) receives the row-major pixel index of every point.
-Cloud frame_to_cloud(const DepthFrame& frame, const CameraIntrinsics& intrinsics,
-                     std::vector<std::uint32_t>* pixels = nullptr);
-
 }  // namespace ironbag::sim

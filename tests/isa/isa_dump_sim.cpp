@@ -46,7 +46,7 @@ int main() {
       std::printf("%zu %a %d\n", i, static_cast<double>(frame.depth[i]), static_cast<int>(frame.source[i]));
     }
     std::printf("frame %d x %d: %zu pixels with depth\n", frame.width, frame.height, lit);
-    const Cloud cloud = frame_to_cloud(frame, sensor.intrinsics);
+    const Cloud cloud = back_project(frame.depth, frame.width, frame.height, sensor.intrinsics);
     const Eigen::Vector3d up = pose.linear().transpose() * Eigen::Vector3d::UnitZ();
     for (const SensorConfig* noise : std::initializer_list<const SensorConfig*>{&sensor, nullptr}) {
       const FloorRemoval floor = find_floor(cloud, FloorRemovalConfig{}, noise, up, seed);

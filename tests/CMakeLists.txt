@@ -35,7 +35,8 @@ file(GLOB_RECURSE IRONBAG_STAGE_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/ironbag/iron/*.cpp ${PROJECT_SOURCE_DIR}/ironbag/bag/*.cpp)
 foreach(variant IN ITEMS baseline avx2)
   add_library(ironbag_${variant} STATIC ${IRONBAG_STAGE_SOURCES}
-              ${PROJECT_SOURCE_DIR}/ironbag/classify/neighbour_index.cpp ${PROJECT_SOURCE_DIR}/ironbag/sim/shapes.cpp)
+              ${PROJECT_SOURCE_DIR}/ironbag/classify/neighbour_index.cpp ${PROJECT_SOURCE_DIR}/ironbag/segment/floor.cpp
+              ${PROJECT_SOURCE_DIR}/ironbag/sim/shapes.cpp)
   target_include_directories(ironbag_${variant} PUBLIC ${PROJECT_SOURCE_DIR})
   target_compile_features(ironbag_${variant} PUBLIC cxx_std_20)
   target_compile_definitions(ironbag_${variant} PRIVATE IRONBAG_VERSION="${PROJECT_VERSION}")
@@ -61,9 +62,9 @@ endfunction()
 ironbag_isa_test(results_do_not_depend_on_the_instruction_set isa_dump "ironbag::core;ironbag::sim"
                  ironbag_baseline ironbag_avx2)
 
-# The same for the simulator's dispatched loops (render, floor removal): its sources that those
-# need, built again against each variant of the stages.
-set(IRONBAG_SIM_ISA_SOURCES scene.cpp floor.cpp depth_sensor.cpp depth_sensor_rng.cpp raycaster.cpp mesh.cpp)
+# The same for the simulator's dispatched loops (render) and the floor removal on its frames: the
+# simulator's sources that those need, built again against each variant of the stages.
+set(IRONBAG_SIM_ISA_SOURCES scene.cpp depth_sensor.cpp depth_sensor_rng.cpp raycaster.cpp mesh.cpp)
 list(TRANSFORM IRONBAG_SIM_ISA_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/ironbag/sim/)
 foreach(variant IN ITEMS baseline avx2)
   add_library(ironbag_sim_${variant} STATIC ${IRONBAG_SIM_ISA_SOURCES})

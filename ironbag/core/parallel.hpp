@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <cstddef>
 
+#include "ironbag/core/random.hpp"  // mix64, for per-index random decisions
+
 namespace ironbag {
 
 /// Number of blocks of `block` items that cover `n` items.
@@ -33,15 +35,6 @@ template <typename Fn>
 auto with_threads(int threads, Fn&& fn) {
   tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
   return arena.execute(fn);
-}
-
-/// A deterministic 64-bit mixer (splitmix64), for per-index random decisions that do not
-/// depend on iteration order.
-inline std::uint64_t mix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
 }
 
 }  // namespace ironbag

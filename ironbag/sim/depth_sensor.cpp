@@ -1,5 +1,6 @@
 #include "ironbag/sim/depth_sensor.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -52,6 +53,19 @@ Pose look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, const Ei
   pose.linear() = r * Eigen::AngleAxisd(roll_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   pose.translation() = eye;
   return pose;
+}
+
+DepthNoise depth_noise(const SensorConfig& sensor) {
+  const NoiseConfig& n = sensor.noise;
+  DepthNoise d;
+  if (n.axial) {
+    d.axial_a_m = n.axial_a_m;
+    d.axial_b_per_m = n.axial_b_per_m;
+    d.axial_z0_m = n.axial_z0_m;
+  }
+  if (n.quantisation) d.quantisation_k_per_m = n.quantisation_k_per_m;
+  if (n.lateral) d.lateral_rad = n.lateral_sigma_px / std::min(sensor.intrinsics.fx, sensor.intrinsics.fy);
+  return d;
 }
 
 }  // namespace ironbag::sim

@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 
 #include "ironbag/core/camera.hpp"
+#include "ironbag/segment/floor.hpp"
 
 namespace ironbag::sim {
 
@@ -67,6 +68,11 @@ inline double quantise_depth(const NoiseConfig& noise, double z_m) {
   const double steps = std::round(1.0 / (z_m * k));
   return steps > 0 ? 1.0 / (steps * k) : z_m;
 }
+
+/// The sensor's noise at normal incidence, for the floor removal's inlier distances
+/// (segment/floor.hpp): the axial and quantisation terms that are on, and the lateral ray jitter
+/// in radians (lateral_sigma_px over the smaller focal length).
+DepthNoise depth_noise(const SensorConfig& sensor);
 
 /// Camera pose: camera-to-world transform. Camera frame as the sensor gives points:
 /// x right, y down, z forward (optical axis).

@@ -4,24 +4,6 @@
 #include <numbers>
 
 namespace ironbag::sim {
-namespace {
-constexpr std::uint64_t kGolden = 0x9E3779B97F4A7C15ULL;  // splitmix64 increment
-constexpr double kTwoPow53 = 9007199254740992.0;          // doubles have 53 mantissa bits
-}  // namespace
-
-std::uint64_t mix64(std::uint64_t x) {
-  x += kGolden;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31);
-}
-
-std::uint64_t hash_combine(std::uint64_t seed, std::uint64_t value) { return mix64(seed ^ mix64(value)); }
-
-double uniform01(std::uint64_t seed, std::uint64_t index, std::uint64_t stream) {
-  const std::uint64_t bits = hash_combine(hash_combine(seed, index), stream) >> 11;
-  return (static_cast<double>(bits) + 0.5) / kTwoPow53;
-}
 
 double standard_normal(std::uint64_t seed, std::uint64_t index, std::uint64_t stream) {
   const double u1 = uniform01(seed, index, 2 * stream);

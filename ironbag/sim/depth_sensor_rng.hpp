@@ -1,16 +1,12 @@
 #pragma once
-// Counter-based random numbers: the value for (seed, index, stream) never depends on the order
-// or the thread in which values are drawn, so renders are deterministic with any parallelism.
+// The sensor's normal draws over the counter-based uniforms of core/random.hpp: the value for
+// (seed, index, stream) never depends on the order or the thread in which values are drawn.
 #include <cstdint>
+
+#include "ironbag/core/random.hpp"  // mix64, hash_combine, uniform01
 
 namespace ironbag::sim {
 
-/// splitmix64 finaliser (Steele, Lea & Flood 2014): a well-mixed 64-bit hash.
-std::uint64_t mix64(std::uint64_t x);
-/// Hash of several values, for deriving seeds (seed of a view from the data set seed, ...).
-std::uint64_t hash_combine(std::uint64_t seed, std::uint64_t value);
-/// Uniform in (0, 1).
-double uniform01(std::uint64_t seed, std::uint64_t index, std::uint64_t stream);
 /// Standard normal (Box-Muller on two counter-based uniforms).
 double standard_normal(std::uint64_t seed, std::uint64_t index, std::uint64_t stream);
 

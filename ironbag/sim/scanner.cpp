@@ -173,7 +173,8 @@ Scan scan_view(const Scene& scene, const View& view, const ScanConfig& config, s
   const Cloud cloud = back_project(frame.depth, frame.width, frame.height, config.sensor.intrinsics, &pixels);
   std::optional<Eigen::Vector3d> up;
   if (config.gravity_prior) up = view.pose.linear().transpose() * Eigen::Vector3d::UnitZ();
-  FloorRemoval floor = find_floor(cloud, config.floor, &config.sensor, up, hash_combine(seed, kFloorStream));
+  const DepthNoise noise = depth_noise(config.sensor);
+  FloorRemoval floor = find_floor(cloud, config.floor, &noise, up, hash_combine(seed, kFloorStream));
   Scan scan;
   scan.view = view;
   scan.floor_found = floor.found;

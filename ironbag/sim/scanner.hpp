@@ -13,7 +13,7 @@
 
 #include "ironbag/core/types.hpp"
 #include "ironbag/sim/depth_sensor.hpp"
-#include "ironbag/sim/floor.hpp"
+#include "ironbag/segment/floor.hpp"
 #include "ironbag/sim/scene.hpp"
 
 namespace ironbag::sim {

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "../sim/sim_meshes.hpp"
-#include "ironbag/sim/floor.hpp"
+#include "ironbag/segment/floor.hpp"
 #include "ironbag/sim/raycaster.hpp"
 #include "ironbag/sim/scene.hpp"
 
@@ -48,7 +48,8 @@ int main() {
     std::printf("frame %d x %d: %zu pixels with depth\n", frame.width, frame.height, lit);
     const Cloud cloud = back_project(frame.depth, frame.width, frame.height, sensor.intrinsics);
     const Eigen::Vector3d up = pose.linear().transpose() * Eigen::Vector3d::UnitZ();
-    for (const SensorConfig* noise : std::initializer_list<const SensorConfig*>{&sensor, nullptr}) {
+    const DepthNoise sensor_noise = depth_noise(sensor);
+    for (const DepthNoise* noise : std::initializer_list<const DepthNoise*>{&sensor_noise, nullptr}) {
       const FloorRemoval floor = find_floor(cloud, FloorRemovalConfig{}, noise, up, seed);
       std::printf("floor %d %a %a %a %a removed %zu kept %zu:", floor.found ? 1 : 0, floor.plane.normal.x(),
                   floor.plane.normal.y(), floor.plane.normal.z(), floor.plane.offset, floor.removed,

@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "ironbag/core/error.hpp"
-#include "ironbag/sim/floor.hpp"
+#include "ironbag/segment/floor.hpp"
 #include "ironbag/sim/scanner.hpp"
 #include "sim_meshes.hpp"
 

@@ -1,7 +1,9 @@
 #pragma once
 // Floor removal with RANSAC, as the paper prepares its training and test data (section VI:
-// "Using RANSAC, we removed the ground plane from all point clouds"): find the dominant
-// supporting plane and drop its inliers.
+// "Using RANSAC, we removed the ground plane from all point clouds"), and as a whole frame needs
+// before its objects are clustered (docs/method.md §9): find the dominant supporting plane and
+// drop its inliers. The inlier distance is a fixed one, or follows a depth sensor's noise at each
+// point (DepthNoise; the simulator passes its sensor model).
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -9,9 +11,8 @@
 #include <Eigen/Core>
 
 #include "ironbag/core/types.hpp"
-#include "ironbag/sim/depth_sensor.hpp"
 
-namespace ironbag::sim {
+namespace ironbag {
 
 struct FloorRemovalConfig {
   int iterations = 200;             ///< RANSAC hypotheses
@@ -30,6 +31,19 @@ struct FloorRemovalConfig {
   double min_inlier_fraction = 0.01;  ///< fewer inliers than this fraction: no floor found
 };
 
+/// The noise of a depth sensor at a point of depth z, for inlier distances that follow it: along
+/// the ray, the depth noise sigma_z = a + b (z - z0)^2 (Nguyen et al. 2012, at normal incidence)
+/// and the disparity quantisation step k z^2 (Khoshelham & Elberink 2012) as a uniform error of
+/// variance step^2 / 12; across it, a ray jitter of `lateral_rad` (back-projected: z times it).
+/// Zero terms are off. sim::depth_noise gives the virtual sensor's (../shared/docs/sensor.md).
+struct DepthNoise {
+  double axial_a_m = 0.0;             ///< a [m]
+  double axial_b_per_m = 0.0;         ///< b [1/m]
+  double axial_z0_m = 0.0;            ///< z0 [m]
+  double quantisation_k_per_m = 0.0;  ///< k [1/m]
+  double lateral_rad = 0.0;           ///< ray jitter, 1 sigma [rad]
+};
+
 /// Plane n . p + d = 0 with unit n pointing to the camera side (d > 0 for the camera origin).
 struct Plane {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
@@ -44,14 +58,15 @@ struct FloorRemoval {
   std::size_t removed = 0;            ///< floor points removed
 };
 
-/// Finds the floor among `points` (camera frame, origin = sensor). `sensor` (optional) makes the
-/// inlier distance follow the sensor's noise at each point (depth noise and quantisation along
-/// the ray, lateral noise across it); `expected_normal`
-/// (optional, camera frame) restricts the plane's orientation. Deterministic for a seed.
-FloorRemoval find_floor(const Cloud& points, const FloorRemovalConfig& config, const SensorConfig* sensor,
+/// Finds the floor among `points` (finite, camera frame, origin = sensor). `noise` (optional)
+/// makes the inlier distance follow the sensor's noise at each point (noise_sigmas of it, never
+/// below min_threshold_m); without it the distance is fixed_threshold_m. `expected_normal`
+/// (optional, camera frame: "up", from gravity or the known camera tilt) restricts the plane's
+/// orientation. A cloud without a floor keeps every point. Deterministic for a seed.
+FloorRemoval find_floor(const Cloud& points, const FloorRemovalConfig& config, const DepthNoise* noise,
                         const std::optional<Eigen::Vector3d>& expected_normal, std::uint64_t seed);
 
 /// The points of `cloud` listed in `indices`.
 Cloud select(const Cloud& cloud, const std::vector<std::uint32_t>& indices);
 
-}  // namespace ironbag::sim
+}  // namespace ironbag

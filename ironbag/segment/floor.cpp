@@ -1,4 +1,4 @@
-#include "ironbag/sim/floor.hpp"
+#include "ironbag/segment/floor.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,10 +8,10 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "ironbag/core/random.hpp"
 #include "ironbag/core/simd.hpp"
-#include "ironbag/sim/depth_sensor_rng.hpp"
 
-namespace ironbag::sim {
+namespace ironbag {
 namespace {
 constexpr double kMinCross = 1e-9;  // a degenerate (collinear) sample has no plane
 constexpr std::uint64_t kSampleStream = 11, kHypothesisStream = 12;
@@ -72,19 +72,21 @@ void point_rays(const float* __restrict xyz, const float* __restrict norm, std::
 }
 
 IRONBAG_HOT_LOOP
-void sensor_sigmas(const double* __restrict z, const float* __restrict norm, std::size_t n, const NoiseConfig& config,
-                   double lateral_rad, double* __restrict range, double* __restrict lateral) {
-  const NoiseConfig noise = config;
+void sensor_sigmas(const double* __restrict z, const float* __restrict norm, std::size_t n, const DepthNoise& model,
+                   double* __restrict range, double* __restrict lateral) {
+  const DepthNoise noise = model;
+  const double lateral_rad = noise.lateral_rad;
   for (std::size_t i = 0; i < n; ++i) {
-    const double axial = noise.axial ? axial_sigma(noise, z[i], 0.0) : 0.0;
-    const double step = noise.quantisation ? quantisation_step(noise, z[i]) : 0.0;
+    const double dz = z[i] - noise.axial_z0_m;
+    const double axial = noise.axial_a_m + noise.axial_b_per_m * dz * dz;
+    const double step = noise.quantisation_k_per_m * z[i] * z[i];
     const double r = norm[i];
     range[i] = std::sqrt(axial * axial + step * step / kTwelve) * r / std::max(z[i], 1e-9);
     lateral[i] = lateral_rad * z[i];
   }
 }
 
-FloorPoints floor_points(const Cloud& points, const FloorRemovalConfig& c, const SensorConfig* sensor) {
+FloorPoints floor_points(const Cloud& points, const FloorRemovalConfig& c, const DepthNoise* noise) {
   const std::size_t n = points.size();
   FloorPoints s(n);
   if (n == 0) return s;
@@ -94,11 +96,8 @@ FloorPoints floor_points(const Cloud& points, const FloorRemovalConfig& c, const
   point_norms(xyz, n, norm.get());
   point_rays(xyz, norm.get(), n, s.array(s.kX), s.array(s.kY), s.array(s.kZ), s.array(s.kRx), s.array(s.kRy),
              s.array(s.kRz));
-  if (sensor != nullptr) {
-    const NoiseConfig& noise = sensor->noise;
-    const double lateral_rad =
-        noise.lateral ? noise.lateral_sigma_px / std::min(sensor->intrinsics.fx, sensor->intrinsics.fy) : 0.0;
-    sensor_sigmas(s.array(s.kZ), norm.get(), n, noise, lateral_rad, s.array(s.kRange), s.array(s.kLateral));
+  if (noise != nullptr) {
+    sensor_sigmas(s.array(s.kZ), norm.get(), n, *noise, s.array(s.kRange), s.array(s.kLateral));
   } else {
     std::fill_n(s.array(s.kRange), n, c.fixed_threshold_m / c.noise_sigmas);
     std::fill_n(s.array(s.kLateral), n, 0.0);
@@ -240,7 +239,7 @@ std::optional<Plane> best_hypothesis(const FloorPoints& sample, const FloorRemov
 }
 }  // namespace
 
-FloorRemoval find_floor(const Cloud& points, const FloorRemovalConfig& config, const SensorConfig* sensor,
+FloorRemoval find_floor(const Cloud& points, const FloorRemovalConfig& config, const DepthNoise* noise,
                         const std::optional<Eigen::Vector3d>& expected_normal, std::uint64_t seed) {
   FloorRemoval out;
   auto no_floor = [&] {  // no floor: every point kept
@@ -249,7 +248,7 @@ FloorRemoval find_floor(const Cloud& points, const FloorRemovalConfig& config, c
     return std::move(out);
   };
   if (points.size() < kPointsPerHypothesis) return no_floor();
-  const FloorPoints all = floor_points(points, config, sensor);
+  const FloorPoints all = floor_points(points, config, noise);
   std::optional<Eigen::Vector3d> expected;
   if (expected_normal) expected = expected_normal->normalized();
   auto plane = best_hypothesis(gather(all, draw_sample(points.size(), config.sample_points, seed)), config, expected, seed);
@@ -284,4 +283,4 @@ Cloud select(const Cloud& cloud, const std::vector<std::uint32_t>& indices) {
   return out;
 }
 
-}  // namespace ironbag::sim
+}  // namespace ironbag

@@ -58,13 +58,19 @@ void Classifier::encode_cloud(const Cloud& cloud, bool timed, Classification& re
   StageClock clock(timed, result);
   ndt_.build(cloud, map_);
   clock.mark(Stage::Ndt);
-  iron_.compute(map_, descriptors_);
+  encode_map(map_, cloud.size(), timed, result);
+}
+
+// IRON, standardise, whiten + signature (paper V-B..V-E) of a map.
+void Classifier::encode_map(const NdtMap& map, std::size_t points, bool timed, Classification& result) {
+  StageClock clock(timed, result);
+  iron_.compute(map, descriptors_);
   clock.mark(Stage::Descriptors);
-  result.cells = static_cast<int>(map_.cells.size());
+  result.cells = static_cast<int>(map.cells.size());
   result.descriptors = descriptors_.rows();
   if (descriptors_.rows() == 0)
-    throw InputError("the cloud gives no IRON descriptor (" + std::to_string(cloud.size()) + " points, " +
-                     std::to_string(map_.cells.size()) + " NDT cells): too few points or too small an object");
+    throw InputError("the cloud gives no IRON descriptor (" + std::to_string(points) + " points, " +
+                     std::to_string(map.cells.size()) + " NDT cells): too few points or too small an object");
   standardise_rows(descriptors_.values);
   clock.mark(Stage::Standardise);
   // The whitening is folded into the encoder's code book (bag/signature.cpp): no product of
@@ -78,6 +84,18 @@ void Classifier::encode_cloud(const Cloud& cloud, bool timed, Classification& re
 Classification Classifier::classify(const Cloud& cloud, const ClassifyOptions& options) {
   Classification result;
   encode_cloud(cloud, options.timed, result);
+  decide(result.signature, options.reject, result);
+  return result;
+}
+
+Classification Classifier::classify(const NdtMap& map, const ClassifyOptions& options) {
+  if (map.cell_size_m != model_.config.ndt.cell_size_m)
+    throw InputError("the NDT map has cells of " + std::to_string(map.cell_size_m) + " m, the model " +
+                     std::to_string(model_.config.ndt.cell_size_m) + " m");
+  Classification result;
+  std::size_t points = 0;
+  for (const NdtCell& cell : map.cells) points += static_cast<std::size_t>(cell.points);
+  encode_map(map, points, options.timed, result);
   decide(result.signature, options.reject, result);
   return result;
 }

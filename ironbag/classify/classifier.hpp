@@ -42,6 +42,9 @@ class Classifier {
   explicit Classifier(const Model& model, IndexKind index = IndexKind::Scan);
   /// Throws InputError when the cloud gives no descriptor (too few points or cells).
   Classification classify(const Cloud& cloud, const ClassifyOptions& options = {});
+  /// The same from an NDT map built elsewhere with the model's NDT config (a cluster of a
+  /// frame's map, docs/method.md §9); its time goes to the descriptor and later stages.
+  Classification classify(const NdtMap& map, const ClassifyOptions& options = {});
   /// Classifies a signature computed elsewhere (no timing of the earlier stages).
   Classification classify_signature(const Eigen::Ref<const VectorXf>& signature, bool reject = true);
   /// The signature of a cloud (NDT, IRON, standardise, whiten, signature); throws like classify.
@@ -50,6 +53,7 @@ class Classifier {
 
  private:
   void encode_cloud(const Cloud& cloud, bool timed, Classification& result);
+  void encode_map(const NdtMap& map, std::size_t points, bool timed, Classification& result);
   void decide(const Eigen::Ref<const VectorXf>& signature, bool reject, Classification& result);
   const Model& model_;
   std::unique_ptr<NeighbourIndex> index_;

@@ -165,7 +165,9 @@ void NdtBuilder::build(const Cloud& cloud, NdtMap& map, std::uint64_t seed) {
   map.cell_size_m = config_.cell_size_m;
   map.cells.clear();
   index_.clear();
+  cell_of_slot_.clear();
   const std::size_t n = cloud.size();
+  points_ = n;
   if (n == 0) return;
 
   // Voxels (method.md §1: index = floor(x / c)), offsets from the cells' corners (so the moments
@@ -197,10 +199,12 @@ void NdtBuilder::build(const Cloud& cloud, NdtMap& map, std::uint64_t seed) {
 
   // Mean and covariance (divided by N, as the IRON reference) of every cell with enough points.
   map.cells.reserve(index_.size());
+  cell_of_slot_.assign(index_.size(), -1);
   for (std::size_t slot = 0; slot < index_.size(); ++slot) {
     const Moments& a = even_[slot];
     const int count = counts_[slot];
     if (count < config_.min_points_per_cell) continue;
+    cell_of_slot_[slot] = static_cast<std::int32_t>(map.cells.size());
     const double inv_n = 1.0 / count;
     NdtCell cell;
     const double* v = a.v;  // x y z xx xy xz yy yz zz
@@ -216,6 +220,16 @@ void NdtBuilder::build(const Cloud& cloud, NdtMap& map, std::uint64_t seed) {
     cell.index = index_[slot];
     cell.points = count;
     map.cells.push_back(cell);
+  }
+}
+
+void NdtBuilder::point_cells(std::vector<std::int32_t>& cell_of_point) const {
+  cell_of_point.resize(points_);
+  const detail::VoxelTable::View table = table_.view();
+  for (std::size_t i = 0; i < points_; ++i) {
+    const std::int64_t key = keys_[i];
+    const std::int32_t slot = key == detail::VoxelTable::kEmpty ? -1 : table.find(key);
+    cell_of_point[i] = slot < 0 ? -1 : cell_of_slot_[static_cast<std::size_t>(slot)];
   }
 }
 

@@ -34,6 +34,9 @@ class NdtBuilder {
   /// only (when config.subsample_fraction < 1).
   void build(const Cloud& cloud, NdtMap& map, std::uint64_t seed = 0);
   NdtMap build(const Cloud& cloud, std::uint64_t seed = 0);
+  /// After build(): for each point of that cloud, the index into map.cells of its cell, or -1
+  /// for a point that was skipped (not finite, filtered out) or whose cell was dropped.
+  void point_cells(std::vector<std::int32_t>& cell_of_point) const;
   const NdtConfig& config() const { return config_; }
 
  private:
@@ -55,6 +58,8 @@ class NdtBuilder {
   std::vector<Eigen::Vector3i> index_;    // voxel of every slot, in order of first point
   std::vector<Moments> even_, odd_;       // moments of every slot: even and odd points; then all
   std::vector<int> counts_;               // points counted per slot (at most max_points_per_cell, if set)
+  std::vector<std::int32_t> cell_of_slot_;  // index into map.cells of every slot, -1 when dropped
+  std::size_t points_ = 0;                // points of the last cloud built
 };
 
 }  // namespace ironbag

@@ -1,0 +1,208 @@
+#include "ironbag/segment/scene.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "ironbag/core/error.hpp"
+
+namespace ironbag {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Adds the time since the last mark to a stage's slot.
+class StageClock {
+ public:
+  explicit StageClock(SceneResult& result) : result_(result), last_(Clock::now()) {}
+  void mark(SceneStage stage) {
+    const auto now = Clock::now();
+    result_.seconds[static_cast<std::size_t>(stage)] += std::chrono::duration<double>(now - last_).count();
+    last_ = now;
+  }
+  void restart() { last_ = Clock::now(); }
+
+ private:
+  SceneResult& result_;
+  Clock::time_point last_;
+};
+
+}  // namespace
+
+void SceneConfig::validate() const {
+  dbscan.validate();
+  if (min_object_cells < 1) throw ConfigError("scene.min_object_cells must be >= 1");
+  if (!std::isfinite(max_range_m) || max_range_m < 0.0) throw ConfigError("scene.max_range_m must be finite and >= 0");
+  if (up && (!up->allFinite() || up->norm() == 0.0)) throw ConfigError("scene.up must be a finite non-zero vector");
+}
+
+const char* to_string(SceneStage stage) {
+  switch (stage) {
+    case SceneStage::Prepare: return "prepare";
+    case SceneStage::Floor: return "floor";
+    case SceneStage::Ndt: return "ndt_map";
+    case SceneStage::Clusters: return "dbscan";
+    case SceneStage::Descriptors: return "descriptors";
+    case SceneStage::Classify: return "classify";
+    case SceneStage::Objects: return "objects";
+    case SceneStage::Count: break;
+  }
+  return "?";
+}
+
+double SceneResult::total_seconds() const { return std::accumulate(seconds.begin(), seconds.end(), 0.0); }
+
+ScenePipeline::ScenePipeline(const Model& model, SceneConfig config)
+    : config_((config.validate(), config)), classifier_(model), ndt_(model.config.ndt), dbscan_(config_.dbscan) {}
+
+const SceneResult& ScenePipeline::process(const Cloud& frame, const DepthNoise* noise) {
+  result_.seconds.fill(0.0);
+  StageClock clock(result_);
+  prepare(frame);
+  clock.mark(SceneStage::Prepare);
+  remove_floor(noise);
+  clock.mark(SceneStage::Floor);
+  ndt_.build(points_, map_);
+  ndt_.point_cells(cell_of_point_);
+  result_.cells = map_.cells.size();
+  clock.mark(SceneStage::Ndt);
+  cluster();
+  clock.mark(SceneStage::Clusters);
+  classify_objects();  // times its descriptors and the rest of the classification itself
+  clock.restart();
+  collect_points();
+  clock.mark(SceneStage::Objects);
+  return result_;
+}
+
+// The finite points within range, with their index in the frame; every point starts as background.
+void ScenePipeline::prepare(const Cloud& frame) {
+  const std::size_t n = frame.size();
+  if (n > std::numeric_limits<std::uint32_t>::max()) throw InputError("a frame of more than 2^32 points");
+  result_.input_points = n;
+  result_.objects.clear();
+  result_.floor.reset();
+  result_.floor_points = 0;
+  result_.point_cluster.assign(n, SceneResult::kNotObject);
+  result_.point_label.assign(n, SceneResult::kBackground);
+  points_.clear();
+  input_of_.clear();
+  const double range_sq = config_.max_range_m * config_.max_range_m;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Point& p = frame[i];
+    if (!p.allFinite()) continue;
+    if (config_.max_range_m > 0.0 && p.cast<double>().squaredNorm() > range_sq) continue;
+    points_.push_back(p);
+    input_of_.push_back(static_cast<std::uint32_t>(i));
+  }
+  result_.finite_points = points_.size();
+}
+
+// The floor's inliers leave points_ (docs/method.md §9: the paper removes the ground plane first).
+void ScenePipeline::remove_floor(const DepthNoise* noise) {
+  if (!config_.remove_floor) return;
+  const FloorRemoval floor = find_floor(points_, config_.floor, noise, config_.up, config_.seed);
+  if (!floor.found) return;
+  result_.floor = floor.plane;
+  result_.floor_points = floor.removed;
+  std::size_t kept = 0;
+  for (const std::uint32_t k : floor.kept) {  // increasing: compaction in place
+    points_[kept] = points_[k];
+    input_of_[kept] = input_of_[k];
+    ++kept;
+  }
+  points_.resize(kept);
+  input_of_.resize(kept);
+}
+
+// DBSCAN on the cell means; clusters of at least min_object_cells cells become objects.
+void ScenePipeline::cluster() {
+  means_.resize(map_.cells.size());
+  for (std::size_t c = 0; c < map_.cells.size(); ++c) means_[c] = map_.cells[c].mean;
+  dbscan_.run(means_, clusters_);
+  std::vector<int> cells_of(static_cast<std::size_t>(clusters_.count), 0);
+  for (const int label : clusters_.label)
+    if (label != Clusters::kNoise) ++cells_of[static_cast<std::size_t>(label)];
+  object_of_cluster_.assign(static_cast<std::size_t>(clusters_.count), SceneResult::kNotObject);
+  for (int c = 0; c < clusters_.count; ++c) {
+    if (cells_of[static_cast<std::size_t>(c)] < config_.min_object_cells) continue;
+    object_of_cluster_[static_cast<std::size_t>(c)] = static_cast<int>(result_.objects.size());
+    SceneObject object;
+    object.id = static_cast<int>(result_.objects.size());
+    object.cells = cells_of[static_cast<std::size_t>(c)];
+    result_.objects.push_back(std::move(object));
+  }
+}
+
+// Each object's classification from its own cells.
+void ScenePipeline::classify_objects() {
+  StageClock clock(result_);
+  ClassifyOptions options;
+  options.reject = config_.reject;
+  options.timed = true;
+  for (SceneObject& object : result_.objects) {
+    object_map_.cell_size_m = map_.cell_size_m;
+    object_map_.cells.clear();
+    for (std::size_t c = 0; c < map_.cells.size(); ++c) {
+      const int label = clusters_.label[c];
+      if (label != Clusters::kNoise && object_of_cluster_[static_cast<std::size_t>(label)] == object.id)
+        object_map_.cells.push_back(map_.cells[c]);
+    }
+    try {
+      object.classification = classifier_.classify(object_map_, options);
+      object.described = true;
+    } catch (const InputError&) {  // no descriptor: an object of no known class
+      object.classification = Classification{};
+      object.classification.cells = object.cells;
+      object.classification.threshold = model().threshold;
+      object.described = false;
+    }
+  }
+  double descriptors = 0.0;
+  for (const SceneObject& object : result_.objects)
+    descriptors += object.classification.seconds[static_cast<std::size_t>(Stage::Descriptors)];
+  clock.mark(SceneStage::Classify);
+  result_.seconds[static_cast<std::size_t>(SceneStage::Descriptors)] = descriptors;
+  result_.seconds[static_cast<std::size_t>(SceneStage::Classify)] -= descriptors;
+}
+
+// Every point of an object's cells: the per-point results, and each object's centroid, box and
+// heights above the floor.
+void ScenePipeline::collect_points() {
+  sums_.assign(result_.objects.size(), Eigen::Vector3d::Zero());
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  for (SceneObject& object : result_.objects) {
+    object.points.clear();
+    object.box_min.setConstant(kInf);
+    object.box_max.setConstant(-kInf);
+    if (result_.floor) object.height_above_floor_m = std::array<double, 2>{kInf, -kInf};
+  }
+  for (std::size_t k = 0; k < points_.size(); ++k) {
+    const std::int32_t cell = cell_of_point_[k];
+    if (cell < 0) continue;
+    const int label = clusters_.label[static_cast<std::size_t>(cell)];
+    if (label == Clusters::kNoise) continue;
+    const int id = object_of_cluster_[static_cast<std::size_t>(label)];
+    if (id == SceneResult::kNotObject) continue;
+    SceneObject& object = result_.objects[static_cast<std::size_t>(id)];
+    const Eigen::Vector3d p = points_[k].cast<double>();
+    const std::uint32_t input = input_of_[k];
+    object.points.push_back(input);
+    sums_[static_cast<std::size_t>(id)] += p;
+    object.box_min = object.box_min.cwiseMin(p);
+    object.box_max = object.box_max.cwiseMax(p);
+    if (result_.floor) {
+      auto& h = *object.height_above_floor_m;
+      const double d = result_.floor->normal.dot(p) + result_.floor->offset;
+      h[0] = std::min(h[0], d);
+      h[1] = std::max(h[1], d);
+    }
+    result_.point_cluster[input] = id;
+    result_.point_label[input] = object.classification.label;
+  }
+  for (SceneObject& object : result_.objects)
+    if (!object.points.empty()) object.centroid = sums_[static_cast<std::size_t>(object.id)] / static_cast<double>(object.points.size());
+}
+
+}  // namespace ironbag

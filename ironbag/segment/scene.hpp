@@ -1,0 +1,104 @@
+#pragma once
+// Whole depth frames (paper VI-E, docs/method.md §9): remove the floor, build the frame's NDT map
+// once, split its cells into objects with DBSCAN on the cell means, and classify every object
+// from its own cells, as a training scan's cells are (the model's NDT config, so the same grid).
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "ironbag/classify/classifier.hpp"
+#include "ironbag/ndt/ndt_map.hpp"
+#include "ironbag/segment/dbscan.hpp"
+#include "ironbag/segment/floor.hpp"
+
+namespace ironbag {
+
+struct SceneConfig {
+  bool remove_floor = true;            ///< find the floor with RANSAC and drop it first
+  FloorRemovalConfig floor;            ///< the floor finder's settings
+  /// "Up" in the camera frame (gravity from an IMU, or the known camera tilt): restricts the
+  /// floor's orientation to floor.max_normal_angle_deg around it. Empty: any orientation.
+  std::optional<Eigen::Vector3d> up;
+  DbscanConfig dbscan;                 ///< on the NDT cell means (docs/method.md §9)
+  int min_object_cells = 12;           ///< smaller clusters are noise, not objects
+  double max_range_m = 0.0;            ///< drop points farther than this from the sensor (0 = off)
+  bool reject = true;                  ///< outlier rejection of each object's class (docs/method.md §8)
+  std::uint64_t seed = 1;              ///< the floor RANSAC's draws
+  /// Throws ConfigError naming the first field out of range.
+  void validate() const;
+};
+
+/// The stages of a frame: the finite points, the floor, the NDT map, DBSCAN, every object's
+/// descriptors, the rest of every object's classification, and the objects' points and boxes.
+enum class SceneStage { Prepare, Floor, Ndt, Clusters, Descriptors, Classify, Objects, Count };
+const char* to_string(SceneStage stage);
+
+/// One object of a frame: a DBSCAN cluster of NDT cells with at least min_object_cells cells.
+struct SceneObject {
+  int id = 0;                        ///< 0, 1, ... in order of the cluster's first cell
+  /// The classification of the object's cells (label -1: unknown, rejected or without a
+  /// descriptor; see `described`), with weights, d2, threshold and signature.
+  Classification classification;
+  bool described = false;            ///< its cells gave at least one IRON descriptor
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< mean of its points, camera frame [m]
+  Eigen::Vector3d box_min = Eigen::Vector3d::Zero();   ///< axis-aligned box of its points, camera frame [m]
+  Eigen::Vector3d box_max = Eigen::Vector3d::Zero();
+  /// With a floor: the lowest and highest distance of its points above the floor plane [m].
+  std::optional<std::array<double, 2>> height_above_floor_m;
+  int cells = 0;
+  std::vector<std::uint32_t> points;  ///< indices into the input cloud
+};
+
+struct SceneResult {
+  static constexpr int kNotObject = -1;  ///< cluster of a floor, plane, noise or dropped point
+  static constexpr int kUnknown = -1;    ///< label of a point of an object of no known class
+  static constexpr int kBackground = -2; ///< label of a point that is not on an object
+  std::vector<SceneObject> objects;
+  std::optional<Plane> floor;          ///< when found (camera frame)
+  std::size_t input_points = 0, finite_points = 0, floor_points = 0, cells = 0;
+  std::vector<int> point_cluster;      ///< per input point: its object's id, or kNotObject
+  std::vector<int> point_label;        ///< per input point: class index, kUnknown or kBackground
+  std::array<double, static_cast<int>(SceneStage::Count)> seconds{};  ///< per-stage wall time
+  double total_seconds() const;
+};
+
+/// The frame pipeline. Reused from frame to frame, it keeps every buffer, so a video's frames
+/// cost no allocation after the first few. Not thread-safe: one per thread over a shared Model.
+class ScenePipeline {
+ public:
+  /// `model` must outlive the pipeline. Throws ConfigError for a bad config.
+  explicit ScenePipeline(const Model& model, SceneConfig config = {});
+  /// Processes one frame: its points in any order, non-finite ones allowed (an organized frame
+  /// keeps its layout: the per-point results are indexed like `frame`). The result stays valid
+  /// until the next call. `noise` (optional) makes the floor's inlier distance follow the
+  /// sensor's noise.
+  const SceneResult& process(const Cloud& frame, const DepthNoise* noise = nullptr);
+  const SceneConfig& config() const { return config_; }
+  const Model& model() const { return classifier_.model(); }
+
+ private:
+  void prepare(const Cloud& frame);
+  void remove_floor(const DepthNoise* noise);
+  void cluster();
+  void classify_objects();
+  void collect_points();
+
+  const SceneConfig config_;
+  Classifier classifier_;
+  NdtBuilder ndt_;
+  Dbscan dbscan_;
+  SceneResult result_;
+  Cloud points_;                        // the finite points kept, then those off the floor
+  std::vector<std::uint32_t> input_of_; // index in the frame of each of points_
+  NdtMap map_, object_map_;
+  std::vector<std::int32_t> cell_of_point_;
+  std::vector<Eigen::Vector3d> means_;
+  Clusters clusters_;
+  std::vector<int> object_of_cluster_;
+  std::vector<Eigen::Vector3d> sums_;   // per object: the sum of its points
+};
+
+}  // namespace ironbag

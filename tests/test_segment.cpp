@@ -1,0 +1,345 @@
+// Whole frames (docs/method.md §9): DBSCAN against the all-pairs definition, NDT cells mapped back
+// to their points, and the frame pipeline on synthetic frames of a floor and separated shapes.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <random>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "ironbag/classify/trainer.hpp"
+#include "ironbag/core/error.hpp"
+#include "ironbag/ndt/ndt_map.hpp"
+#include "ironbag/segment/dbscan.hpp"
+#include "ironbag/segment/scene.hpp"
+#include "ironbag/sim/shapes.hpp"
+#include "support/shapes_data.hpp"
+
+namespace ironbag {
+namespace {
+
+using Points = std::vector<Eigen::Vector3d>;
+
+// ---- DBSCAN -------------------------------------------------------------------------------------
+
+/// DBSCAN by its definition, with all pairs: core flags, and the connected components of the
+/// core points (-1 for the others).
+struct Reference {
+  std::vector<std::uint8_t> core;
+  std::vector<int> component;
+  std::vector<std::vector<int>> neighbours;
+};
+
+Reference brute_force(const Points& p, double eps, int min_points) {
+  const std::size_t n = p.size();
+  Reference r{std::vector<std::uint8_t>(n, 0), std::vector<int>(n, -1), std::vector<std::vector<int>>(n)};
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < n; ++j)
+      if (i != j && (p[i] - p[j]).squaredNorm() <= eps * eps) r.neighbours[i].push_back(static_cast<int>(j));
+  for (std::size_t i = 0; i < n; ++i) r.core[i] = static_cast<int>(r.neighbours[i].size()) + 1 >= min_points;
+  int next = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!r.core[i] || r.component[i] >= 0) continue;
+    std::vector<int> stack{static_cast<int>(i)};
+    r.component[i] = next;
+    while (!stack.empty()) {
+      const int a = stack.back();
+      stack.pop_back();
+      for (int b : r.neighbours[static_cast<std::size_t>(a)])
+        if (r.core[static_cast<std::size_t>(b)] && r.component[static_cast<std::size_t>(b)] < 0) {
+          r.component[static_cast<std::size_t>(b)] = next;
+          stack.push_back(b);
+        }
+    }
+    ++next;
+  }
+  return r;
+}
+
+/// Blobs of points plus uniform noise in a 4 m box; some coordinates snapped to multiples of
+/// eps, so that points sit exactly on bucket faces.
+Points random_points(std::mt19937& rng, int blobs, int per_blob, int noise, double eps) {
+  std::uniform_real_distribution<double> box(-2.0, 2.0);
+  std::normal_distribution<double> spread(0.0, 0.15);
+  Points p;
+  for (int b = 0; b < blobs; ++b) {
+    const Eigen::Vector3d centre(box(rng), box(rng), box(rng));
+    for (int i = 0; i < per_blob; ++i) p.push_back(centre + Eigen::Vector3d(spread(rng), spread(rng), spread(rng)));
+  }
+  for (int i = 0; i < noise; ++i) p.emplace_back(box(rng), box(rng), box(rng));
+  for (std::size_t i = 0; i < p.size(); i += 7) p[i].x() = std::round(p[i].x() / eps) * eps;
+  return p;
+}
+
+void expect_same_as_definition(const Points& p, const DbscanConfig& config) {
+  const Clusters c = Dbscan(config).run(p);
+  const Reference r = brute_force(p, config.eps_m, config.min_points);
+  ASSERT_EQ(c.label.size(), p.size());
+  std::set<int> components;
+  for (int v : r.component)
+    if (v >= 0) components.insert(v);
+  EXPECT_EQ(c.count, static_cast<int>(components.size()));
+  std::vector<int> label_of_component(components.size(), -2);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    ASSERT_EQ(c.core[i], r.core[i]) << "point " << i;
+    if (r.core[i]) {  // core points: the same partition, and clusters numbered by first core point
+      int& expected = label_of_component[static_cast<std::size_t>(r.component[i])];
+      if (expected == -2) expected = c.label[i];
+      EXPECT_EQ(c.label[i], expected) << "point " << i;
+      continue;
+    }
+    // Others: noise exactly when no neighbour is core; else the cluster of a core neighbour,
+    // the nearest one.
+    int nearest = -1;
+    double best = std::numeric_limits<double>::infinity();
+    for (int j : r.neighbours[i]) {
+      const double d = (p[i] - p[static_cast<std::size_t>(j)]).squaredNorm();
+      if (r.core[static_cast<std::size_t>(j)] && d < best) best = d, nearest = j;
+    }
+    if (nearest < 0) EXPECT_EQ(c.label[i], Clusters::kNoise) << "point " << i;
+    else EXPECT_EQ(c.label[i], c.label[static_cast<std::size_t>(nearest)]) << "point " << i;
+  }
+  for (std::size_t k = 1; k < label_of_component.size(); ++k)
+    EXPECT_EQ(label_of_component[k], static_cast<int>(k)) << "clusters in order of their first core point";
+}
+
+TEST(Dbscan, SameClustersAsTheAllPairsDefinitionOnRandomPointSets) {
+  std::mt19937 rng(5);
+  for (const double eps : {0.05, 0.1, 0.3})
+    for (const int min_points : {1, 2, 4, 9})
+      for (int trial = 0; trial < 3; ++trial) {
+        SCOPED_TRACE("eps " + std::to_string(eps) + " min_points " + std::to_string(min_points));
+        expect_same_as_definition(random_points(rng, 1 + trial * 3, 60, 80, eps), {eps, min_points});
+      }
+}
+
+TEST(Dbscan, DistanceExactlyEpsIsANeighbour) {
+  // Points 0.25 apart on a line (exact in binary): with eps = 0.25 they chain into one cluster.
+  Points line;
+  for (int i = 0; i < 6; ++i) line.emplace_back(0.25 * i, 0.0, 0.0);
+  const Clusters c = Dbscan({0.25, 3}).run(line);
+  EXPECT_EQ(c.count, 1);
+  EXPECT_EQ(std::count(c.core.begin(), c.core.end(), 1), 4);  // the two ends have one neighbour
+  for (int label : c.label) EXPECT_EQ(label, 0);              // the ends are border points
+  EXPECT_EQ(Dbscan({0.2499, 3}).run(line).count, 0);         // just below: all noise
+}
+
+TEST(Dbscan, EmptySingleAndCoincidentPoints) {
+  Dbscan dbscan({0.1, 3});
+  EXPECT_EQ(dbscan.run(Points{}).count, 0);
+  const Clusters one = dbscan.run(Points{Eigen::Vector3d(1, 2, 3)});
+  EXPECT_EQ(one.count, 0);
+  EXPECT_EQ(one.label[0], Clusters::kNoise);
+  const Clusters same = dbscan.run(Points(5, Eigen::Vector3d(-1, -1, -1)));
+  EXPECT_EQ(same.count, 1);
+  for (int label : same.label) EXPECT_EQ(label, 0);
+}
+
+TEST(Dbscan, RefusesBadConfigsNonFinitePointsAndHugeExtents) {
+  EXPECT_THROW(Dbscan({0.0, 3}), ConfigError);
+  EXPECT_THROW(Dbscan({std::numeric_limits<double>::quiet_NaN(), 3}), ConfigError);
+  EXPECT_THROW(Dbscan({0.1, 0}), ConfigError);
+  Dbscan dbscan({0.1, 3});
+  EXPECT_THROW(dbscan.run(Points{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, std::nan(""), 0)}), InputError);
+  try {
+    dbscan.run(Points{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1e6, 0, 0)});
+    ADD_FAILURE() << "a 1000 km extent was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("DBSCAN buckets"), std::string::npos) << e.what();
+  }
+}
+
+// ---- NDT cells back to points -----------------------------------------------------------------
+
+TEST(NdtPointCells, EveryPointMapsToTheCellOfItsVoxel) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-0.4f, 0.4f);
+  Cloud cloud;
+  for (int i = 0; i < 5000; ++i) cloud.emplace_back(u(rng), u(rng), 1.0f + u(rng));
+  cloud.emplace_back(std::nanf(""), 0.0f, 0.0f);
+  cloud.emplace_back(5.0f, 5.0f, 5.0f);  // alone in its cell: dropped (fewer than 5 points)
+  NdtBuilder ndt;
+  const NdtMap map = ndt.build(cloud);
+  std::vector<std::int32_t> cell;
+  ndt.point_cells(cell);
+  ASSERT_EQ(cell.size(), cloud.size());
+  EXPECT_EQ(cell[5000], -1);
+  EXPECT_EQ(cell[5001], -1);
+  std::vector<int> count(map.cells.size(), 0);
+  for (std::size_t i = 0; i < 5000; ++i) {
+    if (cell[i] < 0) continue;
+    const NdtCell& c = map.cells[static_cast<std::size_t>(cell[i])];
+    const Eigen::Vector3i voxel = (cloud[i].cast<double>() / map.cell_size_m).array().floor().cast<int>();
+    EXPECT_EQ(voxel, c.index) << "point " << i;
+    ++count[static_cast<std::size_t>(cell[i])];
+  }
+  for (std::size_t c = 0; c < map.cells.size(); ++c) EXPECT_EQ(count[c], map.cells[c].points) << "cell " << c;
+}
+
+// ---- the frame pipeline ---------------------------------------------------------------------------
+
+// Shapes without thin parts: each stays one cluster whatever its pose (a table's legs may not).
+const std::vector<sim::Shape> kShapes{sim::Shape::Box, sim::Shape::Sphere, sim::Shape::Cylinder, sim::Shape::Cone};
+
+const Model& shape_model() {
+  static const Model model = [] {
+    const test::ShapeSet set = test::make_shape_set(kShapes, 50, 21);
+    Config config;
+    config.codebook.max_iterations = 100;
+    return train(InMemorySource(set.clouds, set.labels), set.names, config);
+  }();
+  return model;
+}
+
+/// A floor 1.2 m below the camera (camera frame: y down), 3 x 5 m at 1.5 cm spacing with 3 mm
+/// of noise, and optionally a NaN in every 10th point.
+Cloud floor_frame(bool with_nan) {
+  std::mt19937 rng(8);
+  std::normal_distribution<float> noise(0.0f, 0.003f);
+  Cloud frame;
+  for (float z = 1.0f; z < 6.0f; z += 0.015f)
+    for (float x = -1.5f; x < 1.5f; x += 0.015f) {
+      frame.emplace_back(x, 1.2f + noise(rng), z);
+      if (with_nan && frame.size() % 10 == 0) frame.emplace_back(std::nanf(""), std::nanf(""), std::nanf(""));
+    }
+  return frame;
+}
+
+/// A shape's scan standing on that floor at (x, z): its lowest point 5 cm above the floor, beyond
+/// the floor's inlier distance (2 cm without a noise model).
+void place(Cloud& frame, const Cloud& shape, float x, float z) {
+  Eigen::Vector3f lo = Eigen::Vector3f::Constant(1e9f), hi = -lo;
+  for (const Point& p : shape) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const Eigen::Vector3f centre = (lo + hi) / 2;
+  const Eigen::Vector3f shift(x - centre.x(), 1.15f - hi.y(), z - centre.z());
+  for (const Point& p : shape) frame.push_back(p + shift);
+}
+
+TEST(ScenePipeline, EmptyAllNanAndFloorOnlyFramesGiveNoObjects) {
+  ScenePipeline pipeline(shape_model());
+  EXPECT_TRUE(pipeline.process(Cloud{}).objects.empty());
+  const Cloud nan(1000, Point::Constant(std::numeric_limits<float>::quiet_NaN()));
+  const SceneResult& r = pipeline.process(nan);
+  EXPECT_TRUE(r.objects.empty());
+  EXPECT_EQ(r.finite_points, 0u);
+  ASSERT_EQ(r.point_label.size(), nan.size());
+  for (int label : r.point_label) EXPECT_EQ(label, SceneResult::kBackground);
+  const Cloud floor = floor_frame(true);
+  const SceneResult& f = pipeline.process(floor);
+  EXPECT_TRUE(f.floor.has_value());
+  EXPECT_TRUE(f.objects.empty()) << f.objects.size() << " objects on an empty floor";
+  EXPECT_GT(f.floor_points, f.finite_points * 95 / 100);
+}
+
+TEST(ScenePipeline, SeparatedShapesOnAFloorAreFoundAndClassifiedAsAlone) {
+  const Model& model = shape_model();
+  Cloud frame = floor_frame(true);
+  const std::size_t floor_points = frame.size();
+  const float xs[] = {-1.0f, 0.6f, -0.4f, 1.1f}, zs[] = {2.0f, 2.4f, 4.0f, 4.2f};
+  std::vector<std::pair<std::size_t, std::size_t>> ranges;  // each shape's points in the frame
+  sim::ShapeScanOptions options;
+  options.cut_probability = 0.0;
+  for (std::size_t s = 0; s < kShapes.size(); ++s) {
+    const std::size_t first = frame.size();
+    place(frame, sim::scan_shape(kShapes[s], 700 + s, options), xs[s], zs[s]);
+    ranges.emplace_back(first, frame.size());
+  }
+  Classifier alone(model);
+  SceneConfig config;
+  config.reject = false;
+  ScenePipeline pipeline(model, config);
+  const SceneResult& r = pipeline.process(frame);
+  ASSERT_TRUE(r.floor.has_value());
+  EXPECT_NEAR(std::abs(r.floor->normal.y()), 1.0, 0.01);
+  EXPECT_NEAR(r.floor->offset, 1.2, 0.01);
+  ASSERT_EQ(r.objects.size(), kShapes.size());
+  for (std::size_t s = 0; s < kShapes.size(); ++s) {
+    // The shape's points in cells of at least five of them (the NDT map of the shape alone) go
+    // to one object, nearly all (DBSCAN may leave a few cells as noise).
+    const Cloud shape(frame.begin() + static_cast<std::ptrdiff_t>(ranges[s].first),
+                      frame.begin() + static_cast<std::ptrdiff_t>(ranges[s].second));
+    NdtBuilder ndt(model.config.ndt);
+    ndt.build(shape);
+    std::vector<std::int32_t> cell;
+    ndt.point_cells(cell);
+    std::map<int, std::size_t> votes;
+    std::size_t in_cells = 0;
+    for (std::size_t k = 0; k < shape.size(); ++k)
+      if (cell[k] >= 0) ++in_cells, ++votes[r.point_cluster[ranges[s].first + k]];
+    const auto best = std::max_element(votes.begin(), votes.end(),
+                                       [](const auto& a, const auto& b) { return a.second < b.second; });
+    const int id = best->first;
+    ASSERT_GE(id, 0) << model.class_names[s];
+    EXPECT_GT(best->second, in_cells * 95 / 100) << model.class_names[s];
+    const SceneObject& object = r.objects[static_cast<std::size_t>(id)];
+    // Only the shape's points, and the object is classified from its own cells: as the cloud of
+    // its points alone is (the grid is the world's, so the cells are the same).
+    Cloud own;
+    for (const std::uint32_t i : object.points) {
+      EXPECT_TRUE(i >= ranges[s].first && i < ranges[s].second) << model.class_names[s] << ": point " << i;
+      own.push_back(frame[i]);
+    }
+    const Classification expected = alone.classify(own, {.reject = false});
+    EXPECT_EQ(object.classification.label, expected.label) << model.class_names[s];
+    EXPECT_EQ(object.classification.weights, expected.weights) << model.class_names[s];
+    EXPECT_EQ(object.classification.descriptors, expected.descriptors) << model.class_names[s];
+    EXPECT_EQ(object.cells, expected.cells) << model.class_names[s];
+    for (const std::uint32_t i : object.points) ASSERT_EQ(r.point_label[i], object.classification.label);
+    EXPECT_GT(object.centroid.z(), zs[s] - 0.7);
+    EXPECT_LT(object.centroid.z(), zs[s] + 0.7);
+    // Heights above the floor (y = 1.2, normal along -y): the box's y extent, seen from below.
+    ASSERT_TRUE(object.height_above_floor_m.has_value());
+    const auto [low, high] = *object.height_above_floor_m;
+    EXPECT_GT(low, 0.04);  // it stands 5 cm above the floor
+    EXPECT_NEAR(high - low, object.box_max.y() - object.box_min.y(), 0.01);
+    EXPECT_NEAR(low, 1.2 - object.box_max.y(), 0.01);
+  }
+  // Floor and NaN points are background.
+  std::size_t background = 0;
+  for (std::size_t i = 0; i < floor_points; ++i) background += r.point_label[i] == SceneResult::kBackground;
+  EXPECT_GT(background, floor_points * 99 / 100);
+}
+
+TEST(ScenePipeline, ReusedPipelineGivesTheSameResultAsAFreshOne) {
+  Cloud frame = floor_frame(false);
+  place(frame, sim::scan_shape(sim::Shape::Box, 3), 0.0f, 2.5f);
+  ScenePipeline reused(shape_model());
+  reused.process(floor_frame(true));  // another frame first
+  const SceneResult& a = reused.process(frame);
+  ScenePipeline fresh(shape_model());
+  const SceneResult& b = fresh.process(frame);
+  EXPECT_EQ(a.point_cluster, b.point_cluster);
+  EXPECT_EQ(a.point_label, b.point_label);
+  ASSERT_EQ(a.objects.size(), b.objects.size());
+  for (std::size_t i = 0; i < a.objects.size(); ++i) {
+    EXPECT_EQ(a.objects[i].points, b.objects[i].points);
+    EXPECT_EQ(a.objects[i].classification.weights, b.objects[i].classification.weights);
+    EXPECT_EQ(a.objects[i].classification.d2, b.objects[i].classification.d2);
+  }
+}
+
+TEST(ScenePipeline, WithoutFloorRemovalTheFloorIsAnObject) {
+  SceneConfig config;
+  config.remove_floor = false;
+  ScenePipeline pipeline(shape_model(), config);
+  const SceneResult& r = pipeline.process(floor_frame(false));
+  EXPECT_FALSE(r.floor.has_value());
+  EXPECT_EQ(r.objects.size(), 1u);  // nothing removed: the floor is one big cluster
+}
+
+TEST(ScenePipeline, BadConfigIsRefused) {
+  SceneConfig config;
+  config.min_object_cells = 0;
+  EXPECT_THROW(ScenePipeline(shape_model(), config), ConfigError);
+  config = SceneConfig{};
+  config.up = Eigen::Vector3d::Zero();
+  EXPECT_THROW(ScenePipeline(shape_model(), config), ConfigError);
+  config = SceneConfig{};
+  config.dbscan.eps_m = -1.0;
+  EXPECT_THROW(ScenePipeline(shape_model(), config), ConfigError);
+}
+
+}  // namespace
+}  // namespace ironbag

@@ -9,6 +9,7 @@ PACKAGES=(
   libcli11-dev nlohmann-json3-dev libpng-dev zlib1g-dev liblzf-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libembree-dev libassimp-dev libzip-dev
+  pybind11-dev python3-dev python3-numpy python3-pytest
   sweethome3d-furniture
   chromium
 )

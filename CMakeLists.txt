@@ -76,6 +76,12 @@ endif()
 if(IRONBAG_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+# The Python module `ironbag` (python/): ON by default when pybind11 and the Python headers are found.
+include(cmake/ironbagPython.cmake)
+option(IRONBAG_BUILD_PYTHON "Build the Python module (pybind11)" ${IRONBAG_PYTHON_FOUND})
+if(IRONBAG_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 # ---- install: headers, libraries, command, CMake package -------------------------------------
 include(CMakePackageConfigHelpers)

@@ -1,0 +1,133 @@
+#include "arrays.hpp"
+
+#include <cmath>
+#include <cstring>
+
+namespace ironbag::python {
+
+namespace {
+
+static_assert(sizeof(Point) == 3 * sizeof(float), "a Cloud must be N x 3 packed floats");
+
+[[noreturn]] void refuse(const std::string& what, const py::array& a) {
+  throw py::value_error(what + " must be an (N, 3) or (H, W, 3) float32/float64 array, got " + describe(a));
+}
+
+bool finite(const Point& p) { return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z()); }
+
+// Any layout, any of the two float types: point by point, skipping the non-finite ones.
+template <typename Real>
+void copy_strided(const PointsView& v, Cloud& out) {
+  std::size_t n = 0;
+  for (py::ssize_t i = 0; i < v.rows; ++i) {
+    const char* row = v.data + i * v.row_stride;
+    for (py::ssize_t j = 0; j < v.cols; ++j) {
+      const char* p = row + j * v.col_stride;
+      Real xyz[3];
+      for (int c = 0; c < 3; ++c) std::memcpy(&xyz[c], p + c * v.coord_stride, sizeof(Real));
+      const Point q(static_cast<float>(xyz[0]), static_cast<float>(xyz[1]), static_cast<float>(xyz[2]));
+      out[n] = q;
+      n += finite(q) ? 1 : 0;
+    }
+  }
+  out.resize(n);
+}
+
+// Packed float32 points (the common case: a C-contiguous (N, 3) or (H, W, 3) array): one pass to
+// find whether every coordinate is finite (a loop GCC vectorises), then one copy; the point by
+// point path only when some are not.
+bool all_finite(const float* xyz, std::size_t count) {
+  std::uint32_t bad = 0;
+  for (std::size_t k = 0; k < count; ++k) {
+    std::uint32_t bits;
+    std::memcpy(&bits, xyz + k, sizeof bits);
+    bad |= static_cast<std::uint32_t>((bits & 0x7f800000u) == 0x7f800000u);
+  }
+  return bad == 0;
+}
+
+bool packed_float32(const PointsView& v) {
+  constexpr py::ssize_t point = 3 * sizeof(float);
+  return !v.f64 && v.coord_stride == sizeof(float) && (v.cols <= 1 || v.col_stride == point) &&
+         (v.rows <= 1 || v.row_stride == v.cols * point);
+}
+
+}  // namespace
+
+std::string describe(const py::array& a) {
+  std::string s = "(";
+  for (py::ssize_t d = 0; d < a.ndim(); ++d) s += (d ? ", " : "") + std::to_string(a.shape(d));
+  return s + (a.ndim() == 1 ? ",) " : ") ") + py::str(a.dtype()).cast<std::string>();
+}
+
+PointsView points_view(const py::handle& points, const std::string& what) {
+  py::array a = py::array::ensure(points);
+  if (!a) throw py::value_error(what + " must be an (N, 3) or (H, W, 3) float32/float64 array, got " +
+                                py::str(py::type::of(points)).cast<std::string>());
+  const bool f32 = a.dtype().is(py::dtype::of<float>()), f64 = a.dtype().is(py::dtype::of<double>());
+  if ((a.ndim() != 2 && a.ndim() != 3) || a.shape(a.ndim() - 1) != 3 || !(f32 || f64)) refuse(what, a);
+  PointsView v;
+  v.data = static_cast<const char*>(a.data());
+  v.f64 = f64;
+  v.rows = a.shape(0);
+  v.row_stride = a.strides(0);
+  if (a.ndim() == 3) {
+    v.cols = a.shape(1);
+    v.col_stride = a.strides(1);
+  } else {
+    v.cols = 1;
+    v.col_stride = 3 * static_cast<py::ssize_t>(a.itemsize());  // never stepped over (one column)
+  }
+  v.coord_stride = a.strides(a.ndim() - 1);
+  v.array = std::move(a);
+  return v;
+}
+
+void to_cloud(const PointsView& v, Cloud& out) {
+  const std::size_t n = v.size();
+  out.resize(n);
+  if (n == 0) return;
+  if (packed_float32(v)) {
+    const auto* xyz = reinterpret_cast<const float*>(v.data);
+    if (all_finite(xyz, 3 * n)) {
+      std::memcpy(out.data()->data(), xyz, n * sizeof(Point));
+      return;
+    }
+  }
+  if (v.f64) copy_strided<double>(v, out);
+  else copy_strided<float>(v, out);
+}
+
+Cloud to_cloud(const PointsView& view) {
+  Cloud cloud;
+  to_cloud(view, cloud);
+  return cloud;
+}
+
+py::array_t<float> cloud_array(Cloud&& cloud) {
+  auto* held = new Cloud(std::move(cloud));
+  const auto n = static_cast<py::ssize_t>(held->size());
+  return py::array_t<float>({n, py::ssize_t{3}}, {py::ssize_t{sizeof(Point)}, py::ssize_t{sizeof(float)}},
+                            held->empty() ? nullptr : held->data()->data(), owner_capsule(held));
+}
+
+py::array_t<float> vector_array(VectorXf&& v) {
+  auto* held = new VectorXf(std::move(v));
+  return py::array_t<float>({static_cast<py::ssize_t>(held->size())}, {py::ssize_t{sizeof(float)}}, held->data(),
+                            owner_capsule(held));
+}
+
+py::array_t<float> matrix_array(RowMatrixf&& m) {
+  auto* held = new RowMatrixf(std::move(m));
+  const auto cols = static_cast<py::ssize_t>(held->cols());
+  return py::array_t<float>({static_cast<py::ssize_t>(held->rows()), cols},
+                            {cols * py::ssize_t{sizeof(float)}, py::ssize_t{sizeof(float)}}, held->data(),
+                            owner_capsule(held));
+}
+
+py::array read_only(py::array a) {
+  py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return a;
+}
+
+}  // namespace ironbag::python

@@ -1,0 +1,440 @@
+// ironbag.Model and ironbag.Classification (ironbag/classify, method.md §7-8; the model file of
+// ironbag/io).
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <exception>
+#include <filesystem>
+
+#include "bindings.hpp"
+#include "config.hpp"
+#include "ironbag/core/error.hpp"
+#include "ironbag/core/parallel.hpp"
+#include "ironbag/io/model_file.hpp"
+#include "model_handle.hpp"
+
+namespace ironbag::python {
+
+ModelHandle::ModelHandle(Model model, std::optional<TrainReport> report)
+    : model_(std::make_shared<const Model>(std::move(model))), report_(std::move(report)) {}
+
+ModelHandle::Worker& ModelHandle::worker() {
+  std::unique_ptr<Worker>& w = workers_.local();
+  if (!w) w = std::make_unique<Worker>(*model_);
+  return *w;
+}
+
+namespace {
+
+// A classification with the names of its model's classes.
+struct Result {
+  Classification c;
+  std::shared_ptr<const std::vector<std::string>> names;
+  py::object name(int index) const {
+    return index < 0 ? py::object(py::none()) : py::object(py::str((*names)[static_cast<std::size_t>(index)]));
+  }
+  py::dict weights() const {
+    py::dict w;
+    for (std::size_t k = 0; k < c.weights.size(); ++k) w[py::str((*names)[k])] = c.weights[k];
+    return w;
+  }
+};
+
+// load_model reports a file it cannot open or read as a ModelFileError; to Python that is a file
+// error (IoError, an OSError), with the library's message. Corrupt content stays a ModelFileError.
+Model load(const std::string& path) {
+  try {
+    return io::load_model(path);
+  } catch (const ModelFileError& e) {
+    std::error_code ec;
+    if (::access(path.c_str(), R_OK) != 0 || !std::filesystem::is_regular_file(path, ec)) {
+      const std::string what = e.what();
+      const std::size_t prefix = e.path().size() + 2;  // IoError's "<path>: "
+      throw IoError(e.path(), what.size() > prefix ? what.substr(prefix) : what);
+    }
+    throw;
+  }
+}
+
+Result classify_one(ModelHandle& h, const PointsView& view, bool reject) {
+  ClassifyOptions options;
+  options.reject = reject;
+  py::gil_scoped_release release;
+  ModelHandle::Worker& w = h.worker();
+  to_cloud(view, w.cloud);
+  return Result{w.classifier.classify(w.cloud, options), h.class_names()};
+}
+
+// Every cloud on `threads` threads (0 = all cores), each thread with its own classifier; results
+// by index, so they never depend on the thread count. The error of the first failing cloud (by
+// index) is raised, an InputError naming the cloud.
+std::vector<Result> classify_many(ModelHandle& h, const py::iterable& clouds, bool reject, int threads) {
+  check_threads(threads);
+  std::vector<PointsView> views;
+  for (const py::handle& cloud : clouds) views.push_back(points_view(cloud, "clouds[" + std::to_string(views.size()) + "]"));
+  std::vector<Classification> out(views.size());
+  std::vector<std::exception_ptr> errors(views.size());
+  ClassifyOptions options;
+  options.reject = reject;
+  {
+    py::gil_scoped_release release;
+    with_threads(threads, [&] {
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, views.size(), 1),
+                        [&](const tbb::blocked_range<std::size_t>& range) {
+                          ModelHandle::Worker& w = h.worker();
+                          for (std::size_t i = range.begin(); i != range.end(); ++i) {
+                            try {
+                              to_cloud(views[i], w.cloud);
+                              out[i] = w.classifier.classify(w.cloud, options);
+                            } catch (...) {
+                              errors[i] = std::current_exception();
+                            }
+                          }
+                        });
+    });
+    for (std::size_t i = 0; i < errors.size(); ++i) {
+      if (!errors[i]) continue;
+      try {
+        std::rethrow_exception(errors[i]);
+      } catch (const InputError& e) {
+        throw InputError("clouds[" + std::to_string(i) + "]: " + e.what());
+      }
+    }
+  }
+  std::vector<Result> results;
+  results.reserve(out.size());
+  for (Classification& c : out) results.push_back(Result{std::move(c), h.class_names()});
+  return results;
+}
+
+// The C++ side of bench/bench_python.py: `repeat` classifications of one cloud in a C++ loop,
+// each timed on its own (seconds), with the classifier the Python calls use.
+py::array_t<double> time_classify(ModelHandle& h, const PointsArg& points, int repeat, bool reject) {
+  const PointsView view = points_view(points);
+  ClassifyOptions options;
+  options.reject = reject;
+  std::vector<double> seconds(static_cast<std::size_t>(std::max(repeat, 0)));
+  {
+    py::gil_scoped_release release;
+    ModelHandle::Worker& w = h.worker();
+    const Cloud cloud = to_cloud(view);
+    for (double& s : seconds) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const Classification c = w.classifier.classify(cloud, options);
+      s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+  }
+  return py::array_t<double>(static_cast<py::ssize_t>(seconds.size()), seconds.data());
+}
+
+py::dict report_dict(const TrainReport& r, const std::vector<std::string>& classes) {
+  py::dict per_class, seconds;
+  for (std::size_t c = 0; c < classes.size() && c < r.clouds_per_class.size(); ++c)
+    per_class[py::str(classes[c])] = r.clouds_per_class[c];
+  seconds["descriptors"] = r.seconds_descriptors;
+  seconds["whitening"] = r.seconds_whitening;
+  seconds["kmeans"] = r.seconds_kmeans;
+  seconds["signatures"] = r.seconds_signatures;
+  seconds["outliers"] = r.seconds_outliers;
+  seconds["total"] = r.seconds_total;
+  py::dict d;
+  d["clouds"] = r.clouds;
+  d["skipped_clouds"] = r.skipped_clouds;
+  d["skipped_names"] = r.skipped_names;
+  d["clouds_per_class"] = per_class;
+  d["descriptors"] = r.descriptors;
+  d["whitened_dim"] = r.whitened_dim;
+  d["kmeans_iterations"] = r.kmeans.iterations;
+  d["kmeans_converged"] = r.kmeans.converged;
+  d["seconds"] = seconds;
+  return d;
+}
+
+// A read-only view of a matrix of the model, kept valid by the Python Model `self`.
+py::array model_matrix(const py::object& self, const RowMatrixf& m) {
+  return read_only(py::array_t<float>({static_cast<py::ssize_t>(m.rows()), static_cast<py::ssize_t>(m.cols())},
+                                      {static_cast<py::ssize_t>(m.cols() * sizeof(float)), py::ssize_t{sizeof(float)}},
+                                      m.data(), self));
+}
+
+void define_classification(py::module_& m) {
+  py::class_<Result> classification_class(m, "Classification", R"doc(The result of :meth:`Model.classify`: the class, the kNN weights and the
+outlier test (method.md §7-8). Compare with ``ironbag classify --json``: the same fields.)doc");
+  in_package(classification_class)
+      .def_property_readonly(
+          "label", [](const Result& r) { return r.name(r.c.label); },
+          "str or None: the class, or None when outlier rejection says unknown.")
+      .def_property_readonly(
+          "label_index", [](const Result& r) { return r.c.label; },
+          "int: index of ``label`` in ``Model.class_names``, -1 when unknown.")
+      .def_property_readonly(
+          "nearest_class", [](const Result& r) { return r.name(r.c.nearest_class); },
+          "str: the kNN winner, before rejection.")
+      .def_property_readonly(
+          "nearest_index", [](const Result& r) { return r.c.nearest_class; },
+          "int: index of ``nearest_class`` in ``Model.class_names``.")
+      .def_property_readonly(
+          "weights", &Result::weights,
+          "dict: the kNN weight of every class (name -> float); the largest wins (method.md §7).")
+      .def_property_readonly(
+          "d2", [](const Result& r) { return r.c.d2; },
+          "float: squared Mahalanobis distance of the signature to ``nearest_class`` (method.md §8).")
+      .def_property_readonly(
+          "threshold", [](const Result& r) { return r.c.threshold; },
+          "float: the model's rejection threshold (chi-squared quantile at ``outlier.p``).")
+      .def_property_readonly(
+          "rejected", [](const Result& r) { return r.c.rejected; },
+          "bool: ``d2 > threshold`` with rejection on (then ``label`` is None).")
+      .def_property_readonly(
+          "cells", [](const Result& r) { return r.c.cells; }, "int: NDT cells of the cloud.")
+      .def_property_readonly(
+          "descriptors", [](const Result& r) { return r.c.descriptors; },
+          "int: IRON descriptors the signature was made of.")
+      .def_property_readonly(
+          "signature",
+          [](const py::object& self) {
+            const VectorXf& s = self.cast<const Result&>().c.signature;
+            return read_only(py::array_t<float>({s.size()}, {py::ssize_t{sizeof(float)}}, s.data(), self));
+          },
+          "numpy.ndarray: (K,) float32, the cloud's signature (sums to 1), a read-only view.")
+      .def(
+          "to_dict",
+          [](const Result& r) {
+            py::dict d;
+            d["label"] = r.c.label < 0 ? py::str("unknown") : py::str(r.name(r.c.label));
+            d["nearest_class"] = r.name(r.c.nearest_class);
+            d["weights"] = r.weights();
+            d["d2"] = r.c.d2;
+            d["threshold"] = r.c.threshold;
+            d["rejected"] = r.c.rejected;
+            d["cells"] = r.c.cells;
+            d["descriptors"] = r.c.descriptors;
+            return d;
+          },
+          R"doc(The fields of ``ironbag classify --json`` (without ``path``).
+
+Returns
+-------
+dict
+    ``label`` (the class or ``"unknown"``, as the command prints it), ``nearest_class``,
+    ``weights``, ``d2``, ``threshold``, ``rejected``, ``cells``, ``descriptors``.
+)doc")
+      .def("__repr__", [](const Result& r) {
+        return "<ironbag.Classification " + (r.c.label < 0 ? std::string("unknown") : (*r.names)[static_cast<std::size_t>(r.c.label)]) +
+               " (nearest " + (*r.names)[static_cast<std::size_t>(r.c.nearest_class)] + ", d2 " +
+               std::to_string(r.c.d2) + (r.c.rejected ? ", rejected)>" : ")>");
+      });
+}
+
+}  // namespace
+
+void define_classify(py::module_& m) {
+  define_classification(m);
+  py::class_<ModelHandle, ModelPtr> model_class(m, "Model", R"doc(A trained IRON-BAG model: the code book, the training signatures and the
+class Gaussians, with the parameters it was trained with. Made by :func:`train`,
+:func:`train_folder` or :meth:`Model.load`.
+
+Immutable, and safe to share between threads: :meth:`classify`, :meth:`classify_many` and
+:meth:`signature` release the GIL, and each thread that calls them classifies with its own
+classifier (made on its first call and kept while the model lives).)doc");
+  in_package(model_class)
+      .def_static(
+          "load",
+          [](const std::filesystem::path& path) {
+            Model model;
+            {
+              py::gil_scoped_release release;
+              model = load(path.string());
+            }
+            return std::make_shared<ModelHandle>(std::move(model));
+          },
+          py::arg("path"),
+          R"doc(Loads a model file (written by :meth:`save` or ``ironbag train``).
+
+Parameters
+----------
+path : str or os.PathLike
+    The model file.
+
+Returns
+-------
+Model
+
+Raises
+------
+IoError
+    The file cannot be opened or read (an ``OSError``).
+ModelFileError
+    The file is corrupt, truncated, of a future version or not a model (a ``ValueError``).
+)doc")
+      .def(
+          "save",
+          [](const ModelHandle& h, const std::filesystem::path& path) {
+            py::gil_scoped_release release;
+            io::save_model(h.model(), path.string());
+          },
+          py::arg("path"),
+          R"doc(Writes the model file (docs/model-format.md): versioned, checksummed, written to a temporary
+file beside ``path`` and renamed, so a crash never leaves a half-written model.
+
+Parameters
+----------
+path : str or os.PathLike
+    The model file to write (replaced when it exists).
+
+Raises
+------
+IoError
+    The file cannot be written (an ``OSError``).
+)doc")
+      .def_property_readonly(
+          "class_names", [](const ModelHandle& h) { return h.model().class_names; },
+          "list of str: the classes, in the order of their indices (sorted by name when trained here).")
+      .def_property_readonly(
+          "config", [](const ModelHandle& h) { return config_to_py(h.model().config); },
+          "dict: the parameters the model was trained with (a copy; the fields of :func:`default_config`).")
+      .def_property_readonly(
+          "num_signatures", [](const ModelHandle& h) { return h.model().signatures.rows(); },
+          "int: the training signatures the kNN searches (one per usable training cloud).")
+      .def_property_readonly(
+          "words", [](const ModelHandle& h) { return h.model().codebook.rows(); },
+          "int: K, the code book's size and the length of a signature.")
+      .def_property_readonly(
+          "descriptor_dim", [](const ModelHandle& h) { return h.model().whitening.input_dim(); },
+          "int: the length of an IRON descriptor (48 with the paper's parameters).")
+      .def_property_readonly(
+          "whitened_dim", [](const ModelHandle& h) { return h.model().whitening.output_dim(); },
+          "int: the length of a whitened descriptor (method.md §4).")
+      .def_property_readonly(
+          "threshold", [](const ModelHandle& h) { return h.model().threshold; },
+          "float: the rejection threshold, the chi-squared(K-1) quantile at ``outlier.p`` (method.md §8).")
+      .def_property_readonly(
+          "signatures", [](const py::object& self) { return model_matrix(self, self.cast<const ModelHandle&>().model().signatures); },
+          "numpy.ndarray: (num_signatures, K) float32, the training signatures (a read-only view).")
+      .def_property_readonly(
+          "labels",
+          [](const py::object& self) {
+            const std::vector<int>& l = self.cast<const ModelHandle&>().model().labels;
+            return read_only(py::array_t<std::int32_t>({static_cast<py::ssize_t>(l.size())},
+                                                       {py::ssize_t{sizeof(int)}}, l.data(), self));
+          },
+          "numpy.ndarray: (num_signatures,) int32, the class index of each training signature (a read-only view).")
+      .def_property_readonly(
+          "codebook", [](const py::object& self) { return model_matrix(self, self.cast<const ModelHandle&>().model().codebook); },
+          "numpy.ndarray: (K, whitened_dim) float32, the code words (a read-only view; method.md §5).")
+      .def_property_readonly(
+          "train_report",
+          [](const ModelHandle& h) -> py::object {
+            if (!h.report()) return py::none();
+            return report_dict(*h.report(), h.model().class_names);
+          },
+          R"doc(dict or None: what training reported (None for a loaded model): ``clouds``, ``skipped_clouds``
+and ``skipped_names`` (clouds that gave no descriptor), ``clouds_per_class``, ``descriptors``,
+``whitened_dim``, ``kmeans_iterations``, ``kmeans_converged``, ``seconds`` per stage.)doc")
+      .def(
+          "classify",
+          [](ModelHandle& h, const PointsArg& points, bool reject) {
+            return classify_one(h, points_view(points), reject);
+          },
+          py::arg("points"), py::arg("reject") = true,
+          R"doc(Classifies one cloud: NDT map, IRON descriptors, signature, weighted kNN, outlier test.
+
+Releases the GIL: Python threads classify in parallel.
+
+Parameters
+----------
+points : numpy.ndarray
+    (N, 3) or organized (H, W, 3) float32 or float64 array [m], in the frame of the training
+    scans. Points with a NaN or infinite coordinate are skipped, as the file readers skip them.
+    A C-contiguous float32 array is read with one copy; others are converted point by point.
+reject : bool, optional
+    Outlier rejection on (default): a cloud far from its nearest class is labelled None.
+
+Returns
+-------
+Classification
+
+Raises
+------
+ValueError
+    ``points`` is not an (N, 3) or (H, W, 3) float32/float64 array.
+InputError
+    The cloud gives no IRON descriptor (too few points, an empty or all-NaN array; a
+    ``ValueError``).
+)doc")
+      .def("classify_many", &classify_many, py::arg("clouds"), py::arg("reject") = true, py::arg("threads") = 0,
+           R"doc(Classifies many clouds in parallel (TBB), one classifier per thread.
+
+The results are those of :meth:`classify` on each cloud, whatever the thread count. Releases
+the GIL.
+
+Parameters
+----------
+clouds : iterable of numpy.ndarray
+    Each as the ``points`` of :meth:`classify`.
+reject : bool, optional
+    Outlier rejection on (default).
+threads : int, optional
+    Threads to use; 0 (default) = all cores.
+
+Returns
+-------
+list of Classification
+    One per cloud, in order.
+
+Raises
+------
+ValueError
+    A cloud is not an (N, 3) or (H, W, 3) float32/float64 array (the message names it).
+InputError
+    A cloud gives no IRON descriptor: the first such cloud, named ``clouds[i]`` in the message.
+)doc")
+      .def(
+          "classify_signature",
+          [](ModelHandle& h, const py::array_t<float, py::array::c_style | py::array::forcecast>& signature,
+             bool reject) {
+            if (signature.ndim() != 1 || signature.shape(0) != h.model().codebook.rows())
+              throw py::value_error("signature must be a (" + std::to_string(h.model().codebook.rows()) +
+                                    ",) float32 array");
+            const Eigen::Map<const VectorXf> s(signature.data(), signature.shape(0));
+            py::gil_scoped_release release;
+            return Result{h.worker().classifier.classify_signature(s, reject), h.class_names()};
+          },
+          py::arg("signature"), py::arg("reject") = true,
+          R"doc(Classifies a signature (from :meth:`signature` or :meth:`encode`): the kNN vote and the outlier
+test alone (method.md §7-8).
+
+Parameters
+----------
+signature : numpy.ndarray
+    (K,) array, K = ``words``; converted to float32.
+reject : bool, optional
+    Outlier rejection on (default).
+
+Returns
+-------
+Classification
+    ``cells`` and ``descriptors`` are 0 (no cloud was seen).
+)doc")
+      .def("_time_classify", &time_classify, py::arg("points"), py::arg("repeat") = 1000, py::arg("reject") = true,
+           R"doc(Benchmark helper: times ``repeat`` C++ classifications of ``points`` in a C++ loop.
+
+Returns
+-------
+numpy.ndarray
+    (repeat,) float64, seconds of each call.
+)doc")
+      .def("__repr__", [](const ModelHandle& h) {
+        std::string names;
+        for (const std::string& n : h.model().class_names) names += (names.empty() ? "" : ", ") + n;
+        return "<ironbag.Model: " + std::to_string(h.model().class_names.size()) + " classes (" + names + "), " +
+               std::to_string(h.model().signatures.rows()) + " signatures, " +
+               std::to_string(h.model().codebook.rows()) + " words>";
+      });
+}
+
+}  // namespace ironbag::python

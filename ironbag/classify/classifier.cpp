@@ -54,7 +54,7 @@ Classifier::Classifier(const Model& model, IndexKind index)
 
 // NDT map, IRON, standardise, whiten + signature (paper V-A..V-E) into result; times each stage
 // when `timed`. Throws InputError when the cloud gives no descriptor.
-void Classifier::encode_cloud(const Cloud& cloud, bool timed, Classification& result) {
+void Classifier::encode_cloud(std::span<const Point> cloud, bool timed, Classification& result) {
   StageClock clock(timed, result);
   ndt_.build(cloud, map_);
   clock.mark(Stage::Ndt);
@@ -75,7 +75,7 @@ void Classifier::encode_cloud(const Cloud& cloud, bool timed, Classification& re
   clock.mark(Stage::Signature);
 }
 
-Classification Classifier::classify(const Cloud& cloud, const ClassifyOptions& options) {
+Classification Classifier::classify(std::span<const Point> cloud, const ClassifyOptions& options) {
   Classification result;
   encode_cloud(cloud, options.timed, result);
   decide(result.signature, options.reject, result);
@@ -105,7 +105,7 @@ void Classifier::decide(const Eigen::Ref<const VectorXf>& signature, bool reject
   result.seconds[static_cast<std::size_t>(Stage::Outlier)] = std::chrono::duration<double>(t2 - t1).count();
 }
 
-VectorXf Classifier::signature(const Cloud& cloud) {
+VectorXf Classifier::signature(std::span<const Point> cloud) {
   Classification result;
   encode_cloud(cloud, false, result);
   return result.signature;

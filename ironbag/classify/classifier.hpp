@@ -4,6 +4,7 @@
 // allocate per point. Not thread-safe: one Classifier per thread over a shared Model.
 #include <array>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -40,16 +41,17 @@ class Classifier {
  public:
   /// `model` must outlive the classifier.
   explicit Classifier(const Model& model, IndexKind index = IndexKind::Scan);
-  /// Throws InputError when the cloud gives no descriptor (too few points or cells).
-  Classification classify(const Cloud& cloud, const ClassifyOptions& options = {});
+  /// Throws InputError when the cloud gives no descriptor (too few points or cells). A Cloud
+  /// converts to the span; so do points held elsewhere, without a copy.
+  Classification classify(std::span<const Point> cloud, const ClassifyOptions& options = {});
   /// Classifies a signature computed elsewhere (no timing of the earlier stages).
   Classification classify_signature(const Eigen::Ref<const VectorXf>& signature, bool reject = true);
   /// The signature of a cloud (NDT, IRON, standardise, whiten, signature); throws like classify.
-  VectorXf signature(const Cloud& cloud);
+  VectorXf signature(std::span<const Point> cloud);
   const Model& model() const { return model_; }
 
  private:
-  void encode_cloud(const Cloud& cloud, bool timed, Classification& result);
+  void encode_cloud(std::span<const Point> cloud, bool timed, Classification& result);
   void decide(const Eigen::Ref<const VectorXf>& signature, bool reject, Classification& result);
   const Model& model_;
   std::unique_ptr<NeighbourIndex> index_;

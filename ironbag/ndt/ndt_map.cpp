@@ -78,7 +78,7 @@ NdtBuilder::NdtBuilder(NdtConfig config) : config_(config) {
   if (!(config_.cell_size_m > 0.0)) throw ConfigError("ndt.cell_size_m must be > 0");
 }
 
-NdtMap NdtBuilder::build(const Cloud& cloud, std::uint64_t seed) {
+NdtMap NdtBuilder::build(std::span<const Point> cloud, std::uint64_t seed) {
   NdtMap map;
   build(cloud, map, seed);
   return map;
@@ -93,7 +93,7 @@ bool NdtBuilder::passes_filters(const Point& p, std::size_t i, std::uint64_t see
   return true;
 }
 
-void NdtBuilder::apply_filters(const Cloud& cloud, std::uint64_t seed) {
+void NdtBuilder::apply_filters(std::span<const Point> cloud, std::uint64_t seed) {
   if (config_.max_range_m <= 0.0 && config_.subsample_fraction >= 1.0) return;
   for (std::size_t i = 0; i < cloud.size(); ++i)
     if (keys_[i] != detail::VoxelTable::kEmpty && !passes_filters(cloud[i], i, seed)) keys_[i] = detail::VoxelTable::kEmpty;
@@ -161,7 +161,7 @@ void NdtBuilder::sum_points(std::size_t n) {
   if (i < n) point(i, false);
 }
 
-void NdtBuilder::build(const Cloud& cloud, NdtMap& map, std::uint64_t seed) {
+void NdtBuilder::build(std::span<const Point> cloud, NdtMap& map, std::uint64_t seed) {
   map.cell_size_m = config_.cell_size_m;
   map.cells.clear();
   index_.clear();

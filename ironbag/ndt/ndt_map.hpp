@@ -4,6 +4,7 @@
 // (method.md §1).
 #include <Eigen/Core>
 #include <cstdint>
+#include <span>
 #include <utility>
 #include <vector>
 
@@ -31,9 +32,10 @@ class NdtBuilder {
  public:
   explicit NdtBuilder(NdtConfig config = {});
   /// Builds the map of `cloud` into `map` (reusing its storage). `seed` drives subsampling
-  /// only (when config.subsample_fraction < 1).
-  void build(const Cloud& cloud, NdtMap& map, std::uint64_t seed = 0);
-  NdtMap build(const Cloud& cloud, std::uint64_t seed = 0);
+  /// only (when config.subsample_fraction < 1). A Cloud converts to the span; so do points
+  /// held elsewhere (the Python module's numpy arrays), without a copy.
+  void build(std::span<const Point> cloud, NdtMap& map, std::uint64_t seed = 0);
+  NdtMap build(std::span<const Point> cloud, std::uint64_t seed = 0);
   const NdtConfig& config() const { return config_; }
 
  private:
@@ -45,7 +47,7 @@ class NdtBuilder {
     void merge(const Moments& other);
   };
   bool passes_filters(const Point& p, std::size_t i, std::uint64_t seed) const;
-  void apply_filters(const Cloud& cloud, std::uint64_t seed);
+  void apply_filters(std::span<const Point> cloud, std::uint64_t seed);
   void sum_points(std::size_t n);
 
   NdtConfig config_;

@@ -1,7 +1,10 @@
 #include "arrays.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
+
+#include "ironbag/core/simd.hpp"
 
 namespace ironbag::python {
 
@@ -33,9 +36,32 @@ void copy_strided(const PointsView& v, Cloud& out) {
   out.resize(n);
 }
 
-// Packed float32 points (the common case: a C-contiguous (N, 3) or (H, W, 3) array): one pass to
-// find whether every coordinate is finite (a loop GCC vectorises), then one copy; the point by
-// point path only when some are not.
+// Packed float32 points (the common case: a C-contiguous (N, 3) or (H, W, 3) array): one copy
+// that also finds whether every coordinate is finite (a loop GCC vectorises: a copy and an OR),
+// so the data is read once; the point by point path only when some are not.
+IRONBAG_HOT_LOOP
+bool copy_if_finite(const float* __restrict src, float* __restrict dst, std::size_t count) {
+  std::uint32_t bad = 0;
+  for (std::size_t k = 0; k < count; ++k) {
+    std::uint32_t bits;
+    std::memcpy(&bits, src + k, sizeof bits);
+    bad |= static_cast<std::uint32_t>((bits & 0x7f800000u) == 0x7f800000u);
+    dst[k] = src[k];
+  }
+  return bad == 0;
+}
+
+bool packed_float32(const PointsView& v) {
+  constexpr py::ssize_t point = 3 * sizeof(float);
+  return !v.f64 && v.coord_stride == sizeof(float) && (v.cols <= 1 || v.col_stride == point) &&
+         (v.rows <= 1 || v.row_stride == v.cols * point) &&
+         reinterpret_cast<std::uintptr_t>(v.data) % alignof(Point) == 0;
+}
+
+// Whether every coordinate is finite: a read-only pass GCC vectorises (an AND, a compare, an OR
+// per float; AVX2 or AVX-512 where the CPU has them, ironbag/core/simd.hpp), which also brings
+// the points into the cache for the NDT map that reads them next.
+IRONBAG_HOT_LOOP
 bool all_finite(const float* xyz, std::size_t count) {
   std::uint32_t bad = 0;
   for (std::size_t k = 0; k < count; ++k) {
@@ -44,12 +70,6 @@ bool all_finite(const float* xyz, std::size_t count) {
     bad |= static_cast<std::uint32_t>((bits & 0x7f800000u) == 0x7f800000u);
   }
   return bad == 0;
-}
-
-bool packed_float32(const PointsView& v) {
-  constexpr py::ssize_t point = 3 * sizeof(float);
-  return !v.f64 && v.coord_stride == sizeof(float) && (v.cols <= 1 || v.col_stride == point) &&
-         (v.rows <= 1 || v.row_stride == v.cols * point);
 }
 
 }  // namespace
@@ -87,15 +107,19 @@ void to_cloud(const PointsView& v, Cloud& out) {
   const std::size_t n = v.size();
   out.resize(n);
   if (n == 0) return;
-  if (packed_float32(v)) {
-    const auto* xyz = reinterpret_cast<const float*>(v.data);
-    if (all_finite(xyz, 3 * n)) {
-      std::memcpy(out.data()->data(), xyz, n * sizeof(Point));
-      return;
-    }
-  }
+  if (packed_float32(v) && copy_if_finite(reinterpret_cast<const float*>(v.data), out.data()->data(), 3 * n)) return;
   if (v.f64) copy_strided<double>(v, out);
   else copy_strided<float>(v, out);
+}
+
+std::span<const Point> point_span(const PointsView& v, Cloud& scratch) {
+  const auto* xyz = reinterpret_cast<const float*>(v.data);
+  if (v.size() > 0 && packed_float32(v) && all_finite(xyz, 3 * v.size()))
+    // The floats of a packed array are laid out as Points are (static_assert above): the
+    // library reads them as it reads a Cloud's.
+    return {reinterpret_cast<const Point*>(xyz), v.size()};
+  to_cloud(v, scratch);
+  return scratch;
 }
 
 Cloud to_cloud(const PointsView& view) {

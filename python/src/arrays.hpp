@@ -1,13 +1,15 @@
 #pragma once
 // numpy arrays <-> the library's types at the module's boundary.
 // Points come in as (N, 3) or organized (H, W, 3) float32/float64 arrays of any strides: the
-// shape and dtype are checked with the GIL held (PointsView), the points are copied into a Cloud
-// later, GIL released or not (to_cloud). Results go out without a copy: the array views memory
-// that a capsule (or the Python object that owns it) keeps alive.
+// shape and dtype are checked with the GIL held (PointsView); the library then reads the array
+// itself when its layout allows, or a Cloud the points are copied into, GIL released or not
+// (point_span, to_cloud). Results go out without a copy: the array views memory that a capsule
+// (or the Python object that owns it) keeps alive.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
 #include <memory>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -52,6 +54,12 @@ std::string describe(const py::array& a);
 /// Needs no GIL.
 void to_cloud(const PointsView& view, Cloud& out);
 Cloud to_cloud(const PointsView& view);
+
+/// The finite points of `view` for the library, without a copy when the layout allows: the
+/// array's own memory when it is packed float32 (a C-contiguous (N, 3) or (H, W, 3) float32
+/// array) with every coordinate finite, else to_cloud(view, scratch). Needs no GIL; valid while
+/// the view's array and `scratch` are.
+std::span<const Point> point_span(const PointsView& view, Cloud& scratch);
 
 /// A capsule that deletes `held` when the last array over its memory goes.
 template <typename T>

@@ -60,8 +60,7 @@ numpy.ndarray
         {
           py::gil_scoped_release release;
           ModelHandle::Worker& w = h.worker();
-          to_cloud(view, w.cloud);
-          s = w.classifier.signature(w.cloud);
+          s = w.classifier.signature(point_span(view, w.cloud));
         }
         return vector_array(std::move(s));
       },

@@ -65,8 +65,7 @@ Result classify_one(ModelHandle& h, const PointsView& view, bool reject) {
   options.reject = reject;
   py::gil_scoped_release release;
   ModelHandle::Worker& w = h.worker();
-  to_cloud(view, w.cloud);
-  return Result{w.classifier.classify(w.cloud, options), h.class_names()};
+  return Result{w.classifier.classify(point_span(view, w.cloud), options), h.class_names()};
 }
 
 // Every cloud on `threads` threads (0 = all cores), each thread with its own classifier; results
@@ -88,8 +87,7 @@ std::vector<Result> classify_many(ModelHandle& h, const py::iterable& clouds, bo
                           ModelHandle::Worker& w = h.worker();
                           for (std::size_t i = range.begin(); i != range.end(); ++i) {
                             try {
-                              to_cloud(views[i], w.cloud);
-                              out[i] = w.classifier.classify(w.cloud, options);
+                              out[i] = w.classifier.classify(point_span(views[i], w.cloud), options);
                             } catch (...) {
                               errors[i] = std::current_exception();
                             }
@@ -121,7 +119,7 @@ py::array_t<double> time_classify(ModelHandle& h, const PointsArg& points, int r
   {
     py::gil_scoped_release release;
     ModelHandle::Worker& w = h.worker();
-    const Cloud cloud = to_cloud(view);
+    const Cloud cloud = to_cloud(view);  // the C++ side classifies a Cloud of its own
     for (double& s : seconds) {
       const auto t0 = std::chrono::steady_clock::now();
       const Classification c = w.classifier.classify(cloud, options);
@@ -350,7 +348,8 @@ Parameters
 points : numpy.ndarray
     (N, 3) or organized (H, W, 3) float32 or float64 array [m], in the frame of the training
     scans. Points with a NaN or infinite coordinate are skipped, as the file readers skip them.
-    A C-contiguous float32 array is read with one copy; others are converted point by point.
+    A C-contiguous float32 array without NaNs is read in place (no copy); other arrays are
+    copied, point by point.
 reject : bool, optional
     Outlier rejection on (default): a cloud far from its nearest class is labelled None.
 

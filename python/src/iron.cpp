@@ -23,7 +23,8 @@ void define_iron(py::module_& m) {
         } else {
           const PointsView view = points_view(source, "points");
           py::gil_scoped_release release;
-          const NdtMap map = NdtBuilder(c.ndt).build(to_cloud(view));
+          Cloud scratch;
+          const NdtMap map = NdtBuilder(c.ndt).build(point_span(view, scratch));
           IronExtractor(c.iron).compute(map, out);
         }
         if (standardise) standardise_rows(out.values);

@@ -86,8 +86,8 @@ The array properties are read-only views of the map (no copy), kept valid by the
         }
         const PointsView view = points_view(points);
         py::gil_scoped_release release;
-        const Cloud cloud = to_cloud(view);
-        return NdtBuilder(c.ndt).build(cloud, seed);
+        Cloud scratch;
+        return NdtBuilder(c.ndt).build(point_span(view, scratch), seed);
       },
       py::arg("points"), py::arg("cell_size") = py::none(), py::arg("config") = py::none(), py::arg("seed") = 0,
       R"doc(Builds the NDT map of a cloud (method.md §1), as classification does.

@@ -32,9 +32,19 @@ def test_wrong_shape_or_dtype_is_refused_naming_the_expected_shape(model, bad, d
         ironbag.train([bad, bad], ["a", "a"])
 
 
+def unaligned(points):
+    buffer = np.zeros(points.nbytes + 1, np.uint8)
+    view = buffer[1:].view(np.float32).reshape(points.shape)
+    view[:] = points
+    assert not view.flags.aligned
+    return view
+
+
 def test_float64_and_any_layout_give_the_float32_result(model, cloud):
+    # A C-contiguous float32 array is read in place, the others are copied: the same result.
     expected = model.classify(cloud).to_dict()
     variants = {
+        "unaligned": unaligned(cloud),
         "float64": cloud.astype(np.float64),
         "fortran": np.asfortranarray(cloud),
         "strided": np.repeat(cloud, 2, axis=0)[::2],
@@ -44,6 +54,11 @@ def test_float64_and_any_layout_give_the_float32_result(model, cloud):
     }
     for name, points in variants.items():
         assert model.classify(points).to_dict() == expected, name
+        np.testing.assert_array_equal(model.signature(points), model.signature(cloud))
+        np.testing.assert_array_equal(ironbag.ndt_map(points).means, ironbag.ndt_map(cloud).means)
+    before = cloud.copy()
+    model.classify(cloud)
+    np.testing.assert_array_equal(cloud, before)  # read, never written
 
 
 def test_nan_points_are_skipped_like_the_readers_skip_them(model, cloud):

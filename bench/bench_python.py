@@ -3,7 +3,7 @@
 
 1. The overhead of one Model.classify call over the C++ call on the same cloud: the median of
    many Python calls against the median of as many C++ calls timed in a C++ loop
-   (Model._time_classify, the same classifier), alternately, in several rounds.
+   (Model._time_classify, the same classifier), in alternating chunks of 100, in several rounds.
 2. Model.classify_many on 2 threads against a Python loop of Model.classify (and against the
    loop split over 2 Python threads, which the released GIL allows).
 
@@ -39,21 +39,20 @@ def python_calls(model, points, repeat):
     return seconds
 
 
-def overhead(model, points, repeat, rounds):
-    model._time_classify(points, repeat // 10)  # warm-up: the thread's classifier, caches
-    python_calls(model, points, repeat // 10)
+def overhead(model, points, repeat, rounds, chunk=100):
+    model._time_classify(points, chunk)  # warm-up: the thread's classifier, caches
+    python_calls(model, points, chunk)
     rows = []
     for r in range(rounds):
-        # Alternate which side goes first, so a slow stretch of the machine hits both.
-        if r % 2 == 0:
-            cpp = np.median(model._time_classify(points, repeat))
-            py = np.median(python_calls(model, points, repeat))
-        else:
-            py = np.median(python_calls(model, points, repeat))
-            cpp = np.median(model._time_classify(points, repeat))
+        # Short chunks of each side in turn, so that a slow stretch of the machine hits both.
+        cpp, py = [], []
+        for _ in range(max(1, repeat // chunk)):
+            cpp.append(model._time_classify(points, chunk))
+            py.append(python_calls(model, points, chunk))
+        cpp, py = np.median(np.concatenate(cpp)), np.median(np.concatenate(py))
         rows.append((cpp, py))
         print(f"  round {r + 1}: C++ {cpp * 1e6:8.1f} us   Python {py * 1e6:8.1f} us   "
-              f"overhead {py - cpp:+.2e} s ({100.0 * (py - cpp) / cpp:+.2f}%)")
+              f"overhead {(py - cpp) * 1e6:+6.1f} us ({100.0 * (py - cpp) / cpp:+.2f}%)")
     ratios = sorted(100.0 * (py - cpp) / cpp for cpp, py in rows)
     diffs = sorted((py - cpp) * 1e6 for cpp, py in rows)
     print(f"  overhead per call: median {statistics.median(diffs):+.1f} us "

@@ -77,16 +77,21 @@ def batch(model, clouds, rounds, threads):
     for fn in ways.values():  # warm-up: every thread's classifier
         fn()
     times = {name: [] for name in ways}
+    cpu = {name: [] for name in ways}
     for _ in range(rounds):
         for name, fn in ways.items():
-            t0 = time.perf_counter()
+            c0, t0 = time.process_time(), time.perf_counter()
             fn()
             times[name].append(time.perf_counter() - t0)
+            cpu[name].append(time.process_time() - c0)
     base = statistics.median(times["loop of classify (1 thread)"])
+    print("  (busy: CPU time over wall time, the cores the way kept busy; the machine's other load"
+          " can leave it fewer)")
     for name, t in times.items():
         med = statistics.median(t)
         print(f"  {name:38s} {len(clouds) / med:8.0f} clouds/s (median of {rounds}; "
-              f"{len(clouds) / max(t):.0f}-{len(clouds) / min(t):.0f})  x{base / med:.2f}")
+              f"{len(clouds) / max(t):.0f}-{len(clouds) / min(t):.0f})  x{base / med:.2f}  "
+              f"busy {sum(cpu[name]) / sum(t):.2f}")
 
 
 def usable(model, cloud):

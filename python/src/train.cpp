@@ -31,7 +31,8 @@ class ArraySource : public TrainingSource {
   const std::vector<int>& labels_;
 };
 
-// The scans of a data set folder, read when training asks for them (as `ironbag train` does).
+// The scans of a data set folder, read when training asks for them (as apps/cli's DatasetSource
+// does for `ironbag train`).
 class FolderSource : public TrainingSource {
  public:
   explicit FolderSource(const io::Dataset& dataset) : dataset_(dataset) {}

@@ -1,4 +1,4 @@
-// ironbag classify --model MODEL FILE... [--json] [--no-reject]
+// ironbag classify --model MODEL FILE... [--json] [--no-reject] [--remove-floor]
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -8,6 +8,7 @@
 #include "ironbag/core/error.hpp"
 #include "ironbag/io/cloud_io.hpp"
 #include "ironbag/classify/model_file.hpp"
+#include "ironbag/segment/scene_config.hpp"
 
 namespace ironbag::cli {
 
@@ -46,7 +47,7 @@ void add_classify(CLI::App& app) {
   struct Options {
     std::string model;
     std::vector<std::string> files;
-    bool json = false, no_reject = false;
+    bool json = false, no_reject = false, remove_floor = false;
   };
   auto opt = std::make_shared<Options>();
   auto* cmd = app.add_subcommand("classify", "Classify point clouds (.pcd .ply .xyz .txt, 16-bit depth .png)");
@@ -54,6 +55,8 @@ void add_classify(CLI::App& app) {
   cmd->add_option("files", opt->files, "Clouds to classify")->required();
   cmd->add_flag("--json", opt->json, "One JSON object per line");
   cmd->add_flag("--no-reject", opt->no_reject, "Turn outlier rejection off (never answer `unknown`)");
+  cmd->add_flag("--remove-floor", opt->remove_floor, "Find the floor with RANSAC and drop it first, as the "
+                                                     "training scans were made (the `scene` command's floor removal)");
   cmd->callback([opt] {
     const Model model = load_model(opt->model);
     Classifier classifier(model);
@@ -62,7 +65,11 @@ void add_classify(CLI::App& app) {
     int failures = 0;
     for (const std::string& path : opt->files) {
       try {
-        const Cloud cloud = io::read_cloud(path);
+        Cloud cloud = io::read_cloud(path);
+        if (opt->remove_floor) {
+          const SceneConfig scene;  // the frame pipeline's floor settings and sensor noise
+          cloud = select(cloud, find_floor(cloud, scene.floor, &scene.noise, scene.up, scene.seed).kept);
+        }
         const Classification c = classifier.classify(cloud, options);
         if (opt->json) print_json(path, model, c); else print_text(path, model, c);
       } catch (const InputError& e) {

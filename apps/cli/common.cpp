@@ -13,13 +13,41 @@
 
 namespace ironbag::cli {
 
-Config load_config(const std::string& path) {
-  if (path.empty()) return Config{};
+std::string read_text_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(path, "cannot open config file");
+  if (!in) throw IoError(path, "cannot open");
   std::stringstream text;
   text << in.rdbuf();
-  return config_from_json(text.str(), path);
+  if (in.bad()) throw IoError(path, "cannot read");
+  return text.str();
+}
+
+Config load_config(const std::string& path) {
+  if (path.empty()) return Config{};
+  return config_from_json(read_text_file(path), path);
+}
+
+bool natural_less(const std::string& a, const std::string& b) {
+  std::size_t i = 0, j = 0;
+  auto digit = [](char c) { return c >= '0' && c <= '9'; };
+  while (i < a.size() && j < b.size()) {
+    if (digit(a[i]) && digit(b[j])) {
+      std::size_t ei = i, ej = j;
+      while (ei < a.size() && a[ei] == '0') ++ei;  // leading zeros do not count
+      while (ej < b.size() && b[ej] == '0') ++ej;
+      std::size_t ni = ei, nj = ej;
+      while (ni < a.size() && digit(a[ni])) ++ni;
+      while (nj < b.size() && digit(b[nj])) ++nj;
+      if (ni - ei != nj - ej) return ni - ei < nj - ej;  // fewer digits: smaller
+      if (const int c = a.compare(ei, ni - ei, b, ej, nj - ej); c != 0) return c < 0;
+      if (ni - i != nj - j) return ni - i < nj - j;  // the same number: fewer zeros first
+      i = ni, j = nj;
+    } else {
+      if (a[i] != b[j]) return a[i] < b[j];
+      ++i, ++j;
+    }
+  }
+  return a.size() - i < b.size() - j;
 }
 
 std::function<void(const TrainProgress&)> progress_printer(bool quiet) {

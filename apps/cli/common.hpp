@@ -14,6 +14,12 @@ namespace ironbag::cli {
 /// The paper's defaults, overridden by the JSON file at `path` when it is not empty.
 Config load_config(const std::string& path);
 
+/// The whole text of `path`; IoError when it cannot be read.
+std::string read_text_file(const std::string& path);
+
+/// Natural order of names: runs of digits compare as numbers ("frame-2" < "frame-10").
+bool natural_less(const std::string& a, const std::string& b);
+
 /// Prints training progress lines to stderr ("descriptors: 512/2100 clouds" ...).
 std::function<void(const TrainProgress&)> progress_printer(bool quiet);
 

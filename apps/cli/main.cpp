@@ -1,4 +1,4 @@
-// The `ironbag` command: train, classify, bench, dataset, scan, eval.
+// The `ironbag` command: train, classify, scene, bench, dataset, scan, eval.
 #include <iostream>
 
 #include "commands.hpp"
@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   ironbag::cli::add_dataset(app);
   ironbag::cli::add_scan(app);
   ironbag::cli::add_eval(app);
+  ironbag::cli::add_scene(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

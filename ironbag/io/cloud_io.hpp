@@ -33,6 +33,12 @@ void write_ply(const std::string& path, const Cloud& cloud, PlyEncoding encoding
 Cloud read_xyz(const std::string& path);
 void write_xyz(const std::string& path, const Cloud& cloud);
 
+/// An integer field of a PCD file beside x y z (TYPE I, SIZE 4), one value per point.
+struct PcdIntField {
+  std::string name;
+  const std::vector<int>* values = nullptr;
+};
+
 /// A 16-bit depth image, row-major, 0 = no measurement.
 struct DepthImage {
   int width = 0, height = 0;
@@ -80,6 +86,11 @@ struct Frame {
 
 /// Reads a file whole, keeping every point in order (see Frame).
 Frame read_frame(const std::string& path, const CameraIntrinsics& png_defaults = {});
+
+/// Writes `frame` as a binary PCD: every point in order (NaN stays NaN) with the frame's WIDTH
+/// and HEIGHT (an organized frame stays organized), then `fields` (named x, y or z never; each
+/// holding one value per point; otherwise InputError). Throws IoError when it cannot be written.
+void write_pcd(const std::string& path, const Frame& frame, const std::vector<PcdIntField>& fields);
 
 /// The readers on a file's bytes held in memory, without touching the file system: `name`
 /// stands for the file in messages, and a depth PNG uses `png_intrinsics` (no sidecar is read).

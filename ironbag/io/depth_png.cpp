@@ -19,6 +19,7 @@
 #include "ironbag/core/error.hpp"
 #include "ironbag/io/cloud_io.hpp"
 #include "ironbag/io/detail/bytes.hpp"
+#include "ironbag/io/detail/png.hpp"
 
 namespace ironbag::io {
 
@@ -90,7 +91,7 @@ bool read_rows(png_structp png, png_infop info, png_bytepp rows) {
 }
 
 bool write_rows(png_structp png, png_infop info, std::FILE* file, png_uint_32 width, png_uint_32 height,
-                png_bytepp rows) {
+                int bit_depth, int colour_type, png_bytepp rows) {
   if (setjmp(png_jmpbuf(png))) return false;
   png_init_io(png, file);
   // Measured on 300 rendered VGA object scans: no row filter at zlib level 1 writes in 1.9 ms
@@ -99,7 +100,7 @@ bool write_rows(png_structp png, png_infop info, std::FILE* file, png_uint_32 wi
   // compress as well without them.
   png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
   png_set_compression_level(png, 1);
-  png_set_IHDR(png, info, width, height, kDepthBitDepth, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE,
+  png_set_IHDR(png, info, width, height, bit_depth, colour_type, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
   png_write_image(png, rows);
@@ -210,6 +211,30 @@ DepthImage read_depth_png(const std::string& path) {
   return image;
 }
 
+void detail::write_png(const std::string& path, int width, int height, int bit_depth, int channels,
+                       std::vector<unsigned char>& samples) {
+  if (width <= 0 || height <= 0 || static_cast<png_uint_32>(width) > kMaxSide ||
+      static_cast<png_uint_32>(height) > kMaxSide)
+    throw InputError("cannot write a PNG of " + std::to_string(width) + " x " + std::to_string(height) +
+                     " pixels (1.." + std::to_string(kMaxSide) + " per side)");
+  const int colour = channels == 3 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY;
+  std::vector<png_bytep> rows = row_pointers(samples, static_cast<std::size_t>(height));
+  std::unique_ptr<std::FILE, FileCloser> file(std::fopen(path.c_str(), "wb"));
+  if (!file) throw IoError(path, "cannot open for writing: " + std::string(std::strerror(errno)));
+  PngState state;
+  WriteStructs structs;
+  structs.png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &state, on_error, on_warning);
+  if (structs.png) structs.info = png_create_info_struct(structs.png);
+  if (!structs.info) throw IoError(path, "out of memory for the PNG encoder");
+  if (!write_rows(structs.png, structs.info, file.get(), static_cast<png_uint_32>(width),
+                  static_cast<png_uint_32>(height), bit_depth, colour, rows.data())) {
+    file.reset();
+    std::remove(path.c_str());  // leave no half-written image behind
+    throw IoError(path, std::string("cannot write PNG: ") + state.message);
+  }
+  if (std::fclose(file.release()) != 0) throw IoError(path, "write error: " + std::string(std::strerror(errno)));
+}
+
 void write_depth_png(const std::string& path, const DepthImage& image) {
   check_image(image);
   if (image.width == 0 || image.height == 0 || static_cast<png_uint_32>(image.width) > kMaxSide ||
@@ -221,22 +246,7 @@ void write_depth_png(const std::string& path, const DepthImage& image) {
     samples[2 * i] = static_cast<unsigned char>(image.depth[i] >> 8);
     samples[2 * i + 1] = static_cast<unsigned char>(image.depth[i] & 0xff);
   }
-  std::vector<png_bytep> rows = row_pointers(samples, static_cast<std::size_t>(image.height));
-
-  std::unique_ptr<std::FILE, FileCloser> file(std::fopen(path.c_str(), "wb"));
-  if (!file) throw IoError(path, "cannot open for writing: " + std::string(std::strerror(errno)));
-  PngState state;
-  WriteStructs structs;
-  structs.png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &state, on_error, on_warning);
-  if (structs.png) structs.info = png_create_info_struct(structs.png);
-  if (!structs.info) throw IoError(path, "out of memory for the PNG encoder");
-  if (!write_rows(structs.png, structs.info, file.get(), static_cast<png_uint_32>(image.width),
-                  static_cast<png_uint_32>(image.height), rows.data())) {
-    file.reset();
-    std::remove(path.c_str());  // leave no half-written image behind
-    throw IoError(path, std::string("cannot write PNG: ") + state.message);
-  }
-  if (std::fclose(file.release()) != 0) throw IoError(path, "write error: " + std::string(std::strerror(errno)));
+  detail::write_png(path, image.width, image.height, kDepthBitDepth, 1, samples);
 }
 
 CameraIntrinsics intrinsics_for(const std::string& png_path, const CameraIntrinsics& defaults) {

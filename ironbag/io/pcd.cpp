@@ -217,4 +217,29 @@ void write_pcd(const std::string& path, const Cloud& cloud, PcdEncoding encoding
   detail::write_whole_file(path, out);
 }
 
+void write_pcd(const std::string& path, const Frame& frame, const std::vector<PcdIntField>& fields) {
+  const std::size_t n = frame.points.size();
+  if (static_cast<std::uint64_t>(frame.width) * static_cast<std::uint64_t>(frame.height) != n)
+    throw InputError("cannot write " + path + ": a frame of " + std::to_string(frame.width) + " x " +
+                     std::to_string(frame.height) + " holds " + std::to_string(n) + " points");
+  std::string names = "x y z", sizes = "4 4 4", types = "F F F", counts = "1 1 1";
+  for (const PcdIntField& f : fields) {
+    if (f.values == nullptr || f.values->size() != n || f.name.empty() || f.name == "x" || f.name == "y" ||
+        f.name == "z" || f.name.find_first_of(" \t\n") != std::string::npos)
+      throw InputError("cannot write " + path + ": field '" + f.name + "' needs a name other than x y z and " +
+                       std::to_string(n) + " values");
+    names += " " + f.name, sizes += " 4", types += " I", counts += " 1";
+  }
+  std::string out = "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS " + names + "\nSIZE " + sizes +
+                    "\nTYPE " + types + "\nCOUNT " + counts + "\nWIDTH " + std::to_string(frame.width) +
+                    "\nHEIGHT " + std::to_string(frame.height) + "\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " +
+                    std::to_string(n) + "\nDATA binary\n";
+  out.reserve(out.size() + n * (kXyzBytes + 4 * fields.size()));
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t axis = 0; axis < 3; ++axis) detail::store(out, frame.points[i][static_cast<int>(axis)], kPcdByteOrder);
+    for (const PcdIntField& f : fields) detail::store(out, static_cast<std::int32_t>((*f.values)[i]), kPcdByteOrder);
+  }
+  detail::write_whole_file(path, out);
+}
+
 }  // namespace ironbag::io

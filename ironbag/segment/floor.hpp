@@ -42,6 +42,10 @@ struct DepthNoise {
   double axial_z0_m = 0.0;            ///< z0 [m]
   double quantisation_k_per_m = 0.0;  ///< k [1/m]
   double lateral_rad = 0.0;           ///< ray jitter, 1 sigma [rad]
+  /// A PrimeSense sensor (Asus Xtion, Kinect v1) in its VGA mode, as published
+  /// (../shared/docs/sensor.md): a = 1.2 mm, b = 1.9 mm/m^2, z0 = 0.4 m, k = 0.0028 /m, 0.8 px
+  /// of lateral noise at fx = 525 px.
+  static DepthNoise primesense() { return {0.0012, 0.0019, 0.4, 0.0028, 0.8 / 525.0}; }
 };
 
 /// Plane n . p + d = 0 with unit n pointing to the camera side (d > 0 for the camera origin).

@@ -30,13 +30,6 @@ class StageClock {
 
 }  // namespace
 
-void SceneConfig::validate() const {
-  dbscan.validate();
-  if (min_object_cells < 1) throw ConfigError("scene.min_object_cells must be >= 1");
-  if (!std::isfinite(max_range_m) || max_range_m < 0.0) throw ConfigError("scene.max_range_m must be finite and >= 0");
-  if (up && (!up->allFinite() || up->norm() == 0.0)) throw ConfigError("scene.up must be a finite non-zero vector");
-}
-
 const char* to_string(SceneStage stage) {
   switch (stage) {
     case SceneStage::Prepare: return "prepare";
@@ -56,12 +49,12 @@ double SceneResult::total_seconds() const { return std::accumulate(seconds.begin
 ScenePipeline::ScenePipeline(const Model& model, SceneConfig config)
     : config_((config.validate(), config)), classifier_(model), ndt_(model.config.ndt), dbscan_(config_.dbscan) {}
 
-const SceneResult& ScenePipeline::process(const Cloud& frame, const DepthNoise* noise) {
+const SceneResult& ScenePipeline::process(const Cloud& frame) {
   result_.seconds.fill(0.0);
   StageClock clock(result_);
   prepare(frame);
   clock.mark(SceneStage::Prepare);
-  remove_floor(noise);
+  remove_floor();
   clock.mark(SceneStage::Floor);
   ndt_.build(points_, map_);
   ndt_.point_cells(cell_of_point_);
@@ -100,9 +93,10 @@ void ScenePipeline::prepare(const Cloud& frame) {
 }
 
 // The floor's inliers leave points_ (docs/method.md §9: the paper removes the ground plane first).
-void ScenePipeline::remove_floor(const DepthNoise* noise) {
+void ScenePipeline::remove_floor() {
   if (!config_.remove_floor) return;
-  const FloorRemoval floor = find_floor(points_, config_.floor, noise, config_.up, config_.seed);
+  const FloorRemoval floor =
+      find_floor(points_, config_.floor, config_.noise_model ? &config_.noise : nullptr, config_.up, config_.seed);
   if (!floor.found) return;
   result_.floor = floor.plane;
   result_.floor_points = floor.removed;

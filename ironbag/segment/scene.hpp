@@ -13,23 +13,9 @@
 #include "ironbag/ndt/ndt_map.hpp"
 #include "ironbag/segment/dbscan.hpp"
 #include "ironbag/segment/floor.hpp"
+#include "ironbag/segment/scene_config.hpp"
 
 namespace ironbag {
-
-struct SceneConfig {
-  bool remove_floor = true;            ///< find the floor with RANSAC and drop it first
-  FloorRemovalConfig floor;            ///< the floor finder's settings
-  /// "Up" in the camera frame (gravity from an IMU, or the known camera tilt): restricts the
-  /// floor's orientation to floor.max_normal_angle_deg around it. Empty: any orientation.
-  std::optional<Eigen::Vector3d> up;
-  DbscanConfig dbscan;                 ///< on the NDT cell means (docs/method.md §9)
-  int min_object_cells = 12;           ///< smaller clusters are noise, not objects
-  double max_range_m = 0.0;            ///< drop points farther than this from the sensor (0 = off)
-  bool reject = true;                  ///< outlier rejection of each object's class (docs/method.md §8)
-  std::uint64_t seed = 1;              ///< the floor RANSAC's draws
-  /// Throws ConfigError naming the first field out of range.
-  void validate() const;
-};
 
 /// The stages of a frame: the finite points, the floor, the NDT map, DBSCAN, every object's
 /// descriptors, the rest of every object's classification, and the objects' points and boxes.
@@ -73,15 +59,14 @@ class ScenePipeline {
   explicit ScenePipeline(const Model& model, SceneConfig config = {});
   /// Processes one frame: its points in any order, non-finite ones allowed (an organized frame
   /// keeps its layout: the per-point results are indexed like `frame`). The result stays valid
-  /// until the next call. `noise` (optional) makes the floor's inlier distance follow the
-  /// sensor's noise.
-  const SceneResult& process(const Cloud& frame, const DepthNoise* noise = nullptr);
+  /// until the next call.
+  const SceneResult& process(const Cloud& frame);
   const SceneConfig& config() const { return config_; }
   const Model& model() const { return classifier_.model(); }
 
  private:
   void prepare(const Cloud& frame);
-  void remove_floor(const DepthNoise* noise);
+  void remove_floor();
   void cluster();
   void classify_objects();
   void collect_points();

@@ -164,5 +164,20 @@ TEST(SimFloor, DeterministicForASeed) {
   EXPECT_TRUE(a.view.pose.isApprox(b.view.pose));
 }
 
+TEST(SimFloor, TheVirtualSensorsNoiseIsThePublishedPrimeSenseOne) {
+  // The frame pipeline's default noise (segment/floor.hpp) is the simulator's sensor at VGA.
+  const DepthNoise sim = depth_noise(SensorConfig{});
+  const DepthNoise published = DepthNoise::primesense();
+  EXPECT_EQ(sim.axial_a_m, published.axial_a_m);
+  EXPECT_EQ(sim.axial_b_per_m, published.axial_b_per_m);
+  EXPECT_EQ(sim.axial_z0_m, published.axial_z0_m);
+  EXPECT_EQ(sim.quantisation_k_per_m, published.quantisation_k_per_m);
+  EXPECT_DOUBLE_EQ(sim.lateral_rad, published.lateral_rad);
+  SensorConfig quiet;
+  quiet.noise = NoiseConfig::none();
+  const DepthNoise none = depth_noise(quiet);
+  EXPECT_EQ(none.axial_a_m + none.axial_b_per_m + none.quantisation_k_per_m + none.lateral_rad, 0.0);
+}
+
 }  // namespace
 }  // namespace ironbag::sim

@@ -1,0 +1,98 @@
+#include "ironbag/segment/scene_config.hpp"
+
+#include <cmath>
+
+#include "ironbag/core/detail/json_fields.hpp"
+#include "ironbag/core/error.hpp"
+
+namespace ironbag {
+namespace {
+
+using nlohmann::json;
+
+template <class C, class F>
+void for_each_field(C& c, F&& f) {
+  f("", "remove_floor", c.remove_floor);
+  f("floor", "iterations", c.floor.iterations);
+  f("floor", "sample_points", c.floor.sample_points);
+  f("floor", "refine_iterations", c.floor.refine_iterations);
+  f("floor", "min_threshold_m", c.floor.min_threshold_m);
+  f("floor", "noise_sigmas", c.floor.noise_sigmas);
+  f("floor", "fixed_threshold_m", c.floor.fixed_threshold_m);
+  f("floor", "max_normal_angle_deg", c.floor.max_normal_angle_deg);
+  f("floor", "max_below_fraction", c.floor.max_below_fraction);
+  f("floor", "below_margin_m", c.floor.below_margin_m);
+  f("floor", "min_inlier_fraction", c.floor.min_inlier_fraction);
+  f("", "noise_model", c.noise_model);
+  f("noise", "axial_a_m", c.noise.axial_a_m);
+  f("noise", "axial_b_per_m", c.noise.axial_b_per_m);
+  f("noise", "axial_z0_m", c.noise.axial_z0_m);
+  f("noise", "quantisation_k_per_m", c.noise.quantisation_k_per_m);
+  f("noise", "lateral_rad", c.noise.lateral_rad);
+  f("dbscan", "eps_m", c.dbscan.eps_m);
+  f("dbscan", "min_points", c.dbscan.min_points);
+  f("", "min_object_cells", c.min_object_cells);
+  f("", "max_range_m", c.max_range_m);
+  f("", "reject", c.reject);
+  f("", "seed", c.seed);
+}
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw ConfigError(what);
+}
+
+bool finite_positive(double v) { return std::isfinite(v) && v > 0.0; }
+bool in_unit(double v) { return std::isfinite(v) && v >= 0.0 && v <= 1.0; }
+
+}  // namespace
+
+void SceneConfig::validate() const {
+  require(floor.iterations >= 1, "floor.iterations must be >= 1");
+  require(floor.sample_points >= 3, "floor.sample_points must be >= 3");
+  require(floor.refine_iterations >= 0, "floor.refine_iterations must be >= 0");
+  require(std::isfinite(floor.min_threshold_m) && floor.min_threshold_m >= 0.0, "floor.min_threshold_m must be >= 0");
+  require(finite_positive(floor.noise_sigmas), "floor.noise_sigmas must be > 0");
+  require(finite_positive(floor.fixed_threshold_m), "floor.fixed_threshold_m must be > 0");
+  require(std::isfinite(floor.max_normal_angle_deg) && floor.max_normal_angle_deg >= 0.0 &&
+              floor.max_normal_angle_deg <= 90.0,
+          "floor.max_normal_angle_deg must be in [0, 90]");
+  require(in_unit(floor.max_below_fraction), "floor.max_below_fraction must be in [0, 1]");
+  require(std::isfinite(floor.below_margin_m) && floor.below_margin_m >= 0.0, "floor.below_margin_m must be >= 0");
+  require(in_unit(floor.min_inlier_fraction), "floor.min_inlier_fraction must be in [0, 1]");
+  for (const double v : {noise.axial_a_m, noise.axial_b_per_m, noise.quantisation_k_per_m, noise.lateral_rad})
+    require(std::isfinite(v) && v >= 0.0, "noise terms must be finite and >= 0");
+  require(std::isfinite(noise.axial_z0_m), "noise.axial_z0_m must be finite");
+  if (up) require(up->allFinite() && up->norm() > 0.0, "up must be a finite non-zero vector");
+  dbscan.validate();
+  require(min_object_cells >= 1, "min_object_cells must be >= 1");
+  require(std::isfinite(max_range_m) && max_range_m >= 0.0, "max_range_m must be finite and >= 0");
+}
+
+SceneConfig scene_config_from_json(const std::string& json_text, const std::string& origin) {
+  json root = detail::parse_object(json_text, origin, "the scene config");
+  SceneConfig config;
+  if (const auto it = root.find("up"); it != root.end()) {  // a vector or null, not a scalar field
+    if (!it->is_null()) {
+      if (!it->is_array() || it->size() != 3 || !(*it)[0].is_number() || !(*it)[1].is_number() || !(*it)[2].is_number())
+        detail::wrong_type(origin, "up", "[x, y, z] or null", *it);
+      config.up = Eigen::Vector3d((*it)[0].get<double>(), (*it)[1].get<double>(), (*it)[2].get<double>());
+    }
+    root.erase(it);
+  }
+  detail::read_fields(root, origin, config, [](auto& c, auto&& f) { for_each_field(c, f); });
+  try {
+    config.validate();
+  } catch (const ConfigError& e) {
+    throw ConfigError(origin + ": " + e.what());
+  }
+  return config;
+}
+
+std::string scene_config_to_json(const SceneConfig& config) {
+  nlohmann::ordered_json root = detail::write_fields(config, [](auto& c, auto&& f) { for_each_field(c, f); });
+  root["up"] = config.up ? nlohmann::ordered_json::array({config.up->x(), config.up->y(), config.up->z()})
+                         : nlohmann::ordered_json(nullptr);
+  return root.dump(2) + "\n";
+}
+
+}  // namespace ironbag

@@ -1,0 +1,43 @@
+#pragma once
+// The settings of the frame pipeline (segment/scene.hpp), with their defaults, and their JSON
+// form (`ironbag scene --config FILE`). They belong to a deployment (camera, room), not to a
+// model: a model travels with the method's config only.
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "ironbag/segment/dbscan.hpp"
+#include "ironbag/segment/floor.hpp"
+
+namespace ironbag {
+
+struct SceneConfig {
+  bool remove_floor = true;            ///< find the floor with RANSAC and drop it first
+  FloorRemovalConfig floor;            ///< the floor finder's settings
+  /// The floor's inlier distance follows this depth noise at each point (floor.noise_sigmas of
+  /// it); off: floor.fixed_threshold_m everywhere.
+  bool noise_model = true;
+  DepthNoise noise = DepthNoise::primesense();
+  /// "Up" in the camera frame (gravity from an IMU, or the known camera tilt): restricts the
+  /// floor's orientation to floor.max_normal_angle_deg around it. Empty: any orientation.
+  std::optional<Eigen::Vector3d> up;
+  DbscanConfig dbscan;                 ///< on the NDT cell means (docs/method.md §9)
+  int min_object_cells = 12;           ///< smaller clusters are noise, not objects
+  double max_range_m = 0.0;            ///< drop points farther than this from the sensor (0 = off)
+  bool reject = true;                  ///< outlier rejection of each object's class (docs/method.md §8)
+  std::uint64_t seed = 1;              ///< the floor RANSAC's draws
+  /// Throws ConfigError naming the first field out of range.
+  void validate() const;
+};
+
+/// SceneConfig <-> JSON: keys remove_floor, floor.{iterations, sample_points, ...}, noise_model,
+/// noise.{axial_a_m, axial_b_per_m, axial_z0_m, quantisation_k_per_m, lateral_rad}, up ([x, y, z]
+/// or null), dbscan.{eps_m, min_points}, min_object_cells, max_range_m, reject, seed. Missing keys
+/// keep their defaults; an unknown key, a wrong type or a value out of range throws ConfigError
+/// naming it (`origin` starts the message).
+SceneConfig scene_config_from_json(const std::string& json_text, const std::string& origin = "scene config");
+std::string scene_config_to_json(const SceneConfig& config);
+
+}  // namespace ironbag

@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <random>
 #include <vector>
@@ -491,6 +493,150 @@ TEST(IronDescriptor, ExtractorReuseGivesFreshResults) {
   reused.compute(big);
   const NdtMap small = make_map(hand_example());
   expect_same_descriptors(reused.compute(small), IronExtractor().compute(small), 0.0);
+}
+
+// ---- pinned results ---------------------------------------------------------------------------
+
+// The descriptors of a fixed set of maps, hashed over every value's bits and every row's cell,
+// must equal the hashes recorded from the implementation before the pair kernels moved behind
+// their function table (commit 45988c8): refactoring the kernels must not change a single bit.
+// The maps: every demo shape at six seeds (a few thousand points each), at two seeds sampled
+// densely (20,000-50,000 points), three scenes of all shapes side by side, and two hand-built maps: cosines exactly on the angle bin edges and one float step either side, and
+// coincident and near-coincident cells on the radius and the distance bin edges.
+std::uint64_t fnv1a(std::uint64_t h, std::uint32_t word) {
+  for (int byte = 0; byte < 4; ++byte) {
+    h ^= (word >> (8 * byte)) & 0xFFu;
+    h *= 0x100000001B3ULL;
+  }
+  return h;
+}
+
+std::uint64_t hash_descriptors(std::uint64_t h, const Descriptors& d) {
+  h = fnv1a(h, static_cast<std::uint32_t>(d.rows()));
+  h = fnv1a(h, static_cast<std::uint32_t>(d.values.cols()));
+  for (int r = 0; r < d.rows(); ++r) {
+    h = fnv1a(h, static_cast<std::uint32_t>(d.cell[static_cast<std::size_t>(r)]));
+    for (Eigen::Index k = 0; k < d.values.cols(); ++k) h = fnv1a(h, std::bit_cast<std::uint32_t>(d.values(r, k)));
+  }
+  return h;
+}
+
+/// Cell 0 (normal z) and, 0.1 m around it, a cell for every angle bin edge of `angle_bins` and
+/// one float step to either side of it, whose normal's z is that cosine.
+NdtMap bin_edge_map(int angle_bins) {
+  std::vector<Planar> cells = {{{0, 0, 0}, Eigen::Vector3d::UnitZ()}};
+  int probe = 0;
+  for (const float e : detail::iron_cos_edges(angle_bins))
+    for (const float to : {0.0f, -1.0f, 2.0f}) {
+      const double z = to < 0.0f ? e : std::nextafter(e, to);
+      const double a = 0.3 * probe++;
+      cells.push_back({{0.1 * std::cos(a), 0.1 * std::sin(a), 0.0}, Eigen::Vector3d(std::sqrt(1.0 - z * z), 0.0, z)});
+    }
+  return make_map(cells);
+}
+
+/// Cells on a line along x at distances that are exactly the radius, the distance bin edges
+/// (d^2 = r^2 k / D) and one float step either side, plus coincident twins.
+NdtMap distance_edge_map(const IronConfig& config) {
+  std::vector<Planar> cells = {{{0, 0, 0}, Eigen::Vector3d::UnitZ()}, {{0, 0, 0}, Eigen::Vector3d::UnitX()}};
+  const double r = config.radius_m;
+  for (int k = 1; k <= config.distance_bins; ++k) {
+    const float d = static_cast<float>(r * std::sqrt(static_cast<double>(k) / config.distance_bins));
+    for (const float to : {0.0f, -1.0f, 2.0f}) {
+      const double x = to < 0.0f ? d : std::nextafter(d, to);
+      cells.push_back({{x, 0.01 * k, 0.0}, Eigen::Vector3d(0.0, 0.6, 0.8)});
+      cells.push_back({{-x, 0.0, 0.0}, Eigen::Vector3d::UnitZ()});
+    }
+  }
+  cells.push_back({{0.05, 0.05, 0.0}, Eigen::Vector3d::UnitY()});
+  cells.push_back({{0.05, 0.05, 0.0}, Eigen::Vector3d::UnitY()});
+  return make_map(cells);
+}
+
+const std::vector<NdtMap>& pinned_scan_maps() {
+  static const std::vector<NdtMap> maps = [] {
+    std::vector<NdtMap> out;
+    NdtBuilder ndt;
+    std::uint64_t seed = 1000;
+    for (const sim::Shape shape : sim::all_shapes()) {
+      for (int k = 0; k < 6; ++k) out.push_back(ndt.build(sim::scan_shape(shape, ++seed)));
+      sim::ShapeScanOptions dense;
+      dense.spacing_m = 0.004;
+      for (int k = 0; k < 2; ++k) out.push_back(ndt.build(sim::scan_shape(shape, ++seed, dense)));
+    }
+    // Scenes: one scan of every shape side by side, 0.9 m apart (wide clouds, many buckets).
+    for (int k = 0; k < 3; ++k) {
+      Cloud scene;
+      float offset = -3.0f;
+      for (const sim::Shape shape : sim::all_shapes()) {
+        for (const Point& p : sim::scan_shape(shape, ++seed)) scene.push_back(p + Point(offset, 0.3f * k, 0.0f));
+        offset += 0.9f;
+      }
+      out.push_back(ndt.build(scene));
+    }
+    return out;
+  }();
+  return maps;
+}
+
+/// The hash of every pinned map's descriptors under `config`, and how many descriptors.
+std::pair<std::uint64_t, int> pinned_hash(const IronConfig& config) {
+  IronExtractor iron(config);
+  std::uint64_t h = 0xCBF29CE484222325ULL;
+  int rows = 0;
+  auto add = [&](const NdtMap& map) {
+    const Descriptors d = iron.compute(map);
+    h = hash_descriptors(h, d);
+    rows += d.rows();
+  };
+  for (const NdtMap& map : pinned_scan_maps()) add(map);
+  add(bin_edge_map(config.angle_bins));
+  IronConfig few = config;
+  few.min_neighbours = 1;
+  IronExtractor relaxed(few);
+  for (const NdtMap& map : {bin_edge_map(config.angle_bins), distance_edge_map(config)}) {
+    const Descriptors d = relaxed.compute(map);
+    h = hash_descriptors(h, d);
+    rows += d.rows();
+  }
+  return {h, rows};
+}
+
+struct PinnedCase {
+  const char* name;
+  int distance_bins, angle_bins;
+  double radius_m;
+  int min_neighbours;
+  std::uint64_t hash;
+  int rows;
+};
+
+// Default config (the paper's D = 3, A = 8: the table kernels), other bin counts and radii, and
+// more angle bins than the table holds (12 and 16: binning by comparison).
+const PinnedCase kPinned[] = {
+    {"paper", 3, 8, 0.5, 5, 0x93839618bd5c0f69ULL, 20679},
+    {"D2_A5_r0.32", 2, 5, 0.32, 5, 0xae6f7bf71f8234b9ULL, 20622},
+    {"D6_A3_r0.3", 6, 3, 0.3, 3, 0xec35eea1c13207dULL, 20650},
+    {"D1_A1", 1, 1, 0.5, 5, 0x826882bc78f39db0ULL, 20623},
+    {"D3_A12", 3, 12, 0.5, 5, 0xc37d29926745a960ULL, 20703},
+    {"D2_A16_r0.4", 2, 16, 0.4, 4, 0x11dd2b15bb6e21feULL, 20710},
+};
+
+TEST(IronPinned, DescriptorsAreBitIdenticalToTheRecordedOnes) {
+#if !defined(__GLIBCXX__)
+  GTEST_SKIP() << "the scans are drawn with the standard library's distributions; recorded with libstdc++";
+#endif
+  for (const PinnedCase& c : kPinned) {
+    IronConfig config;
+    config.distance_bins = c.distance_bins;
+    config.angle_bins = c.angle_bins;
+    config.radius_m = c.radius_m;
+    config.min_neighbours = c.min_neighbours;
+    const auto [hash, rows] = pinned_hash(config);
+    EXPECT_TRUE(rows == c.rows && hash == c.hash)
+        << c.name << ": " << rows << " rows, hash 0x" << std::hex << hash << " (recorded: " << std::dec << c.rows
+        << " rows, 0x" << std::hex << c.hash << ")";
+  }
 }
 
 TEST(IronDescriptor, InvalidConfigThrows) {

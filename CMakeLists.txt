@@ -29,7 +29,7 @@ file(GLOB IRONBAG_CORE_SOURCES CONFIGURE_DEPENDS
      ironbag/classify/*.cpp ironbag/segment/*.cpp ironbag/io/*.cpp ironbag/eval/*.cpp
      ironbag/sim/shapes.cpp)
 file(GLOB_RECURSE IRONBAG_CORE_HEADERS CONFIGURE_DEPENDS ironbag/*.hpp)
-list(FILTER IRONBAG_CORE_HEADERS EXCLUDE REGEX "/sim/")
+list(FILTER IRONBAG_CORE_HEADERS EXCLUDE REGEX "/sim/|/detail/")  # detail/: private headers
 list(APPEND IRONBAG_CORE_HEADERS ${CMAKE_CURRENT_SOURCE_DIR}/ironbag/sim/shapes.hpp)
 
 add_library(ironbag ${IRONBAG_CORE_SOURCES})

@@ -13,6 +13,8 @@
 
 #include "ironbag/core/error.hpp"
 #include "ironbag/iron/descriptor.hpp"
+#include "ironbag/iron/detail/bins.hpp"
+#include "ironbag/iron/detail/kernels.hpp"
 #include "ironbag/ndt/ndt_map.hpp"
 #include "ironbag/sim/shapes.hpp"
 #include "support/reference.hpp"
@@ -495,14 +497,220 @@ TEST(IronDescriptor, ExtractorReuseGivesFreshResults) {
   expect_same_descriptors(reused.compute(small), IronExtractor().compute(small), 0.0);
 }
 
+// ---- kernels ----------------------------------------------------------------------------------
+
+/// IronExtractors constructed while this lives run kernel set `k` (detail/kernels.hpp).
+class ForcedKernels {
+ public:
+  explicit ForcedKernels(const detail::IronKernels* k) { detail::force_iron_kernels(k); }
+  ~ForcedKernels() { detail::force_iron_kernels(nullptr); }
+  ForcedKernels(const ForcedKernels&) = delete;
+  ForcedKernels& operator=(const ForcedKernels&) = delete;
+};
+
+/// Every kernel set this build has and this CPU runs. A build with dispatch on a CPU with
+/// AVX-512 must offer all three, or the vector kernels would go unchecked.
+std::vector<const detail::IronKernels*> kernel_sets() {
+  std::vector<const detail::IronKernels*> sets = detail::available_iron_kernels();
+  EXPECT_STREQ(sets.front()->name, "scalar");
+#if IRONBAG_HAVE_AVX512
+  if (__builtin_cpu_supports("avx512f")) {
+    EXPECT_EQ(sets.size(), 3u);
+  }
+#endif
+  return sets;
+}
+
+/// A random unit vector (float) from `rng`.
+Eigen::Vector3f random_unit(std::mt19937_64& rng) {
+  std::normal_distribution<float> g(0.0f, 1.0f);
+  Eigen::Vector3f v(g(rng), g(rng), g(rng));
+  while (v.norm() < 1e-3f) v = Eigen::Vector3f(g(rng), g(rng), g(rng));
+  return v.normalized();
+}
+
+/// A random surfel set for the pair kernels, with surfel 0 the query, and candidate runs over
+/// it. The edge cases come up often: candidates coincident with the query; at squared distances
+/// exactly on the radius and on the distance bin edges (dist_scale is a power of two, so the
+/// edges d^2 = k / dist_scale are exact) and one float step either side; normals whose cosine
+/// with the query's normal is exactly a bin edge, a table cell boundary (k / 16), 0, 1 or a
+/// little above 1 (normals slightly longer than 1), and one float step either side; runs of
+/// every length from 1 up, most not a whole number of blocks. The room past the last surfel holds
+/// copies of the query, so a kernel that counted past a run's end would be caught.
+struct PairCase {
+  std::vector<float> x, y, z, nx, ny, nz;
+  detail::CandidateRuns runs;
+  detail::Binning bin{};
+  std::vector<float> edges;
+  detail::AngleTable table;
+  std::size_t candidates = 0;
+};
+
+PairCase random_pair_case(std::mt19937_64& rng, int D, int A) {
+  PairCase c;
+  c.edges = detail::iron_cos_edges(A);
+  c.table = detail::AngleTable(c.edges);
+  const float dist_scale = 4.0f;  // d^2 bin edges at 0.25, 0.5, ...
+  const float r_sq = static_cast<float>(D) / dist_scale;
+  c.bin = {D, A, dist_scale, r_sq, c.edges.data(), &c.table};
+  std::uniform_int_distribution<int> size(1, 120), kind(0, 5);
+  std::uniform_real_distribution<float> coord(-0.6f, 0.6f);
+  const std::size_t n = static_cast<std::size_t>(size(rng));
+  const Eigen::Vector3f qpos(coord(rng), coord(rng), coord(rng));
+  const bool axis_normal = rng() % 2 == 0;  // query normal z: c1 is the candidate normal's |z| exactly
+  const Eigen::Vector3f qn = axis_normal ? Eigen::Vector3f::UnitZ() : random_unit(rng);
+  std::vector<float> probes = {0.0f, 1.0f, 1.0000001f, 1.0000002f};
+  for (const float e : c.edges) probes.push_back(e);
+  for (int k = 1; k < detail::AngleTable::kCells; ++k) probes.push_back(static_cast<float>(k) / detail::AngleTable::kCells);
+  std::vector<float> d_edges = {r_sq};
+  for (int k = 1; k < D; ++k) d_edges.push_back(static_cast<float>(k) / dist_scale);
+  auto step = [&](float v) {
+    switch (rng() % 3) {
+      case 0: return std::nextafter(v, 0.0f);
+      case 1: return std::nextafter(v, 2.0f);
+      default: return v;
+    }
+  };
+  auto push = [&](const Eigen::Vector3f& p, const Eigen::Vector3f& nrm) {
+    c.x.push_back(p.x()), c.y.push_back(p.y()), c.z.push_back(p.z());
+    c.nx.push_back(nrm.x()), c.ny.push_back(nrm.y()), c.nz.push_back(nrm.z());
+  };
+  push(qpos, qn);
+  for (std::size_t j = 1; j < n; ++j) {
+    Eigen::Vector3f p = qpos + Eigen::Vector3f(coord(rng), coord(rng), coord(rng));
+    Eigen::Vector3f nrm = random_unit(rng);
+    switch (kind(rng)) {
+      case 0:  // coincident with the query
+        p = qpos;
+        break;
+      case 1: {  // on a distance edge along an axis through the origin: d^2 = dx^2 exactly
+        const float d = step(std::sqrt(d_edges[rng() % d_edges.size()]));
+        p = Eigen::Vector3f(0.0f, 0.0f, 0.0f);
+        p[static_cast<Eigen::Index>(rng() % 3)] = d;
+        break;
+      }
+      case 2:
+      case 3: {  // |cosine| with the query's normal on a probe
+        if (!axis_normal) break;
+        const float cz = step(probes[rng() % probes.size()]);
+        const float sx = cz < 1.0f ? std::sqrt(1.0f - cz * cz) : 0.0f;
+        nrm = Eigen::Vector3f(sx, 0.0f, rng() % 2 ? cz : -cz);
+        break;
+      }
+      default:
+        break;
+    }
+    push(p, nrm);
+  }
+  if (rng() % 4 == 0)  // the query at the origin, so the axis candidates are on the edges exactly
+    for (auto* v : {&c.x, &c.y, &c.z}) (*v)[0] = 0.0f;
+  for (std::size_t k = 0; k < detail::kBlock; ++k) push(Eigen::Vector3f(c.x[0], c.y[0], c.z[0]), qn);
+  // Up to nine runs, in order, not overlapping, of random lengths.
+  std::size_t at = 1;
+  while (at < n && c.runs.count < 9) {
+    std::uniform_int_distribution<std::size_t> gap(0, 3), len(1, std::min<std::size_t>(n - at, 40));
+    const std::size_t begin = std::min(n - 1, at + gap(rng));
+    const std::size_t l = std::min(len(rng), n - begin);
+    c.runs.begin[c.runs.count] = begin;
+    c.runs.len[c.runs.count] = l;
+    ++c.runs.count;
+    c.candidates += l;
+    at = begin + l;
+  }
+  return c;
+}
+
+struct KernelPairs {
+  std::vector<int> packed, row1;
+};
+
+KernelPairs run_kernel(detail::PairKernel kernel, const PairCase& c) {
+  detail::PairBufferStore store;
+  const detail::PairBuffers out = store.resize(c.x.size(), true);
+  const detail::Surfels s{c.x.data(), c.y.data(), c.z.data(), c.nx.data(), c.ny.data(), c.nz.data()};
+  const detail::Query q{c.x[0], c.y[0], c.z[0], c.nx[0], c.ny[0], c.nz[0]};
+  const std::size_t count = kernel(q, s, c.runs, c.bin, out);
+  EXPECT_LE(count, c.candidates);
+  return {std::vector<int>(out.near_packed, out.near_packed + count), std::vector<int>(out.near_row1, out.near_row1 + count)};
+}
+
+// The scalar kernel is the reference: every other pair kernel must give the same pairs within r,
+// with the same bins, in the same order, on random surfel sets full of edge cases.
+TEST(IronKernels, PairKernelsGiveTheScalarKernelsPairs) {
+  struct Bins {
+    int D, A;
+  };
+  std::mt19937_64 rng(31);
+  int compared = 0, pairs = 0;
+  for (const Bins b : {Bins{3, 8}, Bins{2, 5}, Bins{1, 1}, Bins{6, 3}, Bins{3, 12}, Bins{2, 16}})
+    for (int trial = 0; trial < 400; ++trial) {
+      const PairCase c = random_pair_case(rng, b.D, b.A);
+      const KernelPairs expected = run_kernel(detail::pairs_by_comparison_scalar, c);
+      pairs += static_cast<int>(expected.packed.size());
+      for (const detail::IronKernels* k : kernel_sets())
+        for (const detail::PairKernel kernel : {k->pairs_by_comparison, k->pairs_by_table}) {
+          if (kernel == nullptr || (kernel == k->pairs_by_table && !c.table.valid)) continue;
+          SCOPED_TRACE(testing::Message() << k->name << (kernel == k->pairs_by_table ? " table" : " comparison")
+                                          << " D " << b.D << " A " << b.A << " trial " << trial);
+          const KernelPairs got = run_kernel(kernel, c);
+          ASSERT_EQ(got.packed, expected.packed);
+          ASSERT_EQ(got.row1, expected.row1);
+          ++compared;
+        }
+    }
+  EXPECT_GT(pairs, 10000);
+  EXPECT_GT(compared, 2400);
+}
+
+// Every cell_normals kernel gives the scalar one's normals and filter outcome, bit for bit, on
+// random covariances of every shape (planes, needles, spheres, discs; tiny, huge, zero, rank one).
+TEST(IronKernels, CellNormalKernelsGiveTheScalarKernelsNormals) {
+  std::mt19937_64 rng(32);
+  std::uniform_real_distribution<double> exponent(-12.0, 3.0);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<double> xx, xy, xz, yy, yz, zz;
+  for (int k = 0; k < 5000; ++k) {
+    const Eigen::Matrix3d r = Eigen::Quaterniond(g(rng), g(rng), g(rng), g(rng)).normalized().toRotationMatrix();
+    Eigen::Vector3d l(std::pow(10.0, exponent(rng)), std::pow(10.0, exponent(rng)), std::pow(10.0, exponent(rng)));
+    if (k % 7 == 0) l.y() = l.z();   // discs
+    if (k % 11 == 0) l.x() = 0.0;    // exactly planar
+    if (k % 13 == 0) l = Eigen::Vector3d::Constant(l.x());
+    if (k % 17 == 0) l.x() = l.y() = 0.0;
+    if (k % 19 == 0) l.setZero();
+    const Eigen::Matrix3d c = r * l.asDiagonal() * r.transpose();
+    xx.push_back(c(0, 0)), xy.push_back(c(0, 1)), xz.push_back(c(0, 2));
+    yy.push_back(c(1, 1)), yz.push_back(c(1, 2)), zz.push_back(c(2, 2));
+  }
+  const std::size_t n = xx.size();
+  auto run = [&](detail::CellNormalsKernel kernel) {
+    std::vector<double> out(4 * n);
+    kernel({n, xx.data(), xy.data(), xz.data(), yy.data(), yz.data(), zz.data(), out.data(), out.data() + n,
+            out.data() + 2 * n, out.data() + 3 * n},
+           0.9, 0.1);
+    return out;
+  };
+  const std::vector<double> expected = run(detail::cell_normals_scalar);
+  int kept = 0;
+  for (std::size_t i = 0; i < n; ++i) kept += expected[3 * n + i] != 0.0 ? 1 : 0;
+  EXPECT_GT(kept, 500);  // both outcomes, often
+  EXPECT_LT(kept, 4500);
+  for (const detail::IronKernels* k : kernel_sets()) {
+    SCOPED_TRACE(k->name);
+    const std::vector<double> got = run(k->cell_normals);
+    for (std::size_t i = 0; i < 4 * n; ++i)
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(got[i]), std::bit_cast<std::uint64_t>(expected[i])) << "entry " << i;
+  }
+}
+
 // ---- pinned results ---------------------------------------------------------------------------
 
 // The descriptors of a fixed set of maps, hashed over every value's bits and every row's cell,
-// must equal the hashes recorded from the implementation before the pair kernels moved behind
-// their function table (commit 45988c8): refactoring the kernels must not change a single bit.
-// The maps: every demo shape at six seeds (a few thousand points each), at two seeds sampled
-// densely (20,000-50,000 points), three scenes of all shapes side by side, and two hand-built maps: cosines exactly on the angle bin edges and one float step either side, and
-// coincident and near-coincident cells on the radius and the distance bin edges.
+// must equal the hashes recorded from the implementation before the kernels moved behind their
+// function table (commit 45988c8), under every kernel set: restructuring the kernels must not
+// change a single bit. The maps: every demo shape at six seeds (a few thousand points each), at
+// two seeds sampled densely (20,000-50,000 points), three scenes of all shapes side by side, and
+// two hand-built maps: cosines exactly on the angle bin edges and one float step either side, and
+// coincident cells and cells on the radius and the distance bin edges.
 std::uint64_t fnv1a(std::uint64_t h, std::uint32_t word) {
   for (int byte = 0; byte < 4; ++byte) {
     h ^= (word >> (8 * byte)) & 0xFFu;
@@ -626,16 +834,19 @@ TEST(IronPinned, DescriptorsAreBitIdenticalToTheRecordedOnes) {
 #if !defined(__GLIBCXX__)
   GTEST_SKIP() << "the scans are drawn with the standard library's distributions; recorded with libstdc++";
 #endif
-  for (const PinnedCase& c : kPinned) {
-    IronConfig config;
-    config.distance_bins = c.distance_bins;
-    config.angle_bins = c.angle_bins;
-    config.radius_m = c.radius_m;
-    config.min_neighbours = c.min_neighbours;
-    const auto [hash, rows] = pinned_hash(config);
-    EXPECT_TRUE(rows == c.rows && hash == c.hash)
-        << c.name << ": " << rows << " rows, hash 0x" << std::hex << hash << " (recorded: " << std::dec << c.rows
-        << " rows, 0x" << std::hex << c.hash << ")";
+  for (const detail::IronKernels* k : kernel_sets()) {
+    const ForcedKernels forced(k);
+    for (const PinnedCase& c : kPinned) {
+      IronConfig config;
+      config.distance_bins = c.distance_bins;
+      config.angle_bins = c.angle_bins;
+      config.radius_m = c.radius_m;
+      config.min_neighbours = c.min_neighbours;
+      const auto [hash, rows] = pinned_hash(config);
+      EXPECT_TRUE(rows == c.rows && hash == c.hash)
+          << k->name << " kernels, " << c.name << ": " << rows << " rows, hash 0x" << std::hex << hash
+          << " (recorded: " << std::dec << c.rows << " rows, 0x" << std::hex << c.hash << ")";
+    }
   }
 }
 

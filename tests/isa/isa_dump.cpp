@@ -12,6 +12,7 @@
 #include "ironbag/bag/standardise.hpp"
 #include "ironbag/classify/neighbour_index.hpp"
 #include "ironbag/iron/descriptor.hpp"
+#include "ironbag/iron/detail/bins.hpp"
 #include "ironbag/ndt/ndt_map.hpp"
 #include "ironbag/sim/shapes.hpp"
 

@@ -531,12 +531,14 @@ Eigen::Vector3f random_unit(std::mt19937_64& rng) {
 
 /// A random surfel set for the pair kernels, with surfel 0 the query, and candidate runs over
 /// it. The edge cases come up often: candidates coincident with the query; at squared distances
-/// exactly on the radius and on the distance bin edges (dist_scale is a power of two, so the
-/// edges d^2 = k / dist_scale are exact) and one float step either side; normals whose cosine
-/// with the query's normal is exactly a bin edge, a table cell boundary (k / 16), 0, 1 or a
-/// little above 1 (normals slightly longer than 1), and one float step either side; runs of
-/// every length from 1 up, most not a whole number of blocks. The room past the last surfel holds
-/// copies of the query, so a kernel that counted past a run's end would be caught.
+/// on the radius and the distance bin edges (dist_scale is a power of two, so the edges
+/// d^2 = k / dist_scale are exact) and one float step either side; cosines exactly on an angle
+/// bin edge, a table cell boundary (k / 16), 0, 1 or a little above 1 (normals slightly longer
+/// than 1), and one float step either side, for all three angles (a candidate a power of two away
+/// along z, with coordinates on a 2^-10 grid, has d exactly along z, so the cosines of the line
+/// with the normals are the normals' z exactly); runs of every length from 1 up, most not a whole
+/// number of blocks. The room past the last surfel holds copies of the query, so a kernel that
+/// counted past a run's end would be caught.
 struct PairCase {
   std::vector<float> x, y, z, nx, ny, nz;
   detail::CandidateRuns runs;
@@ -553,24 +555,31 @@ PairCase random_pair_case(std::mt19937_64& rng, int D, int A) {
   const float dist_scale = 4.0f;  // d^2 bin edges at 0.25, 0.5, ...
   const float r_sq = static_cast<float>(D) / dist_scale;
   c.bin = {D, A, dist_scale, r_sq, c.edges.data(), &c.table};
-  std::uniform_int_distribution<int> size(1, 120), kind(0, 5);
-  std::uniform_real_distribution<float> coord(-0.6f, 0.6f);
-  const std::size_t n = static_cast<std::size_t>(size(rng));
-  const Eigen::Vector3f qpos(coord(rng), coord(rng), coord(rng));
-  const bool axis_normal = rng() % 2 == 0;  // query normal z: c1 is the candidate normal's |z| exactly
-  const Eigen::Vector3f qn = axis_normal ? Eigen::Vector3f::UnitZ() : random_unit(rng);
   std::vector<float> probes = {0.0f, 1.0f, 1.0000001f, 1.0000002f};
   for (const float e : c.edges) probes.push_back(e);
   for (int k = 1; k < detail::AngleTable::kCells; ++k) probes.push_back(static_cast<float>(k) / detail::AngleTable::kCells);
   std::vector<float> d_edges = {r_sq};
   for (int k = 1; k < D; ++k) d_edges.push_back(static_cast<float>(k) / dist_scale);
-  auto step = [&](float v) {
-    switch (rng() % 3) {
-      case 0: return std::nextafter(v, 0.0f);
-      case 1: return std::nextafter(v, 2.0f);
-      default: return v;
-    }
+  auto pick = [&](const std::vector<float>& v) { return v[rng() % v.size()]; };
+  auto step = [&](float v) {  // v or one float step either side
+    const auto k = rng() % 3;
+    return k == 0 ? std::nextafter(v, 0.0f) : k == 1 ? std::nextafter(v, 2.0f) : v;
   };
+  // A normal whose z is `cz` (either sign), |normal| = 1 up to rounding.
+  auto probe_normal = [&](float cz) {
+    const float sx = cz < 1.0f ? std::sqrt(1.0f - cz * cz) : 0.0f;
+    return Eigen::Vector3f(sx, 0.0f, rng() % 2 ? cz : -cz);
+  };
+  std::uniform_int_distribution<int> size(1, 120), kind(0, 5), grid(-600, 600);
+  std::uniform_real_distribution<float> coord(-0.6f, 0.6f);
+  const std::size_t n = static_cast<std::size_t>(size(rng));
+  const bool at_origin = rng() % 4 == 0;  // then candidates on an axis have d^2 exactly x^2
+  Eigen::Vector3f qpos = Eigen::Vector3f::Zero();
+  if (!at_origin) qpos = Eigen::Vector3f(static_cast<float>(grid(rng)), static_cast<float>(grid(rng)), static_cast<float>(grid(rng))) / 1024.0f;
+  const auto normal_kind = rng() % 3;  // z: c1 = |n_j z|; a probe: c2i is a probe along z
+  const Eigen::Vector3f qn = normal_kind == 0   ? Eigen::Vector3f(Eigen::Vector3f::UnitZ())
+                             : normal_kind == 1 ? probe_normal(step(pick(probes)))
+                                                : random_unit(rng);
   auto push = [&](const Eigen::Vector3f& p, const Eigen::Vector3f& nrm) {
     c.x.push_back(p.x()), c.y.push_back(p.y()), c.z.push_back(p.z());
     c.nx.push_back(nrm.x()), c.ny.push_back(nrm.y()), c.nz.push_back(nrm.z());
@@ -583,28 +592,23 @@ PairCase random_pair_case(std::mt19937_64& rng, int D, int A) {
       case 0:  // coincident with the query
         p = qpos;
         break;
-      case 1: {  // on a distance edge along an axis through the origin: d^2 = dx^2 exactly
-        const float d = step(std::sqrt(d_edges[rng() % d_edges.size()]));
-        p = Eigen::Vector3f(0.0f, 0.0f, 0.0f);
-        p[static_cast<Eigen::Index>(rng() % 3)] = d;
+      case 1:  // on a distance edge along an axis
+        p = qpos;
+        p[static_cast<Eigen::Index>(rng() % 3)] += (rng() % 2 ? 1.0f : -1.0f) * step(std::sqrt(pick(d_edges)));
         break;
-      }
-      case 2:
-      case 3: {  // |cosine| with the query's normal on a probe
-        if (!axis_normal) break;
-        const float cz = step(probes[rng() % probes.size()]);
-        const float sx = cz < 1.0f ? std::sqrt(1.0f - cz * cz) : 0.0f;
-        nrm = Eigen::Vector3f(sx, 0.0f, rng() % 2 ? cz : -cz);
+      case 2:  // |n_i . n_j| on a probe when n_i is z
+        nrm = probe_normal(step(pick(probes)));
         break;
-      }
+      case 3:  // 1/8, 1/4 or 1/2 along z, normal z on a probe: c2j is the probe, c2i the query's
+        p = qpos + Eigen::Vector3f(0.0f, 0.0f, (rng() % 2 ? 1.0f : -1.0f) * std::ldexp(1.0f, -1 - static_cast<int>(rng() % 3)));
+        nrm = probe_normal(step(pick(probes)));
+        break;
       default:
         break;
     }
     push(p, nrm);
   }
-  if (rng() % 4 == 0)  // the query at the origin, so the axis candidates are on the edges exactly
-    for (auto* v : {&c.x, &c.y, &c.z}) (*v)[0] = 0.0f;
-  for (std::size_t k = 0; k < detail::kBlock; ++k) push(Eigen::Vector3f(c.x[0], c.y[0], c.z[0]), qn);
+  for (std::size_t k = 0; k < detail::kBlock; ++k) push(qpos, qn);
   // Up to nine runs, in order, not overlapping, of random lengths.
   std::size_t at = 1;
   while (at < n && c.runs.count < 9) {

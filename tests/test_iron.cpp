@@ -1,6 +1,7 @@
-// IRON descriptor (method.md §2): the eigenvalue filter, a hand-computed descriptor, a slow
+// IRON descriptor (docs/method.md §2): the eigenvalue filter, a hand-computed descriptor, a slow
 // all-pairs reference (acos + floor, double), normalisation, the neighbour rules and the
-// invariances (rotation, normal sign).
+// invariances (rotation, normal sign); every kernel against the scalar one, and descriptors
+// pinned bit for bit.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -133,7 +134,7 @@ TEST(CellNormal, ThresholdsAreInclusiveAsSpecified) {
   EXPECT_TRUE(cell_normal(Eigen::Vector3d(0.4, 1, 1).asDiagonal().toDenseMatrix(), strict, n));
 }
 
-// The eigenvalues come from Newton steps on the characteristic cubic (descriptor.cpp). Its hard
+// The eigenvalues come from Newton steps on the characteristic cubic (cell_normals.cpp). Its hard
 // cases: l0 close to l1 (a near double root) with l2 far above them, two equal large eigenvalues
 // (a flat disc), and very small or large scales. Each case is rotated off the axes, so every
 // entry of the covariance is used, and the normal must be the rotated axis of l0.
@@ -272,7 +273,8 @@ TEST(IronDescriptor, OtherBinCountsAndRadiusEqualSlowReference) {
   expect_floor_and_wall_equal_reference(config, d);
 }
 
-// More than eight angle bins take the two-pass binning (pair_codes); eight or fewer the fused one.
+// More than eight angle bins are binned by comparison, two-pass (detail/pair_binning.hpp); eight
+// or fewer by the angle table, or fused comparisons in the scalar kernel.
 TEST(IronDescriptor, ManyAngleBinsEqualSlowReference) {
   IronConfig config;
   config.angle_bins = 12;
@@ -281,7 +283,7 @@ TEST(IronDescriptor, ManyAngleBinsEqualSlowReference) {
   expect_floor_and_wall_equal_reference(config, d);
 }
 
-// The angle table of the pair kernels (descriptor.cpp) must bin every |cosine| as counting the
+// The angle table of the pair kernels (detail/bins.hpp) must bin every |cosine| as counting the
 // edges one by one does: checked at every edge, every cell boundary, one float step to either
 // side of them, and at 0, 1 and just above 1 (rounding can give that), for every bin count the
 // table accepts. Up to the paper's 8 bins it is valid; from 9 on two edges share a cell near

@@ -1,22 +1,20 @@
-// IRON descriptors (docs/method.md §2): collect the surfels (cells with a normal), bucket them,
-// accumulate both histograms over every pair within r, normalise. The hot loops are kernels of
-// detail/kernels.hpp.
+// IRON descriptors (paper IV and V-B, docs/method.md §2): collect the surfels (cells with a
+// normal), bucket them, accumulate both histograms over every pair within r, normalise. The hot
+// loops are kernels chosen through detail/kernels.hpp.
 #include "ironbag/iron/descriptor.hpp"
 
-#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <string>
 
 #include "ironbag/core/error.hpp"
+#include "ironbag/iron/detail/histograms.hpp"
 #include "ironbag/iron/detail/kernels.hpp"
 
 namespace ironbag {
 
 namespace {
 constexpr int kMaxDistanceBins = 64;
-// Surfel i's own counts go to this many interleaved copies (see count_pairs).
-constexpr std::size_t kLanes = 4;
 }  // namespace
 
 struct IronExtractor::Workspace {
@@ -27,7 +25,6 @@ struct IronExtractor::Workspace {
   void collect_surfels(const NdtMap& map);
   void sort_into_buckets();
   void accumulate_pairs();
-  void count_pairs(std::size_t near);
   void normalise(Descriptors& out) const;
 
   IronConfig config;
@@ -35,18 +32,14 @@ struct IronExtractor::Workspace {
   detail::PairKernel pairs;
   std::vector<float> cos_edges;
   detail::AngleTable table;
-  std::vector<double> cov, normal_ok;      // every cell's covariance and normal, one column each; filter
-  std::vector<float> ux, uy, uz, unx, uny, unz;  // the surfels in map order
-  std::vector<int> ucell;
-  // The surfels sorted by bucket, with detail::kBlock entries of room after the last, and the
-  // map cell of each.
-  std::vector<float> x, y, z, nx, ny, nz;
-  std::vector<int> cell;
+  std::vector<double> cells, normal_ok;  // every cell's covariance entries and normal, one column each
+  // The surfels: means, normals and map cell, in map order (in_map) and sorted by bucket with
+  // detail::kBlock entries of room after the last.
+  std::vector<float> in_map[6], x, y, z, nx, ny, nz;
+  std::vector<int> cell_in_map, cell;
   detail::NeighbourBuckets buckets;
   detail::PairBufferStore pair_buffers;
-  detail::PairBuffers near{};
-  std::vector<std::int32_t> hist1, hist2;    // per surfel D * A counts
-  std::vector<std::int32_t> local1, local2;  // surfel i's counts, kLanes interleaved copies
+  detail::PairHistograms histograms;
 };
 
 IronExtractor::IronExtractor(IronConfig config) : config_(config) {
@@ -80,115 +73,76 @@ void IronExtractor::compute(const NdtMap& map, Descriptors& out) {
   work_->normalise(out);
 }
 
-// The cells with a well-defined normal (the eigenvalue filter of docs/method.md §2), all cells
+// The cells with a well-defined normal (the eigenvalue filter of docs/method.md §2): all cells
 // in one kernel call.
 void IronExtractor::Workspace::collect_surfels(const NdtMap& map) {
-  for (auto* v : {&ux, &uy, &uz, &unx, &uny, &unz}) v->clear();
-  ucell.clear();
-  const std::size_t cells = map.cells.size();
-  if (cov.size() < 9 * cells) cov.resize(9 * cells);
-  if (normal_ok.size() < cells) normal_ok.resize(cells);
+  const std::size_t n = map.cells.size();
+  if (cells.size() < 9 * n) cells.resize(9 * n);
+  if (normal_ok.size() < n) normal_ok.resize(n);
   double* col[9];
-  for (std::size_t k = 0; k < 9; ++k) col[k] = cov.data() + k * cells;
-  for (std::size_t c = 0; c < cells; ++c) {
+  for (std::size_t k = 0; k < 9; ++k) col[k] = cells.data() + k * n;
+  for (std::size_t c = 0; c < n; ++c) {
     const Eigen::Matrix3d& v = map.cells[c].covariance;
     col[0][c] = v(0, 0), col[1][c] = v(0, 1), col[2][c] = v(0, 2);
     col[3][c] = v(1, 1), col[4][c] = v(1, 2), col[5][c] = v(2, 2);
   }
-  kernels.cell_normals({cells, col[0], col[1], col[2], col[3], col[4], col[5], col[6], col[7], col[8], normal_ok.data()},
+  kernels.cell_normals({n, col[0], col[1], col[2], col[3], col[4], col[5], col[6], col[7], col[8], normal_ok.data()},
                        config.max_planarity_ratio, config.min_linearity_ratio);
-  for (std::size_t c = 0; c < cells; ++c) {
+  for (auto& v : in_map) v.clear();
+  cell_in_map.clear();
+  for (std::size_t c = 0; c < n; ++c) {
     if (normal_ok[c] == 0.0) continue;
     const Eigen::Vector3d& m = map.cells[c].mean;
-    ux.push_back(static_cast<float>(m.x())), uy.push_back(static_cast<float>(m.y())), uz.push_back(static_cast<float>(m.z()));
-    unx.push_back(static_cast<float>(col[6][c])), uny.push_back(static_cast<float>(col[7][c])), unz.push_back(static_cast<float>(col[8][c]));
-    ucell.push_back(static_cast<int>(c));
+    const double values[6] = {m.x(), m.y(), m.z(), col[6][c], col[7][c], col[8][c]};
+    for (int k = 0; k < 6; ++k) in_map[k].push_back(static_cast<float>(values[k]));
+    cell_in_map.push_back(static_cast<int>(c));
   }
 }
 
-// The surfels in bucket order: every neighbour within r of a surfel is then in at most nine
-// runs of consecutive surfels (detail/buckets.hpp).
+// The surfels in bucket order: the neighbours within r of each are then in at most nine runs of
+// consecutive surfels (detail/buckets.hpp).
 void IronExtractor::Workspace::sort_into_buckets() {
-  const std::size_t n = ucell.size();
-  buckets.build(ux.data(), uy.data(), uz.data(), n, config.radius_m);
-  const std::vector<int>& order = buckets.order();
+  const std::size_t n = cell_in_map.size();
+  buckets.build(in_map[0].data(), in_map[1].data(), in_map[2].data(), n, config.radius_m);
   auto gather = [&](const auto& from, auto& to, std::size_t room) {
-    to.resize(n + room);
-    for (std::size_t k = 0; k < n; ++k) to[k] = from[static_cast<std::size_t>(order[k])];
-    std::fill(to.begin() + static_cast<std::ptrdiff_t>(n), to.end(), typename std::decay_t<decltype(to)>::value_type{});
+    to.assign(n + room, {});
+    for (std::size_t k = 0; k < n; ++k) to[k] = from[static_cast<std::size_t>(buckets.order()[k])];
   };
-  gather(ux, x, detail::kBlock), gather(uy, y, detail::kBlock), gather(uz, z, detail::kBlock);
-  gather(unx, nx, detail::kBlock), gather(uny, ny, detail::kBlock), gather(unz, nz, detail::kBlock);
-  gather(ucell, cell, 0);
+  std::vector<float>* sorted[6] = {&x, &y, &z, &nx, &ny, &nz};
+  for (int k = 0; k < 6; ++k) gather(in_map[k], *sorted[k], detail::kBlock);
+  gather(cell_in_map, cell, 0);
 }
 
-// Every unordered pair within r once (each surfel is paired with the candidates after it), both
-// cells' histograms counting it (docs/method.md §2). Counts are integers: exact, and cheap to
-// increment.
+// Every unordered pair within r once: each surfel with the candidates after it.
 void IronExtractor::Workspace::accumulate_pairs() {
-  const int D = config.distance_bins, A = config.angle_bins, DA = D * A;
+  const int D = config.distance_bins, A = config.angle_bins;
   const std::size_t n = cell.size();
   // Histogram entries are indexed by int (PairBuffers::near_row1): far beyond any depth image's.
-  if (n * static_cast<std::size_t>(DA) > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+  if (n * static_cast<std::size_t>(D * A) > static_cast<std::size_t>(std::numeric_limits<int>::max()))
     throw InputError("the cloud has too many IRON surfels (" + std::to_string(n) + ")");
   const double r_sq = config.radius_m * config.radius_m;
   const detail::Binning binning{D, A, static_cast<float>(D / (r_sq + detail::kBinEpsilon)), static_cast<float>(r_sq),
                                 cos_edges.data(), &table};
-  hist1.assign(n * DA, 0);
-  hist2.assign(n * DA, 0);
-  local1.resize(kLanes * DA);
-  local2.resize(kLanes * DA);
-  near = pair_buffers.resize(n, pairs != kernels.pairs_by_table);
+  const detail::PairBuffers out = pair_buffers.resize(n, pairs != kernels.pairs_by_table);
   const detail::Surfels surfels{x.data(), y.data(), z.data(), nx.data(), ny.data(), nz.data()};
+  histograms.reset(n, D * A);
   for (std::size_t i = 0; i < n; ++i) {
-    const detail::Query q{x[i], y[i], z[i], nx[i], ny[i], nz[i]};
-    std::fill(local1.begin(), local1.end(), 0);
-    std::fill(local2.begin(), local2.end(), 0);
     const detail::CandidateRuns runs = buckets.after(i);
-    if (runs.count > 0) count_pairs(pairs(q, surfels, runs, binning, near));
-    for (std::size_t lane = 0; lane < kLanes; ++lane)
-      for (int b = 0; b < DA; ++b) {
-        hist1[i * DA + b] += local1[lane * DA + b];
-        hist2[i * DA + b] += local2[lane * DA + b];
-      }
+    if (runs.count == 0) continue;
+    const std::size_t near = pairs({x[i], y[i], z[i], nx[i], ny[i], nz[i]}, surfels, runs, binning, out);
+    histograms.add_pairs(i, out.near_packed, out.near_row1, near);
   }
 }
 
-// The four histogram increments of each of the `near` pairs of surfel i: j's rows in hist1 and
-// hist2, and i's, which are the same for every pair, in kLanes interleaved copies (pair t to copy
-// t % kLanes) so the increments do not wait for each other's stores.
-void IronExtractor::Workspace::count_pairs(std::size_t count) {
-  const int DA = config.distance_bins * config.angle_bins;
-  std::int32_t *h1 = hist1.data(), *h2 = hist2.data();
-  const int *__restrict packed = near.near_packed, *__restrict row1 = near.near_row1;
-  std::int32_t* lanes1[kLanes];
-  std::int32_t* lanes2[kLanes];
-  for (std::size_t lane = 0; lane < kLanes; ++lane) {
-    lanes1[lane] = local1.data() + lane * static_cast<std::size_t>(DA);
-    lanes2[lane] = local2.data() + lane * static_cast<std::size_t>(DA);
-  }
-  auto increment = [&](std::size_t t, std::size_t lane) {
-    const int p = packed[t], a1 = p & detail::kPackMask, r1 = row1[t];
-    ++lanes1[lane][a1];
-    ++lanes2[lane][(p >> detail::kPackBits) & detail::kPackMask];
-    ++h1[r1];
-    ++h2[r1 - a1 + (p >> (2 * detail::kPackBits))];
-  };
-  std::size_t t = 0;
-  for (; t + kLanes <= count; t += kLanes)
-    for (std::size_t lane = 0; lane < kLanes; ++lane) increment(t + lane, lane);
-  for (; t < count; ++t) increment(t, 0);
-}
-
-// Row d of both histograms divided by F * n_d (F = non-empty rows): each histogram sums to 1.
-// Cells with fewer than min_neighbours neighbours get no descriptor.
+// Row d of both histograms divided by F * n_d, with n_d the neighbours in row d and F the rows
+// that are not empty: each histogram sums to 1. Cells with fewer than min_neighbours neighbours
+// get no descriptor.
 void IronExtractor::Workspace::normalise(Descriptors& out) const {
   const int D = config.distance_bins, A = config.angle_bins, DA = D * A;
   const std::size_t n = cell.size();
-  // A cell's neighbour count is the total of its first histogram (one entry per neighbour).
-  auto neighbours = [&](std::size_t i) {
+  auto neighbours = [&](std::size_t i) {  // one H1 entry per neighbour
     std::int32_t total = 0;
-    for (int b = 0; b < DA; ++b) total += hist1[i * DA + b];
+    for (int b = 0; b < DA; ++b) total += histograms.h1(i)[b];
     return total;
   };
   std::size_t rows = 0;
@@ -199,8 +153,7 @@ void IronExtractor::Workspace::normalise(Descriptors& out) const {
   float nd[kMaxDistanceBins];
   for (std::size_t i = 0; i < n; ++i) {
     if (neighbours(i) < config.min_neighbours) continue;
-    const std::int32_t* h1 = &hist1[i * DA];
-    const std::int32_t* h2 = &hist2[i * DA];
+    const std::int32_t *h1 = histograms.h1(i), *h2 = histograms.h2(i);
     int filled = 0;
     for (int d = 0; d < D; ++d) {
       nd[d] = 0.0f;
@@ -215,8 +168,7 @@ void IronExtractor::Workspace::normalise(Descriptors& out) const {
         dst[DA + d * A + a] = static_cast<float>(h2[d * A + a]) * scale;
       }
     }
-    out.cell[row] = cell[i];
-    ++row;
+    out.cell[row++] = cell[i];
   }
 }
 

@@ -26,9 +26,9 @@ inline int floor_int(double v) {
   return t - (v < static_cast<double>(t) ? 1 : 0);
 }
 
-// method.md §1: voxel = floor(coordinate / c) of every point, as a packed key, with the point's
-// offset from the voxel's corner (in double). A point with a coordinate that is not finite or
-// not below `limit` in magnitude (its voxel would not fit the key) gets key kEmpty (its offsets
+// docs/method.md §1: voxel = floor(coordinate / c) of every point, as a packed key, with the
+// point's offset from the voxel's corner (in double). A point with a coordinate that is not finite
+// or not below `limit` in magnitude (its voxel would not fit the key) gets key kEmpty (its offsets
 // are meaningless and never read); returns how many. One loop, in double, of a shape GCC
 // vectorises (in the AVX2 and AVX-512 versions of IRONBAG_HOT_LOOP); the count is 64-bit like the
 // keys, so it vectorises too. (The float limit converts to double exactly, as every float does,
@@ -84,7 +84,7 @@ NdtMap NdtBuilder::build(const Cloud& cloud, std::uint64_t seed) {
   return map;
 }
 
-// The optional filters of method.md §1 (range clipping, random subsampling): off by default.
+// The optional filters of docs/method.md §1 (range clipping, random subsampling): off by default.
 bool NdtBuilder::passes_filters(const Point& p, std::size_t i, std::uint64_t seed) const {
   if (config_.max_range_m > 0.0 && p.cast<double>().squaredNorm() > config_.max_range_m * config_.max_range_m)
     return false;
@@ -101,9 +101,9 @@ void NdtBuilder::apply_filters(const Cloud& cloud, std::uint64_t seed) {
 
 namespace {
 // One point's moments added to a cell's (Moments: x y z xx | xy xz yy yz | zz), four sums per
-// vector add: fewer instructions than adding the nine one by one (NDT 7% faster), and the same
-// products and sums (multiplying by 1 is exact, and -ffp-contract=off keeps multiplies and adds
-// apart), so every version gives the same bits.
+// vector add: fewer instructions than adding the nine one by one, and the same products and sums
+// (multiplying by 1 is exact, and -ffp-contract=off keeps multiplies and adds apart), so every
+// version gives the same bits.
 using Sum4 = double __attribute__((vector_size(32)));
 [[gnu::always_inline]] inline void add_point(double* __restrict m, double x, double y, double z) {
   const Sum4 a = Sum4{x, y, z, x} * Sum4{1.0, 1.0, 1.0, x};
@@ -151,8 +151,8 @@ void NdtBuilder::sum_points(std::size_t n) {
     ++counts[s];
     add_point((odd_bank ? odd : even)[s].v, rx[i], ry[i], rz[i]);
   };
-  // Two points a step, even then odd, so each point's bank is known at compile time: NDT 5-7%
-  // faster than choosing it per point. (Four points a step: no faster.)
+  // Two points a step, even then odd, so each point's bank is known at compile time rather than
+  // chosen per point.
   std::size_t i = 0;
   for (; i + 2 <= n; i += 2) {
     point(i, false);
@@ -168,9 +168,9 @@ void NdtBuilder::build(const Cloud& cloud, NdtMap& map, std::uint64_t seed) {
   const std::size_t n = cloud.size();
   if (n == 0) return;
 
-  // Voxels (method.md §1: index = floor(x / c)), offsets from the cells' corners (so the moments
-  // stay small and the covariance does not lose digits to cancellation far from the origin) and
-  // keys; then the optional filters.
+  // Voxels (docs/method.md §1: index = floor(x / c)), offsets from the cells' corners (so the
+  // moments stay small and the covariance does not lose digits to cancellation far from the
+  // origin) and keys; then the optional filters.
   // The buffers only grow: shrinking and growing again would zero-fill them every time scan
   // sizes vary (megabytes for a large scan after a small one). Only [0, n) is used.
   grow_to(n, rx_, ry_, rz_, keys_);
@@ -178,7 +178,7 @@ void NdtBuilder::build(const Cloud& cloud, NdtMap& map, std::uint64_t seed) {
   const auto limit = static_cast<float>(static_cast<double>(kKeyOffset - 2) * config_.cell_size_m);
   if (voxelise(cloud.data()->data(), n, config_.cell_size_m, limit, rx_.data(), ry_.data(), rz_.data(),
                keys_.data()) > 0) {
-    // Non-finite points are skipped (method.md §1); a finite one beyond the limit is an error.
+    // Non-finite points are skipped (docs/method.md §1); a finite one beyond the limit is an error.
     for (std::size_t i = 0; i < n; ++i)
       if (cloud[i].allFinite() && cloud[i].cwiseAbs().maxCoeff() >= limit && passes_filters(cloud[i], i, seed))
         throw InputError("point " + std::to_string(i) + " lies too far from the origin for the NDT grid");

@@ -1,7 +1,7 @@
 #pragma once
 // NDT map: a voxel grid of `cell_size_m` aligned to the world grid (cell index =
 // floor(coordinate / c)); every cell with enough points holds their mean and covariance
-// (method.md §1).
+// (docs/method.md §1).
 #include <Eigen/Core>
 #include <cstdint>
 #include <utility>

@@ -29,7 +29,8 @@ file(GLOB IRONBAG_CORE_SOURCES CONFIGURE_DEPENDS
      ironbag/classify/*.cpp ironbag/segment/*.cpp ironbag/io/*.cpp ironbag/eval/*.cpp
      ironbag/sim/shapes.cpp)
 file(GLOB_RECURSE IRONBAG_CORE_HEADERS CONFIGURE_DEPENDS ironbag/*.hpp)
-list(FILTER IRONBAG_CORE_HEADERS EXCLUDE REGEX "/sim/|/detail/")  # detail/: private headers
+list(FILTER IRONBAG_CORE_HEADERS EXCLUDE REGEX "/sim/")
+list(FILTER IRONBAG_CORE_HEADERS EXCLUDE REGEX "/ironbag/[^/]+/detail/[^/]+$")  # private headers: never installed
 list(APPEND IRONBAG_CORE_HEADERS ${CMAKE_CURRENT_SOURCE_DIR}/ironbag/sim/shapes.hpp)
 
 add_library(ironbag ${IRONBAG_CORE_SOURCES})
@@ -44,7 +45,7 @@ target_compile_definitions(ironbag PRIVATE IRONBAG_VERSION="${PROJECT_VERSION}")
 ironbag_warnings(ironbag)
 ironbag_optimise(ironbag)
 
-# ---- the virtual sensor (issue 3): heavy dependencies stay outside the core ------------------
+# ---- the virtual sensor: heavy dependencies stay outside the core ----------------------------
 if(IRONBAG_BUILD_SIM)
   find_package(embree 3 REQUIRED)
   find_package(assimp REQUIRED)

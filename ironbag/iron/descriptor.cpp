@@ -32,7 +32,8 @@ struct IronExtractor::Workspace {
   detail::PairKernel pairs;
   std::vector<float> cos_edges;
   detail::AngleTable table;
-  std::vector<double> cells, normal_ok;  // every cell's covariance entries and normal, one column each
+  // Every cell's covariance entries and normal, one column each, and whether it passes the filter.
+  std::vector<double> cells, normal_ok;
   // The surfels: means, normals and map cell, in map order (in_map) and sorted by bucket with
   // detail::kBlock entries of room after the last.
   std::vector<float> in_map[6], x, y, z, nx, ny, nz;
@@ -93,8 +94,9 @@ void IronExtractor::Workspace::collect_surfels(const NdtMap& map) {
   for (std::size_t c = 0; c < n; ++c) {
     if (normal_ok[c] == 0.0) continue;
     const Eigen::Vector3d& m = map.cells[c].mean;
-    const double values[6] = {m.x(), m.y(), m.z(), col[6][c], col[7][c], col[8][c]};
-    for (int k = 0; k < 6; ++k) in_map[k].push_back(static_cast<float>(values[k]));
+    in_map[0].push_back(static_cast<float>(m.x())), in_map[1].push_back(static_cast<float>(m.y()));
+    in_map[2].push_back(static_cast<float>(m.z())), in_map[3].push_back(static_cast<float>(col[6][c]));
+    in_map[4].push_back(static_cast<float>(col[7][c])), in_map[5].push_back(static_cast<float>(col[8][c]));
     cell_in_map.push_back(static_cast<int>(c));
   }
 }

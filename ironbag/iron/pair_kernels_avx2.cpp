@@ -73,6 +73,8 @@ IRONBAG_TARGET_AVX2 std::size_t pairs_by_table_avx2(const Query& q, const Surfel
   static_assert(AngleTable::kCells == 16 && kBlock % 8 == 0);
   const AngleTable& t = *bin.table;
   const int DA = bin.distance_bins * bin.angle_bins;
+  // In locals: the vector stores may alias anything, so fields would be reloaded after each.
+  int *const near_packed = out.near_packed, *const near_row1 = out.near_row1;
   const __m256 edge[2] = {_mm256_loadu_ps(t.edge.data()), _mm256_loadu_ps(t.edge.data() + 8)};
   const __m256i above[2] = {_mm256_loadu_si256(reinterpret_cast<const __m256i*>(t.above.data())),
                             _mm256_loadu_si256(reinterpret_cast<const __m256i*>(t.above.data() + 8))};
@@ -112,7 +114,7 @@ IRONBAG_TARGET_AVX2 std::size_t pairs_by_table_avx2(const Query& q, const Surfel
       const auto mask = static_cast<unsigned>(_mm256_movemask_ps(_mm256_and_ps(within, _mm256_castsi256_ps(inside))));
       const __m256i jrow = _mm256_add_epi32(_mm256_set1_epi32(first_row + static_cast<int>(k) * DA), lane_rows);
       const __m256i row1 = _mm256_add_epi32(jrow, _mm256_and_si256(packed, mask_a1));
-      count = store_within(mask, packed, row1, out.near_packed, out.near_row1, count);
+      count = store_within(mask, packed, row1, near_packed, near_row1, count);
     }
   }
   return count;
@@ -123,17 +125,20 @@ IRONBAG_TARGET_AVX2 std::size_t pairs_by_comparison_avx2(const Query& q, const S
                                                          const Binning& bin, const PairBuffers& out) {
   static_assert(kBlock % 8 == 0);
   const std::size_t candidates = bin_by_comparison(q, s, runs, bin, out);
+  const float* d_sq = out.d_sq;
+  const int *packed_in = out.packed, *jrow_in = out.jrow;
+  int *const near_packed = out.near_packed, *const near_row1 = out.near_row1;
   const __m256 limit = _mm256_set1_ps(bin.r_sq), zero = _mm256_setzero_ps();
   const __m256i mask_a1 = _mm256_set1_epi32(kPackMask);
   std::size_t count = 0;
   for (std::size_t k = 0; k < candidates; k += 8) {
-    const __m256 d = _mm256_loadu_ps(out.d_sq + k);
+    const __m256 d = _mm256_loadu_ps(d_sq + k);
     const __m256 in = _mm256_and_ps(_mm256_cmp_ps(d, limit, _CMP_LE_OQ), _mm256_cmp_ps(d, zero, _CMP_GT_OQ));
     const auto mask = static_cast<unsigned>(_mm256_movemask_ps(in));
-    const __m256i packed = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(out.packed + k));
-    const __m256i jrow = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(out.jrow + k));
+    const __m256i packed = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(packed_in + k));
+    const __m256i jrow = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(jrow_in + k));
     const __m256i row1 = _mm256_add_epi32(jrow, _mm256_and_si256(packed, mask_a1));
-    count = store_within(mask, packed, row1, out.near_packed, out.near_row1, count);
+    count = store_within(mask, packed, row1, near_packed, near_row1, count);
   }
   return count;
 }

@@ -44,6 +44,8 @@ IRONBAG_TARGET_AVX512 std::size_t pairs_by_table_avx512(const Query& q, const Su
   static_assert(AngleTable::kCells == 16 && kBlock % 16 == 0);
   const AngleTable& t = *bin.table;
   const int DA = bin.distance_bins * bin.angle_bins;
+  // In locals: the vector stores may alias anything, so fields would be reloaded after each.
+  int *const near_packed = out.near_packed, *const near_row1 = out.near_row1;
   const __m512 edge = _mm512_loadu_ps(t.edge.data());
   const __m512i above = _mm512_loadu_si512(t.above.data());
   const __m512 x = _mm512_set1_ps(q.x), y = _mm512_set1_ps(q.y), z = _mm512_set1_ps(q.z);
@@ -81,8 +83,8 @@ IRONBAG_TARGET_AVX512 std::size_t pairs_by_table_avx512(const Query& q, const Su
                                                      _mm512_set1_epi32(static_cast<int>(len)));
       const __m512i jrow = _mm512_add_epi32(_mm512_set1_epi32(first_row + static_cast<int>(k) * DA), lane_rows);
       const __m512i row1 = _mm512_add_epi32(jrow, _mm512_and_si512(packed, mask_a1));
-      _mm512_storeu_si512(out.near_packed + count, _mm512_maskz_compress_epi32(near, packed));
-      _mm512_storeu_si512(out.near_row1 + count, _mm512_maskz_compress_epi32(near, row1));
+      _mm512_storeu_si512(near_packed + count, _mm512_maskz_compress_epi32(near, packed));
+      _mm512_storeu_si512(near_row1 + count, _mm512_maskz_compress_epi32(near, row1));
       count += static_cast<std::size_t>(__builtin_popcount(near));
     }
   }
@@ -96,16 +98,19 @@ IRONBAG_TARGET_AVX512 std::size_t pairs_by_comparison_avx512(const Query& q, con
                                                              const PairBuffers& out) {
   static_assert(kBlock % 16 == 0);
   const std::size_t candidates = bin_by_comparison(q, s, runs, bin, out);
+  const float* d_sq = out.d_sq;
+  const int *packed_in = out.packed, *jrow = out.jrow;
+  int *const near_packed = out.near_packed, *const near_row1 = out.near_row1;
   const __m512 limit = _mm512_set1_ps(bin.r_sq), zero = _mm512_setzero_ps();
   const __m512i mask_a1 = _mm512_set1_epi32(kPackMask);
   std::size_t count = 0;
   for (std::size_t k = 0; k < candidates; k += 16) {
-    const __m512 d = _mm512_loadu_ps(out.d_sq + k);
+    const __m512 d = _mm512_loadu_ps(d_sq + k);
     const __mmask16 near = _mm512_cmp_ps_mask(d, limit, _CMP_LE_OQ) & _mm512_cmp_ps_mask(d, zero, _CMP_GT_OQ);
-    const __m512i packed = _mm512_loadu_si512(out.packed + k);
-    const __m512i row1 = _mm512_add_epi32(_mm512_loadu_si512(out.jrow + k), _mm512_and_si512(packed, mask_a1));
-    _mm512_storeu_si512(out.near_packed + count, _mm512_maskz_compress_epi32(near, packed));
-    _mm512_storeu_si512(out.near_row1 + count, _mm512_maskz_compress_epi32(near, row1));
+    const __m512i packed = _mm512_loadu_si512(packed_in + k);
+    const __m512i row1 = _mm512_add_epi32(_mm512_loadu_si512(jrow + k), _mm512_and_si512(packed, mask_a1));
+    _mm512_storeu_si512(near_packed + count, _mm512_maskz_compress_epi32(near, packed));
+    _mm512_storeu_si512(near_row1 + count, _mm512_maskz_compress_epi32(near, row1));
     count += static_cast<std::size_t>(__builtin_popcount(near));
   }
   return count;

@@ -856,6 +856,26 @@ TEST(IronPinned, DescriptorsAreBitIdenticalToTheRecordedOnes) {
   }
 }
 
+// The buffers are private (a workspace behind a pointer); copies and moves keep the config, and
+// each extractor computes the same descriptors.
+TEST(IronDescriptor, ExtractorsCopyAndMove) {
+  IronConfig config;
+  config.angle_bins = 5;
+  const NdtMap map = make_map(floor_and_wall());
+  IronExtractor original(config);
+  const Descriptors expected = original.compute(map);
+  IronExtractor copy = original;
+  IronExtractor moved = std::move(original);
+  IronExtractor assigned;
+  assigned = copy;
+  IronExtractor move_assigned;
+  move_assigned = std::move(moved);
+  for (IronExtractor* e : {&copy, &assigned, &move_assigned}) {
+    EXPECT_EQ(e->config().angle_bins, 5);
+    expect_same_descriptors(e->compute(map), expected, 0.0);
+  }
+}
+
 TEST(IronDescriptor, InvalidConfigThrows) {
   IronConfig c;
   c.distance_bins = 0;

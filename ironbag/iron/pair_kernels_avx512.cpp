@@ -1,6 +1,7 @@
 // The AVX-512 pair kernels (detail/pair_kernels.hpp), sixteen candidates at a time: by the angle
 // table, and by comparison for bin counts the table does not hold. Both give the scalar kernel's
-// pairs, bins and order.
+// pairs, bins and order. Intrinsics, because GCC's vectoriser turns neither the table lookups
+// into permutations nor the compaction into vpcompressd.
 #include "ironbag/iron/detail/kernels.hpp"
 
 #if IRONBAG_HAVE_AVX512

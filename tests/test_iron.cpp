@@ -1,16 +1,21 @@
-// IRON descriptor (method.md §2): the eigenvalue filter, a hand-computed descriptor, a slow
+// IRON descriptor (docs/method.md §2): the eigenvalue filter, a hand-computed descriptor, a slow
 // all-pairs reference (acos + floor, double), normalisation, the neighbour rules and the
-// invariances (rotation, normal sign).
+// invariances (rotation, normal sign); every kernel against the scalar one, and descriptors
+// pinned bit for bit.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <random>
 #include <vector>
 
 #include "ironbag/core/error.hpp"
 #include "ironbag/iron/descriptor.hpp"
+#include "ironbag/iron/detail/bins.hpp"
+#include "ironbag/iron/detail/kernels.hpp"
 #include "ironbag/ndt/ndt_map.hpp"
 #include "ironbag/sim/shapes.hpp"
 #include "support/reference.hpp"
@@ -129,7 +134,7 @@ TEST(CellNormal, ThresholdsAreInclusiveAsSpecified) {
   EXPECT_TRUE(cell_normal(Eigen::Vector3d(0.4, 1, 1).asDiagonal().toDenseMatrix(), strict, n));
 }
 
-// The eigenvalues come from Newton steps on the characteristic cubic (descriptor.cpp). Its hard
+// The eigenvalues come from Newton steps on the characteristic cubic (cell_normals.cpp). Its hard
 // cases: l0 close to l1 (a near double root) with l2 far above them, two equal large eigenvalues
 // (a flat disc), and very small or large scales. Each case is rotated off the axes, so every
 // entry of the covariance is used, and the normal must be the rotated axis of l0.
@@ -268,7 +273,8 @@ TEST(IronDescriptor, OtherBinCountsAndRadiusEqualSlowReference) {
   expect_floor_and_wall_equal_reference(config, d);
 }
 
-// More than eight angle bins take the two-pass binning (pair_codes); eight or fewer the fused one.
+// More than eight angle bins are binned by comparison, two-pass (detail/pair_binning.hpp); eight
+// or fewer by the angle table, or fused comparisons in the scalar kernel.
 TEST(IronDescriptor, ManyAngleBinsEqualSlowReference) {
   IronConfig config;
   config.angle_bins = 12;
@@ -277,7 +283,7 @@ TEST(IronDescriptor, ManyAngleBinsEqualSlowReference) {
   expect_floor_and_wall_equal_reference(config, d);
 }
 
-// The angle table of the pair kernels (descriptor.cpp) must bin every |cosine| as counting the
+// The angle table of the pair kernels (detail/bins.hpp) must bin every |cosine| as counting the
 // edges one by one does: checked at every edge, every cell boundary, one float step to either
 // side of them, and at 0, 1 and just above 1 (rounding can give that), for every bin count the
 // table accepts. Up to the paper's 8 bins it is valid; from 9 on two edges share a cell near
@@ -491,6 +497,383 @@ TEST(IronDescriptor, ExtractorReuseGivesFreshResults) {
   reused.compute(big);
   const NdtMap small = make_map(hand_example());
   expect_same_descriptors(reused.compute(small), IronExtractor().compute(small), 0.0);
+}
+
+// ---- kernels ----------------------------------------------------------------------------------
+
+/// IronExtractors constructed while this lives run kernel set `k` (detail/kernels.hpp).
+class ForcedKernels {
+ public:
+  explicit ForcedKernels(const detail::IronKernels* k) { detail::force_iron_kernels(k); }
+  ~ForcedKernels() { detail::force_iron_kernels(nullptr); }
+  ForcedKernels(const ForcedKernels&) = delete;
+  ForcedKernels& operator=(const ForcedKernels&) = delete;
+};
+
+/// Every kernel set this build has and this CPU runs. A build with dispatch on a CPU with
+/// AVX-512 must offer all three, or the vector kernels would go unchecked.
+std::vector<const detail::IronKernels*> kernel_sets() {
+  std::vector<const detail::IronKernels*> sets = detail::available_iron_kernels();
+  EXPECT_STREQ(sets.front()->name, "scalar");
+#if IRONBAG_HAVE_AVX512
+  if (__builtin_cpu_supports("avx512f")) {
+    EXPECT_EQ(sets.size(), 3u);
+  }
+#endif
+  return sets;
+}
+
+/// A random unit vector (float) from `rng`.
+Eigen::Vector3f random_unit(std::mt19937_64& rng) {
+  std::normal_distribution<float> g(0.0f, 1.0f);
+  Eigen::Vector3f v(g(rng), g(rng), g(rng));
+  while (v.norm() < 1e-3f) v = Eigen::Vector3f(g(rng), g(rng), g(rng));
+  return v.normalized();
+}
+
+/// A random surfel set for the pair kernels, with surfel 0 the query, and candidate runs over
+/// it. The edge cases come up often: candidates coincident with the query; at squared distances
+/// on the radius and the distance bin edges (dist_scale is a power of two, so the edges
+/// d^2 = k / dist_scale are exact) and one float step either side; cosines exactly on an angle
+/// bin edge, a table cell boundary (k / 16), 0, 1 or a little above 1 (normals slightly longer
+/// than 1), and one float step either side, for all three angles (a candidate a power of two away
+/// along z, with coordinates on a 2^-10 grid, has d exactly along z, so the cosines of the line
+/// with the normals are the normals' z exactly); runs of every length from 1 up, most not a whole
+/// number of blocks. The room past the last surfel holds copies of the query, so a kernel that
+/// counted past a run's end would be caught.
+struct PairCase {
+  std::vector<float> x, y, z, nx, ny, nz;
+  detail::CandidateRuns runs;
+  detail::Binning bin{};
+  std::vector<float> edges;
+  detail::AngleTable table;
+  std::size_t candidates = 0;
+};
+
+PairCase random_pair_case(std::mt19937_64& rng, int D, int A) {
+  PairCase c;
+  c.edges = detail::iron_cos_edges(A);
+  c.table = detail::AngleTable(c.edges);
+  const float dist_scale = 4.0f;  // d^2 bin edges at 0.25, 0.5, ...
+  const float r_sq = static_cast<float>(D) / dist_scale;
+  c.bin = {D, A, dist_scale, r_sq, c.edges.data(), &c.table};
+  std::vector<float> probes = {0.0f, 1.0f, 1.0000001f, 1.0000002f};
+  for (const float e : c.edges) probes.push_back(e);
+  for (int k = 1; k < detail::AngleTable::kCells; ++k) probes.push_back(static_cast<float>(k) / detail::AngleTable::kCells);
+  std::vector<float> d_edges = {r_sq};
+  for (int k = 1; k < D; ++k) d_edges.push_back(static_cast<float>(k) / dist_scale);
+  auto pick = [&](const std::vector<float>& v) { return v[rng() % v.size()]; };
+  auto step = [&](float v) {  // v or one float step either side
+    const auto k = rng() % 3;
+    return k == 0 ? std::nextafter(v, 0.0f) : k == 1 ? std::nextafter(v, 2.0f) : v;
+  };
+  // A normal whose z is `cz` (either sign), |normal| = 1 up to rounding.
+  auto probe_normal = [&](float cz) {
+    const float sx = cz < 1.0f ? std::sqrt(1.0f - cz * cz) : 0.0f;
+    return Eigen::Vector3f(sx, 0.0f, rng() % 2 ? cz : -cz);
+  };
+  std::uniform_int_distribution<int> size(1, 120), kind(0, 5), grid(-600, 600);
+  std::uniform_real_distribution<float> coord(-0.6f, 0.6f);
+  const std::size_t n = static_cast<std::size_t>(size(rng));
+  const bool at_origin = rng() % 4 == 0;  // then candidates on an axis have d^2 exactly x^2
+  Eigen::Vector3f qpos = Eigen::Vector3f::Zero();
+  if (!at_origin) qpos = Eigen::Vector3f(static_cast<float>(grid(rng)), static_cast<float>(grid(rng)), static_cast<float>(grid(rng))) / 1024.0f;
+  const auto normal_kind = rng() % 3;  // z: c1 = |n_j z|; a probe: c2i is a probe along z
+  const Eigen::Vector3f qn = normal_kind == 0   ? Eigen::Vector3f(Eigen::Vector3f::UnitZ())
+                             : normal_kind == 1 ? probe_normal(step(pick(probes)))
+                                                : random_unit(rng);
+  auto push = [&](const Eigen::Vector3f& p, const Eigen::Vector3f& nrm) {
+    c.x.push_back(p.x()), c.y.push_back(p.y()), c.z.push_back(p.z());
+    c.nx.push_back(nrm.x()), c.ny.push_back(nrm.y()), c.nz.push_back(nrm.z());
+  };
+  push(qpos, qn);
+  for (std::size_t j = 1; j < n; ++j) {
+    Eigen::Vector3f p = qpos + Eigen::Vector3f(coord(rng), coord(rng), coord(rng));
+    Eigen::Vector3f nrm = random_unit(rng);
+    switch (kind(rng)) {
+      case 0:  // coincident with the query
+        p = qpos;
+        break;
+      case 1:  // on a distance edge along an axis
+        p = qpos;
+        p[static_cast<Eigen::Index>(rng() % 3)] += (rng() % 2 ? 1.0f : -1.0f) * step(std::sqrt(pick(d_edges)));
+        break;
+      case 2:  // |n_i . n_j| on a probe when n_i is z
+        nrm = probe_normal(step(pick(probes)));
+        break;
+      case 3:  // 1/8, 1/4 or 1/2 along z, normal z on a probe: c2j is the probe, c2i the query's
+        p = qpos + Eigen::Vector3f(0.0f, 0.0f, (rng() % 2 ? 1.0f : -1.0f) * std::ldexp(1.0f, -1 - static_cast<int>(rng() % 3)));
+        nrm = probe_normal(step(pick(probes)));
+        break;
+      default:
+        break;
+    }
+    push(p, nrm);
+  }
+  for (std::size_t k = 0; k < detail::kBlock; ++k) push(qpos, qn);
+  // Up to nine runs, in order, not overlapping, of random lengths.
+  std::size_t at = 1;
+  while (at < n && c.runs.count < 9) {
+    std::uniform_int_distribution<std::size_t> gap(0, 3), len(1, std::min<std::size_t>(n - at, 40));
+    const std::size_t begin = std::min(n - 1, at + gap(rng));
+    const std::size_t l = std::min(len(rng), n - begin);
+    c.runs.begin[c.runs.count] = begin;
+    c.runs.len[c.runs.count] = l;
+    ++c.runs.count;
+    c.candidates += l;
+    at = begin + l;
+  }
+  return c;
+}
+
+struct KernelPairs {
+  std::vector<int> packed, row1;
+};
+
+KernelPairs run_kernel(detail::PairKernel kernel, const PairCase& c) {
+  detail::PairBufferStore store;
+  const detail::PairBuffers out = store.resize(c.x.size(), true);
+  const detail::Surfels s{c.x.data(), c.y.data(), c.z.data(), c.nx.data(), c.ny.data(), c.nz.data()};
+  const detail::Query q{c.x[0], c.y[0], c.z[0], c.nx[0], c.ny[0], c.nz[0]};
+  const std::size_t count = kernel(q, s, c.runs, c.bin, out);
+  EXPECT_LE(count, c.candidates);
+  return {std::vector<int>(out.near_packed, out.near_packed + count), std::vector<int>(out.near_row1, out.near_row1 + count)};
+}
+
+// The scalar kernel is the reference: every other pair kernel must give the same pairs within r,
+// with the same bins, in the same order, on random surfel sets full of edge cases.
+TEST(IronKernels, PairKernelsGiveTheScalarKernelsPairs) {
+  struct Bins {
+    int D, A;
+  };
+  std::mt19937_64 rng(31);
+  int compared = 0, pairs = 0;
+  for (const Bins b : {Bins{3, 8}, Bins{2, 5}, Bins{1, 1}, Bins{6, 3}, Bins{3, 12}, Bins{2, 16}})
+    for (int trial = 0; trial < 400; ++trial) {
+      const PairCase c = random_pair_case(rng, b.D, b.A);
+      const KernelPairs expected = run_kernel(detail::pairs_by_comparison_scalar, c);
+      pairs += static_cast<int>(expected.packed.size());
+      for (const detail::IronKernels* k : kernel_sets())
+        for (const detail::PairKernel kernel : {k->pairs_by_comparison, k->pairs_by_table}) {
+          if (kernel == nullptr || (kernel == k->pairs_by_table && !c.table.valid)) continue;
+          SCOPED_TRACE(testing::Message() << k->name << (kernel == k->pairs_by_table ? " table" : " comparison")
+                                          << " D " << b.D << " A " << b.A << " trial " << trial);
+          const KernelPairs got = run_kernel(kernel, c);
+          ASSERT_EQ(got.packed, expected.packed);
+          ASSERT_EQ(got.row1, expected.row1);
+          ++compared;
+        }
+    }
+  EXPECT_GT(pairs, 10000);
+  EXPECT_GT(compared, 2400);
+}
+
+// Every cell_normals kernel gives the scalar one's normals and filter outcome, bit for bit, on
+// random covariances of every shape (planes, needles, spheres, discs; tiny, huge, zero, rank one).
+TEST(IronKernels, CellNormalKernelsGiveTheScalarKernelsNormals) {
+  std::mt19937_64 rng(32);
+  std::uniform_real_distribution<double> exponent(-12.0, 3.0);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<double> xx, xy, xz, yy, yz, zz;
+  for (int k = 0; k < 5000; ++k) {
+    const Eigen::Matrix3d r = Eigen::Quaterniond(g(rng), g(rng), g(rng), g(rng)).normalized().toRotationMatrix();
+    Eigen::Vector3d l(std::pow(10.0, exponent(rng)), std::pow(10.0, exponent(rng)), std::pow(10.0, exponent(rng)));
+    if (k % 7 == 0) l.y() = l.z();   // discs
+    if (k % 11 == 0) l.x() = 0.0;    // exactly planar
+    if (k % 13 == 0) l = Eigen::Vector3d::Constant(l.x());
+    if (k % 17 == 0) l.x() = l.y() = 0.0;
+    if (k % 19 == 0) l.setZero();
+    const Eigen::Matrix3d c = r * l.asDiagonal() * r.transpose();
+    xx.push_back(c(0, 0)), xy.push_back(c(0, 1)), xz.push_back(c(0, 2));
+    yy.push_back(c(1, 1)), yz.push_back(c(1, 2)), zz.push_back(c(2, 2));
+  }
+  const std::size_t n = xx.size();
+  auto run = [&](detail::CellNormalsKernel kernel) {
+    std::vector<double> out(4 * n);
+    kernel({n, xx.data(), xy.data(), xz.data(), yy.data(), yz.data(), zz.data(), out.data(), out.data() + n,
+            out.data() + 2 * n, out.data() + 3 * n},
+           0.9, 0.1);
+    return out;
+  };
+  const std::vector<double> expected = run(detail::cell_normals_scalar);
+  int kept = 0;
+  for (std::size_t i = 0; i < n; ++i) kept += expected[3 * n + i] != 0.0 ? 1 : 0;
+  EXPECT_GT(kept, 500);  // both outcomes, often
+  EXPECT_LT(kept, 4500);
+  for (const detail::IronKernels* k : kernel_sets()) {
+    SCOPED_TRACE(k->name);
+    const std::vector<double> got = run(k->cell_normals);
+    for (std::size_t i = 0; i < 4 * n; ++i)
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(got[i]), std::bit_cast<std::uint64_t>(expected[i])) << "entry " << i;
+  }
+}
+
+// ---- pinned results ---------------------------------------------------------------------------
+
+// The descriptors of a fixed set of maps, hashed over every value's bits and every row's cell,
+// must equal the hashes recorded from the implementation before the kernels moved behind their
+// function table (commit 45988c8), under every kernel set: restructuring the kernels must not
+// change a single bit. The maps: every demo shape at six seeds (a few thousand points each), at
+// two seeds sampled densely (20,000-50,000 points), three scenes of all shapes side by side, and
+// two hand-built maps: cosines exactly on the angle bin edges and one float step either side, and
+// coincident cells and cells on the radius and the distance bin edges.
+std::uint64_t fnv1a(std::uint64_t h, std::uint32_t word) {
+  for (int byte = 0; byte < 4; ++byte) {
+    h ^= (word >> (8 * byte)) & 0xFFu;
+    h *= 0x100000001B3ULL;
+  }
+  return h;
+}
+
+std::uint64_t hash_descriptors(std::uint64_t h, const Descriptors& d) {
+  h = fnv1a(h, static_cast<std::uint32_t>(d.rows()));
+  h = fnv1a(h, static_cast<std::uint32_t>(d.values.cols()));
+  for (int r = 0; r < d.rows(); ++r) {
+    h = fnv1a(h, static_cast<std::uint32_t>(d.cell[static_cast<std::size_t>(r)]));
+    for (Eigen::Index k = 0; k < d.values.cols(); ++k) h = fnv1a(h, std::bit_cast<std::uint32_t>(d.values(r, k)));
+  }
+  return h;
+}
+
+/// Cell 0 (normal z) and, 0.1 m around it, a cell for every angle bin edge of `angle_bins` and
+/// one float step to either side of it, whose normal's z is that cosine.
+NdtMap bin_edge_map(int angle_bins) {
+  std::vector<Planar> cells = {{{0, 0, 0}, Eigen::Vector3d::UnitZ()}};
+  int probe = 0;
+  for (const float e : detail::iron_cos_edges(angle_bins))
+    for (const float to : {0.0f, -1.0f, 2.0f}) {
+      const double z = to < 0.0f ? e : std::nextafter(e, to);
+      const double a = 0.3 * probe++;
+      cells.push_back({{0.1 * std::cos(a), 0.1 * std::sin(a), 0.0}, Eigen::Vector3d(std::sqrt(1.0 - z * z), 0.0, z)});
+    }
+  return make_map(cells);
+}
+
+/// Cells on a line along x at distances that are exactly the radius, the distance bin edges
+/// (d^2 = r^2 k / D) and one float step either side, plus coincident twins.
+NdtMap distance_edge_map(const IronConfig& config) {
+  std::vector<Planar> cells = {{{0, 0, 0}, Eigen::Vector3d::UnitZ()}, {{0, 0, 0}, Eigen::Vector3d::UnitX()}};
+  const double r = config.radius_m;
+  for (int k = 1; k <= config.distance_bins; ++k) {
+    const float d = static_cast<float>(r * std::sqrt(static_cast<double>(k) / config.distance_bins));
+    for (const float to : {0.0f, -1.0f, 2.0f}) {
+      const double x = to < 0.0f ? d : std::nextafter(d, to);
+      cells.push_back({{x, 0.01 * k, 0.0}, Eigen::Vector3d(0.0, 0.6, 0.8)});
+      cells.push_back({{-x, 0.0, 0.0}, Eigen::Vector3d::UnitZ()});
+    }
+  }
+  cells.push_back({{0.05, 0.05, 0.0}, Eigen::Vector3d::UnitY()});
+  cells.push_back({{0.05, 0.05, 0.0}, Eigen::Vector3d::UnitY()});
+  return make_map(cells);
+}
+
+const std::vector<NdtMap>& pinned_scan_maps() {
+  static const std::vector<NdtMap> maps = [] {
+    std::vector<NdtMap> out;
+    NdtBuilder ndt;
+    std::uint64_t seed = 1000;
+    for (const sim::Shape shape : sim::all_shapes()) {
+      for (int k = 0; k < 6; ++k) out.push_back(ndt.build(sim::scan_shape(shape, ++seed)));
+      sim::ShapeScanOptions dense;
+      dense.spacing_m = 0.004;
+      for (int k = 0; k < 2; ++k) out.push_back(ndt.build(sim::scan_shape(shape, ++seed, dense)));
+    }
+    // Scenes: one scan of every shape side by side, 0.9 m apart (wide clouds, many buckets).
+    for (int k = 0; k < 3; ++k) {
+      Cloud scene;
+      float offset = -3.0f;
+      for (const sim::Shape shape : sim::all_shapes()) {
+        for (const Point& p : sim::scan_shape(shape, ++seed)) scene.push_back(p + Point(offset, 0.3f * k, 0.0f));
+        offset += 0.9f;
+      }
+      out.push_back(ndt.build(scene));
+    }
+    return out;
+  }();
+  return maps;
+}
+
+/// The hash of every pinned map's descriptors under `config`, and how many descriptors.
+std::pair<std::uint64_t, int> pinned_hash(const IronConfig& config) {
+  IronExtractor iron(config);
+  std::uint64_t h = 0xCBF29CE484222325ULL;
+  int rows = 0;
+  auto add = [&](const NdtMap& map) {
+    const Descriptors d = iron.compute(map);
+    h = hash_descriptors(h, d);
+    rows += d.rows();
+  };
+  for (const NdtMap& map : pinned_scan_maps()) add(map);
+  add(bin_edge_map(config.angle_bins));
+  IronConfig few = config;
+  few.min_neighbours = 1;
+  IronExtractor relaxed(few);
+  for (const NdtMap& map : {bin_edge_map(config.angle_bins), distance_edge_map(config)}) {
+    const Descriptors d = relaxed.compute(map);
+    h = hash_descriptors(h, d);
+    rows += d.rows();
+  }
+  return {h, rows};
+}
+
+struct PinnedCase {
+  const char* name;
+  int distance_bins, angle_bins;
+  double radius_m;
+  int min_neighbours;
+  std::uint64_t hash;
+  int rows;
+};
+
+// Default config (the paper's D = 3, A = 8: the table kernels), other bin counts and radii, and
+// more angle bins than the table holds (12 and 16: binning by comparison).
+const PinnedCase kPinned[] = {
+    {"paper", 3, 8, 0.5, 5, 0x93839618bd5c0f69ULL, 20679},
+    {"D2_A5_r0.32", 2, 5, 0.32, 5, 0xae6f7bf71f8234b9ULL, 20622},
+    {"D6_A3_r0.3", 6, 3, 0.3, 3, 0xec35eea1c13207dULL, 20650},
+    {"D1_A1", 1, 1, 0.5, 5, 0x826882bc78f39db0ULL, 20623},
+    {"D3_A12", 3, 12, 0.5, 5, 0xc37d29926745a960ULL, 20703},
+    {"D2_A16_r0.4", 2, 16, 0.4, 4, 0x11dd2b15bb6e21feULL, 20710},
+};
+
+TEST(IronPinned, DescriptorsAreBitIdenticalToTheRecordedOnes) {
+#if !defined(__GLIBCXX__)
+  GTEST_SKIP() << "the scans are drawn with the standard library's distributions; recorded with libstdc++";
+#endif
+  for (const detail::IronKernels* k : kernel_sets()) {
+    const ForcedKernels forced(k);
+    for (const PinnedCase& c : kPinned) {
+      IronConfig config;
+      config.distance_bins = c.distance_bins;
+      config.angle_bins = c.angle_bins;
+      config.radius_m = c.radius_m;
+      config.min_neighbours = c.min_neighbours;
+      const auto [hash, rows] = pinned_hash(config);
+      EXPECT_TRUE(rows == c.rows && hash == c.hash)
+          << k->name << " kernels, " << c.name << ": " << rows << " rows, hash 0x" << std::hex << hash
+          << " (recorded: " << std::dec << c.rows << " rows, 0x" << std::hex << c.hash << ")";
+    }
+  }
+}
+
+// The buffers are private (a workspace behind a pointer); copies and moves keep the config, and
+// each extractor computes the same descriptors.
+TEST(IronDescriptor, ExtractorsCopyAndMove) {
+  IronConfig config;
+  config.angle_bins = 5;
+  const NdtMap map = make_map(floor_and_wall());
+  IronExtractor original(config);
+  const Descriptors expected = original.compute(map);
+  IronExtractor copy = original;
+  IronExtractor moved = std::move(original);
+  IronExtractor assigned;
+  assigned = copy;
+  IronExtractor move_assigned;
+  move_assigned = std::move(moved);
+  for (IronExtractor* e : {&copy, &assigned, &move_assigned}) {
+    EXPECT_EQ(e->config().angle_bins, 5);
+    expect_same_descriptors(e->compute(map), expected, 0.0);
+  }
 }
 
 TEST(IronDescriptor, InvalidConfigThrows) {

@@ -1,7 +1,8 @@
 #pragma once
 // An object standing on an infinite floor (the plane z = 0 of the world, z up), seen by the
 // depth sensor of depth_sensor.hpp. Rendering casts one ray per pixel: the floor analytically,
-// the object with Embree, then applies the sensor's noise and missing-depth terms.
+// the object with Embree, then applies the sensor's noise and missing-depth terms. Scenes of
+// several objects and walls: multi_scene.hpp (the same renderer).
 #include <cstdint>
 #include <vector>
 
@@ -20,7 +21,7 @@ struct Scene {
 };
 
 /// What a pixel of a rendered frame shows (ground truth for tests and floor removal checks).
-enum class PixelSource : std::uint8_t { None, Object, Floor };
+enum class PixelSource : std::uint8_t { None, Object, Floor, Wall };
 
 struct DepthFrame {
   int width = 0, height = 0;

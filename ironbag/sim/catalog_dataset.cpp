@@ -16,7 +16,6 @@
 #include "ironbag/sim/depth_sensor_rng.hpp"
 #include "ironbag/sim/mesh.hpp"
 #include "ironbag/sim/scanner_folder.hpp"
-#include "ironbag/sim/sh3f.hpp"
 
 namespace ironbag::sim {
 namespace fs = std::filesystem;
@@ -24,7 +23,6 @@ namespace {
 constexpr int kQuickScans = 300;
 constexpr int kPaperKnownScans = 5000;      // paper section III: 2,000-5,000 images per category
 constexpr int kPaperUnknownScans = 4000;    // 3 unknown classes: about 12,000 unknown scans
-constexpr double kCmToM = 0.01;
 // The Xtion's depth frame rate in VGA, the mode the paper recorded and the presets render.
 constexpr double kXtionFrameRateHz = 30.0;
 
@@ -37,23 +35,8 @@ struct Job {
   int views = 0;
 };
 
-// FNV-1a: a seed per object that does not depend on the standard library's std::hash.
-std::uint64_t fnv1a(const std::string& s) {
-  std::uint64_t h = 0xCBF29CE484222325ULL;
-  for (unsigned char c : s) h = (h ^ c) * 0x100000001B3ULL;
-  return h;
-}
-
 template <typename T, typename U>
 bool contains(const std::vector<T>& v, const U& x) { return std::find(v.begin(), v.end(), x) != v.end(); }
-
-void check_furniture(const std::string& dir) {
-  std::error_code ec;
-  bool any = false;
-  if (fs::is_directory(dir, ec))
-    for (const auto& e : fs::directory_iterator(dir, ec)) any = any || e.path().extension() == ".sh3f";
-  if (!any) throw IoError(dir, std::string("no Sweet Home 3D furniture (.sh3f) found; ") + kFurnitureInstallHint);
-}
 
 std::vector<Job> select_jobs(const std::vector<CatalogEntry>& catalog, const DatasetOptions& o) {
   for (const auto& c : o.classes) {
@@ -70,16 +53,10 @@ std::vector<Job> select_jobs(const std::vector<CatalogEntry>& catalog, const Dat
   return jobs;
 }
 
-// sweethome3d-classes.md "Geometry": rotation, then each axis fitted to the catalog size
-// (Sweet Home 3D's own per-axis fit; proportions are not kept).
+// sweethome3d-classes.md "Geometry" (catalog_models.hpp).
 void load(Job& job, const DatasetOptions& o) {
-  const CatalogEntry& e = *job.entry;
   try {
-    Placement p;
-    p.up = UpAxis::Y;
-    if (e.rotation) p.rotation = *e.rotation;
-    p.size_m = e.size_cm * kCmToM;
-    job.mesh = place(load_sh3f_model((fs::path(o.furniture_dir) / e.archive).string(), e.model), p);
+    job.mesh = load_catalog_model(*job.entry, o.furniture_dir);
     job.loaded = true;
   } catch (const std::exception& ex) {  // a broken model must not stop the data set
     job.mesh.reset();
@@ -95,7 +72,7 @@ void keep_drawn_objects(std::vector<Job*>& members, const DatasetOptions& o) {
   const auto limit = static_cast<std::size_t>(o.objects_per_class);
   if (limit == 0 || members.front()->unknown || members.size() <= limit) return;
   constexpr std::uint64_t kDrawStream = 0x6f626a65637473ULL;  // not the render seeds' hash
-  auto key = [&](const Job* j) { return hash_combine(hash_combine(o.seed, kDrawStream), fnv1a(j->entry->instance)); };
+  auto key = [&](const Job* j) { return hash_combine(hash_combine(o.seed, kDrawStream), name_hash(j->entry->instance)); };
   std::vector<Job*> drawn = members;
   std::stable_sort(drawn.begin(), drawn.end(), [&](const Job* a, const Job* b) { return key(a) < key(b); });
   drawn.resize(limit);
@@ -173,7 +150,7 @@ DatasetSummary build_catalog_dataset(const std::vector<CatalogEntry>& catalog, c
                                      const DatasetProgressCallback& progress) {
   const auto start = std::chrono::steady_clock::now();
   validate(o);
-  check_furniture(o.furniture_dir);
+  require_furniture(o.furniture_dir);
   std::vector<Job> jobs = select_jobs(catalog, o);
   std::mutex report;
   auto notify = [&](const DatasetProgress& p) {
@@ -217,7 +194,7 @@ DatasetSummary build_catalog_dataset(const std::vector<CatalogEntry>& catalog, c
       fj.views = j.views;
       fj.config = o.scan;
       fj.format = o.format;
-      fj.seed = hash_combine(o.seed, fnv1a(e.instance));
+      fj.seed = hash_combine(o.seed, name_hash(e.instance));
       results[order[k]] = scan_into_folder(*j.mesh, fj, [&] { notify({"render", ++rendered, total_views, ""}); });
       j.mesh.reset();  // free the memory of finished objects
     }, tbb::simple_partitioner{});

@@ -10,16 +10,11 @@
 #include <vector>
 
 #include "ironbag/sim/catalog.hpp"
+#include "ironbag/sim/catalog_models.hpp"  // kDefaultFurnitureDir, kFurnitureInstallHint
 #include "ironbag/sim/scanner.hpp"
 #include "ironbag/sim/scanner_output.hpp"
 
 namespace ironbag::sim {
-
-/// Where Debian's sweethome3d-furniture installs its archives.
-inline constexpr const char* kDefaultFurnitureDir = "/usr/share/sweethome3d/furniture";
-/// What to tell a user whose furniture folder is missing.
-inline constexpr const char* kFurnitureInstallHint =
-    "install it with: apt-get install sweethome3d-furniture (or run scripts/setup.sh)";
 
 enum class DatasetPreset {
   Quick,  ///< about 300 scans per class (tests, CI, the README's demo), independent views

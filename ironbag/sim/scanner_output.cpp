@@ -8,6 +8,7 @@
 
 #include "ironbag/core/error.hpp"
 #include "ironbag/io/cloud_io.hpp"
+#include "ironbag/sim/detail/json.hpp"
 
 namespace ironbag::sim {
 namespace {
@@ -34,27 +35,6 @@ io::DepthImage to_depth_image(const Scan& scan, const CameraIntrinsics& k) {
   return image;
 }
 
-nlohmann::json pose_json(const Pose& pose) {
-  const Eigen::Quaterniond q(pose.linear());
-  const Eigen::Vector3d t = pose.translation();
-  return {{"position_m", {t.x(), t.y(), t.z()}}, {"rotation_wxyz", {q.w(), q.x(), q.y(), q.z()}}};
-}
-
-nlohmann::json sensor_json(const SensorConfig& s) {
-  const auto& k = s.intrinsics;
-  const auto& n = s.noise;
-  return {{"width", k.width}, {"height", k.height}, {"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy},
-          {"min_range_m", s.min_range_m}, {"max_range_m", s.max_range_m},
-          {"noise", {{"axial", n.axial}, {"axial_a_m", n.axial_a_m}, {"axial_b_per_m", n.axial_b_per_m},
-                     {"axial_z0_m", n.axial_z0_m}, {"axial_angle_c_m", n.axial_angle_c_m},
-                     {"quantisation", n.quantisation}, {"quantisation_k_per_m", n.quantisation_k_per_m},
-                     {"lateral", n.lateral}, {"lateral_sigma_px", n.lateral_sigma_px},
-                     {"grazing_dropout", n.grazing_dropout}, {"max_incidence_deg", n.max_incidence_deg},
-                     {"edge_dropout", n.edge_dropout}, {"edge_jump_relative", n.edge_jump_relative},
-                     {"edge_dropout_px", n.edge_dropout_px}, {"projector_shadow", n.projector_shadow},
-                     {"projector_baseline_m", n.projector_baseline_m}}}};
-}
-
 // Walk: the recording's rate, speed and drift periods (scanner.hpp ViewConfig); views: the mode only.
 nlohmann::json capture_json(const ViewConfig& v) {
   nlohmann::json j = {{"mode", to_string(v.capture)}};
@@ -73,7 +53,7 @@ nlohmann::json region_json(const ScanConfig& c) {
 
 nlohmann::json scan_json(const ScanRecord& r, Capture capture) {
   const Scan& s = r.scan;
-  nlohmann::json j = {{"file", r.file}, {"seed", r.seed}, {"camera_to_world", pose_json(s.view.pose)}, {"cut", s.view.cut},
+  nlohmann::json j = {{"file", r.file}, {"seed", r.seed}, {"camera_to_world", detail::pose_json(s.view.pose)}, {"cut", s.view.cut},
                       {"attempts", s.attempts}, {"points", r.points}, {"floor_found", s.floor_found},
                       {"floor_removed", s.floor_removed}, {"outside_region_removed", s.outside_region},
                       {"object_pixels_rendered", s.object_rendered},
@@ -113,7 +93,7 @@ void write_manifest(const std::string& path, const ObjectManifest& m) {
       {"format", extension(m.format).substr(1)}, {"capture", capture_json(m.config.views)},
       {"frames", {{"points", "camera: x right, y down, z forward [m]"},
                   {"world", "z up, floor z = 0, object centred on the z axis [m]"}}},
-      {"sensor", sensor_json(m.config.sensor)},
+      {"sensor", detail::sensor_json(m.config.sensor)},
       {"floor_removal", {{"method", "RANSAC"}, {"iterations", m.config.floor.iterations},
                          {"noise_sigmas", m.config.floor.noise_sigmas}, {"min_threshold_m", m.config.floor.min_threshold_m},
                          {"gravity_prior", m.config.gravity_prior}}},

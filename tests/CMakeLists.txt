@@ -25,6 +25,7 @@ foreach(src IN LISTS IRONBAG_TESTS)
 endforeach()
 # The programs that run the command need it built.
 add_dependencies(test_cli ironbag_cli)
+add_dependencies(test_sim_scene_dataset ironbag_cli)
 
 # Results must not depend on the instruction set the hot loops run on (ironbag/core/simd.hpp):
 # the stages' sources are built a second time with runtime dispatch off, and a third time
@@ -64,7 +65,8 @@ ironbag_isa_test(results_do_not_depend_on_the_instruction_set isa_dump "ironbag:
 
 # The same for the simulator's dispatched loops (render) and the floor removal on its frames: the
 # simulator's sources that those need, built again against each variant of the stages.
-set(IRONBAG_SIM_ISA_SOURCES scene.cpp detail/render_core.cpp depth_sensor.cpp depth_sensor_rng.cpp raycaster.cpp mesh.cpp)
+set(IRONBAG_SIM_ISA_SOURCES scene.cpp multi_scene.cpp detail/render_core.cpp depth_sensor.cpp depth_sensor_rng.cpp raycaster.cpp
+                            mesh.cpp)
 list(TRANSFORM IRONBAG_SIM_ISA_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/ironbag/sim/)
 foreach(variant IN ITEMS baseline avx2)
   add_library(ironbag_sim_${variant} STATIC ${IRONBAG_SIM_ISA_SOURCES})

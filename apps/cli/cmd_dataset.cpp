@@ -1,4 +1,5 @@
-// ironbag dataset shapes|sweethome3d ...: writes data sets in the DIR/<class>/<object>/<scan> layout.
+// ironbag dataset shapes|sweethome3d ...: writes data sets in the DIR/<class>/<object>/<scan> layout;
+// ironbag dataset scenes: rooms of several objects with per-pixel ground truth.
 #include <tbb/parallel_for.h>
 
 #include <atomic>
@@ -16,6 +17,7 @@
 namespace ironbag::cli {
 
 void add_dataset_sweethome3d(CLI::App& dataset);  // cmd_dataset_sweethome3d.cpp
+void add_dataset_scenes(CLI::App& dataset);       // cmd_dataset_scenes.cpp
 
 namespace {
 
@@ -84,6 +86,7 @@ void add_dataset(CLI::App& app) {
                    opt->threads, opt->quiet);
   });
   add_dataset_sweethome3d(*dataset);
+  add_dataset_scenes(*dataset);
 }
 
 }  // namespace ironbag::cli

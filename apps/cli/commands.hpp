@@ -8,7 +8,7 @@ namespace ironbag::cli {
 void add_train(CLI::App& app);
 void add_classify(CLI::App& app);
 void add_bench(CLI::App& app);
-void add_dataset(CLI::App& app);   // dataset shapes | dataset sweethome3d
+void add_dataset(CLI::App& app);   // dataset shapes | dataset sweethome3d | dataset scenes
 void add_scan(CLI::App& app);
 void add_eval(CLI::App& app);
 

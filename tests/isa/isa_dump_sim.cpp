@@ -1,6 +1,7 @@
 // The simulator's part of the instruction-set check (isa_dump.cpp has the classifier's): prints,
 // as exact hexadecimal floats, the depth frames the virtual sensor renders (its edge dropout and
-// disparity quantisation are dispatched loops) and the floor planes RANSAC finds in them (its
+// disparity quantisation are dispatched loops), of one object and of a room of several objects
+// with walls (multi_scene.hpp, the same loops), and the floor planes RANSAC finds in them (its
 // per-point sigmas and scoring are too). The tests build it against the simulator with runtime
 // dispatch, without it and without AVX-512, and require identical output: a data set must not
 // depend on the machine that rendered it.
@@ -11,6 +12,7 @@
 
 #include "../sim/sim_meshes.hpp"
 #include "ironbag/segment/floor.hpp"
+#include "ironbag/sim/multi_scene.hpp"
 #include "ironbag/sim/raycaster.hpp"
 #include "ironbag/sim/scene.hpp"
 
@@ -57,6 +59,25 @@ int main() {
       for (std::size_t k = 0; k < floor.kept.size(); k += 97) std::printf(" %u", floor.kept[k]);
       std::printf("\n");
     }
+  }
+  // A room: the box and the slab turned and moved, a tall box, and two walls at a corner.
+  const Mesh tall = test::box_mesh({-0.25F, -0.2F, 0.0F}, {0.25F, 0.2F, 1.7F});
+  const Raycaster tall_caster(tall);
+  MultiScene room;
+  room.objects = {{&raycaster, bounding_box(mesh), {-1.0, 0.4}, 0.6}, {&tall_caster, bounding_box(tall), {0.3, 2.6}, -0.3},
+                  {&tall_caster, bounding_box(tall), {-0.2, 3.1}, 1.1}};
+  room.walls = {{{3.0, 3.6}, {-2.0, 3.6}, 2.5}, {{-2.0, 3.6}, {-2.0, -1.0}, 2.5}};
+  for (const bool vga : {true, false}) {
+    SensorConfig sensor;
+    if (!vga) sensor.intrinsics = CameraIntrinsics::qvga();
+    const Pose pose = look_at({0.1, -0.2, 1.4}, {0.0, 2.5, 0.6}, Eigen::Vector3d::UnitZ(), 0.04);
+    const SceneFrame frame = render_scene(room, pose, sensor, ++seed);
+    for (std::size_t i = 0; i < frame.depth.size(); ++i)
+      if (frame.depth[i] > 0.0F) std::printf("%zu %a %d\n", i, static_cast<double>(frame.depth[i]), frame.label[i]);
+    std::printf("room %d x %d:", frame.width, frame.height);
+    for (std::size_t j = 0; j < frame.visible_pixels.size(); ++j)
+      std::printf(" %zu/%zu", frame.visible_pixels[j], frame.unoccluded_pixels[j]);
+    std::printf(" floor %zu wall %zu\n", frame.floor_pixels, frame.wall_pixels);
   }
   return 0;
 }

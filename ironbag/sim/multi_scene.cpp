@@ -1,6 +1,5 @@
 #include "ironbag/sim/multi_scene.hpp"
 
-#include <algorithm>
 #include <cmath>
 #include <span>
 #include <string>
@@ -39,15 +38,6 @@ std::vector<detail::RenderObject> render_objects(const MultiScene& scene) {
   return objects;
 }
 
-// The pixels object j can have in a frame: its rectangle, and the ring of neighbours whose depth
-// decides its edge dropout.
-detail::PixelRect alone_rect(const detail::RenderObject& object, const Pose& pose, const SensorConfig& s) {
-  detail::PixelRect r = detail::object_pixels(object, pose, s);
-  const int ring = s.noise.edge_dropout ? s.noise.edge_dropout_px : 0;
-  const auto& k = s.intrinsics;
-  return {std::max(0, r.u0 - ring), std::max(0, r.v0 - ring), std::min(k.width - 1, r.u1 + ring),
-          std::min(k.height - 1, r.v1 + ring)};
-}
 }  // namespace
 
 Eigen::Vector2d Wall::inward_normal() const {
@@ -68,7 +58,8 @@ SceneFrame render_scene(const MultiScene& scene, const Pose& pose, const SensorC
   const std::vector<detail::RenderObject> objects = render_objects(scene);
   const std::vector<detail::RenderWall> walls = render_walls(scene);
   detail::RenderInput input{objects, walls, scene.floor, scene.floor_z_m};
-  detail::RenderedFrame full = detail::render_frame(input, pose, s, seed);
+  std::vector<detail::AlonePixels> alone;
+  detail::RenderedFrame full = detail::render_frame(input, pose, s, seed, &alone);
 
   SceneFrame out;
   out.width = full.width;
@@ -91,21 +82,20 @@ SceneFrame render_scene(const MultiScene& scene, const Pose& pose, const SensorC
   }
   out.depth = std::move(full.depth);
 
-  // Each object alone, within the pixels it can cover: the same rays and noise draws, so a pixel
-  // it has with depth in the room it has alone too, but at its silhouette, where the room puts
-  // a neighbour at a similar depth instead of a depth jump (edge dropout, sensor.md).
-  for (std::size_t j = 0; j < objects.size(); ++j) {
-    const detail::PixelRect rect = alone_rect(objects[j], pose, s);
-    if (rect.u1 < rect.u0 || rect.v1 < rect.v0) continue;
-    const detail::RenderInput alone{std::span<const detail::RenderObject>(&objects[j], 1), walls, scene.floor,
-                                    scene.floor_z_m};
-    const detail::RenderedFrame f = detail::render_frame(alone, pose, s, seed, &rect);
+  // Unoccluded: the pixels an object has alone, and those of its silhouette that only the room
+  // gives it, where a neighbour at a similar depth stands in for the depth jump that drops them
+  // when it is alone (edge dropout, sensor.md). Every pixel it has in the room it has alone but
+  // those (the same rays and noise draws; other objects only add shadows and edges).
+  for (std::size_t j = 0; j < alone.size(); ++j) {
+    const detail::AlonePixels& a = alone[j];
     const auto label = static_cast<std::uint16_t>(io::kLabelFirstObject + j);
     std::size_t n = 0;
-    for (int v = rect.v0; v <= rect.v1; ++v)
-      for (int u = rect.u0; u <= rect.u1; ++u) {
-        const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(out.width) + static_cast<std::size_t>(u);
-        n += (f.source[i] == PixelSource::Object || out.label[i] == label) ? 1 : 0;
+    for (int v = 0; v < a.height; ++v)
+      for (int u = 0; u < a.width; ++u) {
+        const std::size_t image = static_cast<std::size_t>(v + a.v0) * static_cast<std::size_t>(out.width) +
+                                  static_cast<std::size_t>(u + a.u0);
+        n += (a.has_depth[static_cast<std::size_t>(v) * static_cast<std::size_t>(a.width) + static_cast<std::size_t>(u)] != 0 ||
+              out.label[image] == label) ? 1 : 0;
       }
     out.unoccluded_pixels[j] = n;
   }

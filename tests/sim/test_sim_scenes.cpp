@@ -158,13 +158,13 @@ TEST(SimScenes, LabelsAndCountsAgreeWithTheDepth) {
 }
 
 // A person-sized box 2 m ahead hides part of a chair-sized one 1 m behind it; a third box off to
-// the side is hidden by nothing. Noise on: the hidden one keeps fewer pixels than it has alone,
-// the others all of theirs.
+// the side is hidden by nothing; a toy far to the side is out of view. Noise on: the hidden one
+// keeps fewer pixels than it has alone, the others all of theirs.
 TEST(SimScenes, AnObjectBehindAnotherHasFewerVisiblePixels) {
   const auto& o = objects();
   MultiScene room;
   room.objects = {{o.pointers[0], o.boxes[0], {0.0, 2.0}, 0.2}, {o.pointers[1], o.boxes[1], {0.35, 3.0}, 0.7},
-                  {o.pointers[5], o.boxes[5], {0.8, 2.5}, 0.0}};
+                  {o.pointers[5], o.boxes[5], {0.8, 2.5}, 0.0}, {o.pointers[4], o.boxes[4], {4.0, 1.0}, 0.0}};
   const Pose pose = look_at({0.0, 0.0, 1.0}, {0.0, 2.5, 0.6});
   const SensorConfig s = qvga(true);
   const SceneFrame f = render_scene(room, pose, s, 11);
@@ -173,6 +173,7 @@ TEST(SimScenes, AnObjectBehindAnotherHasFewerVisiblePixels) {
   EXPECT_LT(f.visible_pixels[1], f.unoccluded_pixels[1] * 9 / 10);
   EXPECT_EQ(f.visible_pixels[0], f.unoccluded_pixels[0]);
   EXPECT_EQ(f.visible_pixels[2], f.unoccluded_pixels[2]);
+  EXPECT_EQ(f.unoccluded_pixels[3], 0u);  // out of view
   // Unoccluded: the pixels it has alone, and those the room gives it besides (the box off to the
   // side keeps a few silhouette pixels in the room, where the chair behind it stands at a similar
   // depth and hides the depth jump that drops them when it is alone).

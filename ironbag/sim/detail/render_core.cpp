@@ -82,9 +82,27 @@ void cast_walls(std::span<const RenderWall> walls, double floor_z, const Eigen::
   }
 }
 
-// One ray per pixel, noise-free apart from the lateral jitter of its direction.
+// What casting records when each object's pixels alone are wanted: the floor or wall every pixel
+// sees (or nothing), and each object's own nearest hit over its rectangle (row-major in it).
+struct AloneSink {
+  std::vector<CleanPixel> background;
+  std::vector<std::vector<CleanPixel>> own;
+};
+
+std::size_t area(const PixelRect& r) {
+  return r.u1 < r.u0 || r.v1 < r.v0 ? 0
+                                    : static_cast<std::size_t>(r.u1 - r.u0 + 1) * static_cast<std::size_t>(r.v1 - r.v0 + 1);
+}
+
+std::size_t index_in(const PixelRect& r, int u, int v) {
+  return static_cast<std::size_t>(v - r.v0) * static_cast<std::size_t>(r.u1 - r.u0 + 1) + static_cast<std::size_t>(u - r.u0);
+}
+
+// One ray per pixel, noise-free apart from the lateral jitter of its direction. With a sink,
+// every object whose rectangle holds the pixel is cast up to the background, so that its own hit
+// is known too; the nearest of them is the pixel's.
 CleanPixel cast_pixel(const RenderInput& in, const std::vector<ObjectView>& views, const Pose& pose,
-                      const SensorConfig& s, int u, int v, std::uint64_t seed) {
+                      const SensorConfig& s, int u, int v, std::uint64_t seed, AloneSink* sink) {
   const auto& k = s.intrinsics;
   const std::uint64_t pixel = static_cast<std::uint64_t>(v) * k.width + u;
   double du = 0.0, dv = 0.0;
@@ -105,22 +123,28 @@ CleanPixel cast_pixel(const RenderInput& in, const std::vector<ObjectView>& view
     if (out.z > s.max_range_m * 2.0) out = {};
   }
   if (!in.walls.empty()) cast_walls(in.walls, in.floor_z_m, eye, dir, out, t_far);
+  if (sink != nullptr) sink->background[pixel] = out;
+  const float t_background = static_cast<float>(t_far);
   for (std::size_t j = 0; j < in.objects.size(); ++j) {
     if (!views[j].rect.contains(u, v)) continue;
     const RenderObject& object = in.objects[j];
+    const float t_cast = sink != nullptr ? t_background : static_cast<float>(t_far);
     RayHit hit;
     double c = 0.0;
     if (object.identity) {
-      hit = object.raycaster->intersect(eye.cast<float>(), dir.cast<float>(), static_cast<float>(t_far));
+      hit = object.raycaster->intersect(eye.cast<float>(), dir.cast<float>(), t_cast);
       if (hit.hit) c = std::abs(hit.normal.cast<double>().dot(dir)) / dir.norm();
     } else {  // the ray in the mesh's frame: a rigid motion, so the same t and incidence
       const Eigen::Vector3d eye_o = views[j].object_from_world * eye;
       const Eigen::Vector3d dir_o = views[j].object_from_world.linear() * dir;
-      hit = object.raycaster->intersect(eye_o.cast<float>(), dir_o.cast<float>(), static_cast<float>(t_far));
+      hit = object.raycaster->intersect(eye_o.cast<float>(), dir_o.cast<float>(), t_cast);
       if (hit.hit) c = std::abs(hit.normal.cast<double>().dot(dir_o)) / dir_o.norm();
     }
-    if (hit.hit) {
-      out = {hit.t, static_cast<float>(c), PixelSource::Object, static_cast<std::int32_t>(j)};
+    if (!hit.hit) continue;
+    const CleanPixel p{hit.t, static_cast<float>(c), PixelSource::Object, static_cast<std::int32_t>(j)};
+    if (sink != nullptr) sink->own[j][index_in(views[j].rect, u, v)] = p;
+    if (sink == nullptr || hit.t <= static_cast<float>(t_far)) {  // nearer than what the ray met so far
+      out = p;
       t_far = hit.t;
     }
   }
@@ -196,15 +220,93 @@ void quantise_depths(double* __restrict depth, std::size_t n, const NoiseConfig&
     depth[i] = d > 0.0 ? quantise_depth(noise, d) : d;
   }
 }
-}  // namespace
+// One rendering: the scene, the pose, the sensor and what every object covers from there.
+struct Pass {
+  const RenderInput& in;
+  const std::vector<ObjectView>& views;
+  const Pose& pose;
+  const SensorConfig& s;
+  std::uint64_t seed;
+  double min_cos;
+};
 
-PixelRect object_pixels(const RenderObject& object, const Pose& pose, const SensorConfig& s) {
-  double z_near = 0.0;
-  return object_rect(object, pose.inverse(), s.intrinsics, lateral_margin_px(s), z_near);
+// The sensor's terms over the clean pixels of window `win` (row-major in it): the working range
+// and grazing incidence, the edge dropout, the projector shadows of objects [first, last), the
+// axial noise and the quantisation. Indices stay within the window; the noise draws use the
+// pixel's index in the image, so a window's pixels get what the image's would.
+RenderedFrame finish(const Pass& p, const std::vector<CleanPixel>& clean, const PixelRect& win, std::size_t first,
+                     std::size_t last) {
+  const SensorConfig& s = p.s;
+  const auto& k = s.intrinsics;
+  const int w = std::max(0, win.u1 - win.u0 + 1), h = std::max(0, win.v1 - win.v0 + 1);
+  std::vector<float> z(clean.size(), 0.0F);
+  for (std::size_t i = 0; i < clean.size(); ++i)
+    if (in_range_and_visible(clean[i], s, p.min_cos)) z[i] = clean[i].z;
+  if (s.noise.edge_dropout) {
+    const std::vector<std::uint8_t> drop = edge_mask(z, w, h, s.noise);
+    for (std::size_t i = 0; i < z.size(); ++i)
+      if (drop[i]) z[i] = 0.0F;
+  }
+  auto shadowed = [&](int u, int v, double depth) {
+    for (std::size_t j = first; j < last; ++j)
+      if (p.views[j].shadow.contains(u, v) && in_projector_shadow(p.in.objects[j], p.views[j], p.pose, s, u, v, depth))
+        return true;
+    return false;
+  };
+
+  // The lit pixels' depths with their noise: each draws its own numbers, then all are quantised
+  // in one loop. A depth that ends at or below zero is no depth.
+  std::vector<std::uint32_t> lit;
+  std::vector<double> depth;
+  for (int v = win.v0; v < win.v0 + h; ++v)
+    for (int u = win.u0; u < win.u0 + w; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v - win.v0) * w + (u - win.u0);
+      if (z[i] <= 0.0F) continue;
+      if (s.noise.projector_shadow && shadowed(u, v, z[i])) continue;
+      lit.push_back(static_cast<std::uint32_t>(i));
+      const std::uint64_t pixel = static_cast<std::uint64_t>(v) * static_cast<std::uint64_t>(k.width) + static_cast<std::uint64_t>(u);
+      depth.push_back(noisy_depth(z[i], clean[i].cos_incidence, s.noise, p.seed, pixel));
+    }
+  if (s.noise.quantisation) quantise_depths(depth.data(), depth.size(), s.noise);
+  RenderedFrame frame{w, h, win.u0, win.v0, std::vector<float>(z.size(), 0.0F),
+                      std::vector<PixelSource>(z.size(), PixelSource::None), std::vector<std::int32_t>(z.size(), -1)};
+  for (std::size_t j = 0; j < lit.size(); ++j) {
+    const float d = static_cast<float>(depth[j]);
+    if (!(d > 0.0F)) continue;
+    frame.depth[lit[j]] = d;
+    frame.source[lit[j]] = clean[lit[j]].source;
+    frame.object[lit[j]] = clean[lit[j]].object;
+  }
+  return frame;
 }
 
+// Object j alone: its rectangle and the ring of neighbours that decide its edge dropout, each
+// pixel its own hit or else the background the ray met, then the sensor's terms with its shadow.
+AlonePixels alone_pixels(const Pass& p, const AloneSink& sink, std::size_t j) {
+  const auto& k = p.s.intrinsics;
+  const PixelRect& r = p.views[j].rect;
+  const int ring = p.s.noise.edge_dropout ? p.s.noise.edge_dropout_px : 0;
+  const PixelRect win{std::max(0, r.u0 - ring), std::max(0, r.v0 - ring), std::min(k.width - 1, r.u1 + ring),
+                      std::min(k.height - 1, r.v1 + ring)};
+  AlonePixels out;
+  if (area(r) == 0) return out;
+  std::vector<CleanPixel> clean(area(win));
+  for (int v = win.v0; v <= win.v1; ++v)
+    for (int u = win.u0; u <= win.u1; ++u) {
+      const CleanPixel* own = r.contains(u, v) ? &sink.own[j][index_in(r, u, v)] : nullptr;
+      clean[index_in(win, u, v)] = own != nullptr && own->source == PixelSource::Object
+                                       ? *own
+                                       : sink.background[static_cast<std::size_t>(v) * k.width + u];
+    }
+  const RenderedFrame f = finish(p, clean, win, j, j + 1);
+  out = {f.u0, f.v0, f.width, f.height, std::vector<std::uint8_t>(f.source.size(), 0)};
+  for (std::size_t i = 0; i < f.source.size(); ++i) out.has_depth[i] = f.source[i] == PixelSource::Object ? 1 : 0;
+  return out;
+}
+}  // namespace
+
 RenderedFrame render_frame(const RenderInput& in, const Pose& pose, const SensorConfig& s, std::uint64_t seed,
-                           const PixelRect* only) {
+                           std::vector<AlonePixels>* alone) {
   s.validate();
   const auto& k = s.intrinsics;
   const int w = k.width, h = k.height;
@@ -226,7 +328,7 @@ RenderedFrame render_frame(const RenderInput& in, const Pose& pose, const Sensor
       if (view.rect.contains(u, v)) return true;
     return false;
   };
-  const double min_cos = std::cos(s.noise.max_incidence_deg * std::numbers::pi / 180.0);
+  const Pass pass{in, views, pose, s, seed, std::cos(s.noise.max_incidence_deg * std::numbers::pi / 180.0)};
 
   // Without walls, a pixel outside every object's rectangle can only see the floor, or nothing.
   // It has no depth when even the most downward ray its jitter can give meets the floor beyond
@@ -245,49 +347,23 @@ RenderedFrame render_frame(const RenderInput& in, const Pose& pose, const Sensor
     return dir_z - max_dir_z_drop > reach_dir_z;
   };
 
-  std::vector<CleanPixel> clean(static_cast<std::size_t>(w) * h);
-  std::vector<float> z(clean.size(), 0.0F);
-  for (int v = 0; v < h; ++v)
-    for (int u = 0; u < w; ++u) {
-      const std::size_t i = static_cast<std::size_t>(v) * w + u;
-      if (only != nullptr && !only->contains(u, v)) continue;
-      if (in.walls.empty() && !on_an_object(u, v) && floor_out_of_range(u, v)) continue;
-      clean[i] = cast_pixel(in, views, pose, s, u, v, seed);
-      if (in_range_and_visible(clean[i], s, min_cos)) z[i] = clean[i].z;
-    }
-  if (s.noise.edge_dropout) {
-    const std::vector<std::uint8_t> drop = edge_mask(z, w, h, s.noise);
-    for (std::size_t i = 0; i < z.size(); ++i)
-      if (drop[i]) z[i] = 0.0F;
+  AloneSink sink;
+  if (alone != nullptr) {
+    sink.background.resize(static_cast<std::size_t>(w) * h);
+    for (const ObjectView& view : views)
+      sink.own.emplace_back(area(view.rect));
   }
-  auto shadowed = [&](int u, int v, double depth) {
-    for (std::size_t j = 0; j < views.size(); ++j)
-      if (views[j].shadow.contains(u, v) && in_projector_shadow(in.objects[j], views[j], pose, s, u, v, depth))
-        return true;
-    return false;
-  };
-
-  // The lit pixels' depths with their noise: each draws its own numbers, then all are quantised
-  // in one loop. A depth that ends at or below zero is no depth.
-  std::vector<std::uint32_t> lit;
-  std::vector<double> depth;
+  std::vector<CleanPixel> clean(static_cast<std::size_t>(w) * h);
   for (int v = 0; v < h; ++v)
     for (int u = 0; u < w; ++u) {
       const std::size_t i = static_cast<std::size_t>(v) * w + u;
-      if (z[i] <= 0.0F) continue;
-      if (s.noise.projector_shadow && shadowed(u, v, z[i])) continue;
-      lit.push_back(static_cast<std::uint32_t>(i));
-      depth.push_back(noisy_depth(z[i], clean[i].cos_incidence, s.noise, seed, i));
+      if (in.walls.empty() && !on_an_object(u, v) && floor_out_of_range(u, v)) continue;
+      clean[i] = cast_pixel(in, views, pose, s, u, v, seed, alone != nullptr ? &sink : nullptr);
     }
-  if (s.noise.quantisation) quantise_depths(depth.data(), depth.size(), s.noise);
-  RenderedFrame frame{w, h, std::vector<float>(z.size(), 0.0F), std::vector<PixelSource>(z.size(), PixelSource::None),
-                      std::vector<std::int32_t>(z.size(), -1)};
-  for (std::size_t j = 0; j < lit.size(); ++j) {
-    const float d = static_cast<float>(depth[j]);
-    if (!(d > 0.0F)) continue;
-    frame.depth[lit[j]] = d;
-    frame.source[lit[j]] = clean[lit[j]].source;
-    frame.object[lit[j]] = clean[lit[j]].object;
+  RenderedFrame frame = finish(pass, clean, {0, 0, w - 1, h - 1}, 0, views.size());
+  if (alone != nullptr) {
+    alone->clear();
+    for (std::size_t j = 0; j < views.size(); ++j) alone->push_back(alone_pixels(pass, sink, j));
   }
   return frame;
 }

@@ -49,22 +49,28 @@ struct PixelRect {
   bool contains(int u, int v) const { return u >= u0 && u <= u1 && v >= v0 && v <= v1; }
 };
 
+/// A rendered image, or a window of one: width x height pixels from (u0, v0) of the image.
 struct RenderedFrame {
   int width = 0, height = 0;
+  int u0 = 0, v0 = 0;
   std::vector<float> depth;          ///< [m], 0 = no depth
   std::vector<PixelSource> source;   ///< None where depth is 0
   std::vector<std::int32_t> object;  ///< index into RenderInput::objects where source is Object, else -1
 };
 
-/// The pixels whose rays may hit `object` from `pose` (its box's image, widened by the largest
-/// lateral jitter the renderer allows for): rays elsewhere are not cast against it.
-PixelRect object_pixels(const RenderObject& object, const Pose& pose, const SensorConfig& sensor);
+/// One object's pixels as it would have them alone in the room (the same rays, noise draws, floor
+/// and walls; its own projector shadow only): a window of the image, row-major, around the pixels
+/// it can cover.
+struct AlonePixels {
+  int u0 = 0, v0 = 0, width = 0, height = 0;
+  std::vector<std::uint8_t> has_depth;  ///< 1 where the object alone has depth
+};
 
-/// Renders one frame. `only` (optional): rays are cast in that rectangle alone, every other pixel
-/// has no depth (a frame of one object needs no more than its rectangle and a ring around it).
-/// Deterministic for a seed: every pixel's noise depends on (seed, pixel) only. Throws
-/// ConfigError for an invalid sensor config.
+/// Renders one frame; with `alone`, also each object's pixels alone (alone[j] for object j):
+/// casting then follows every object's ray up to the floor or wall behind it, which finds the
+/// same nearest hits. Deterministic for a seed: every pixel's noise depends on (seed, pixel)
+/// only. Throws ConfigError for an invalid sensor config.
 RenderedFrame render_frame(const RenderInput& input, const Pose& pose, const SensorConfig& sensor, std::uint64_t seed,
-                           const PixelRect* only = nullptr);
+                           std::vector<AlonePixels>* alone = nullptr);
 
 }  // namespace ironbag::sim::detail

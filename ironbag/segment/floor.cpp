@@ -224,7 +224,17 @@ std::optional<Plane> best_hypothesis(const FloorPoints& sample, const FloorRemov
   };
   std::optional<Plane> best;
   std::size_t best_count = 0;
-  for (int h = 0; h < config.iterations; ++h) {
+  // Hypotheses needed for `confidence` at the best plane's inlier share (every one while none
+  // is found).
+  auto needed = [&] {
+    if (best_count == 0) return config.max_iterations;
+    const double w = static_cast<double>(best_count) / static_cast<double>(n);
+    const double miss = 1.0 - w * w * w;  // a draw of three points not all inliers
+    if (!(miss > 0.0)) return 0;
+    const double draws = std::ceil(std::log(1.0 - config.confidence) / std::log(miss));
+    return static_cast<int>(std::min<double>(config.max_iterations, draws));
+  };
+  for (int h = 0; h < config.max_iterations && (h < config.iterations || h < needed()); ++h) {
     std::size_t idx[kPointsPerHypothesis];
     for (int k = 0; k < kPointsPerHypothesis; ++k)
       idx[k] = static_cast<std::size_t>(

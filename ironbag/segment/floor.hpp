@@ -15,7 +15,12 @@
 namespace ironbag {
 
 struct FloorRemovalConfig {
-  int iterations = 200;             ///< RANSAC hypotheses
+  int iterations = 200;             ///< RANSAC hypotheses at least ...
+  int max_iterations = 2000;        ///< ... and at most: more while `confidence` is not reached
+  /// RANSAC stops (after `iterations`) once a hypothesis of three of the best plane's inliers has
+  /// been drawn with this probability, judged from its inlier share w: 1 - (1 - w^3)^hypotheses.
+  /// A frame that an object fills leaves the floor a small share, which 200 draws can miss.
+  double confidence = 0.999;
   int sample_points = 3000;         ///< hypotheses are scored on this many points drawn at random
   int refine_iterations = 1;        ///< least-squares refits on the inliers of the whole cloud
   double min_threshold_m = 0.006;   ///< inlier distance never below this [m]

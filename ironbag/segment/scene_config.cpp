@@ -14,6 +14,8 @@ template <class C, class F>
 void for_each_field(C& c, F&& f) {
   f("", "remove_floor", c.remove_floor);
   f("floor", "iterations", c.floor.iterations);
+  f("floor", "max_iterations", c.floor.max_iterations);
+  f("floor", "confidence", c.floor.confidence);
   f("floor", "sample_points", c.floor.sample_points);
   f("floor", "refine_iterations", c.floor.refine_iterations);
   f("floor", "min_threshold_m", c.floor.min_threshold_m);
@@ -48,6 +50,9 @@ bool in_unit(double v) { return std::isfinite(v) && v >= 0.0 && v <= 1.0; }
 
 void SceneConfig::validate() const {
   require(floor.iterations >= 1, "floor.iterations must be >= 1");
+  require(floor.max_iterations >= floor.iterations, "floor.max_iterations must be >= floor.iterations");
+  require(std::isfinite(floor.confidence) && floor.confidence > 0.0 && floor.confidence < 1.0,
+          "floor.confidence must be in (0, 1)");
   require(floor.sample_points >= 3, "floor.sample_points must be >= 3");
   require(floor.refine_iterations >= 0, "floor.refine_iterations must be >= 0");
   require(std::isfinite(floor.min_threshold_m) && floor.min_threshold_m >= 0.0, "floor.min_threshold_m must be >= 0");

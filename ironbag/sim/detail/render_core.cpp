@@ -98,6 +98,13 @@ std::size_t index_in(const PixelRect& r, int u, int v) {
   return static_cast<std::size_t>(v - r.v0) * static_cast<std::size_t>(r.u1 - r.u0 + 1) + static_cast<std::size_t>(u - r.u0);
 }
 
+// The lateral jitter of pixel `pixel`'s ray (sensor.md: about 0.8 pixel), in pixels.
+Eigen::Vector2d ray_jitter(const SensorConfig& s, std::uint64_t seed, std::uint64_t pixel) {
+  if (!s.noise.lateral) return Eigen::Vector2d::Zero();
+  const NormalPair n = standard_normal_pair(seed, pixel, kLateral);
+  return {s.noise.lateral_sigma_px * n.a, s.noise.lateral_sigma_px * n.b};
+}
+
 // One ray per pixel, noise-free apart from the lateral jitter of its direction. With a sink,
 // every object whose rectangle holds the pixel is cast up to the background, so that its own hit
 // is known too; the nearest of them is the pixel's.
@@ -105,14 +112,9 @@ CleanPixel cast_pixel(const RenderInput& in, const std::vector<ObjectView>& view
                       const SensorConfig& s, int u, int v, std::uint64_t seed, AloneSink* sink) {
   const auto& k = s.intrinsics;
   const std::uint64_t pixel = static_cast<std::uint64_t>(v) * k.width + u;
-  double du = 0.0, dv = 0.0;
-  if (s.noise.lateral) {
-    const NormalPair n = standard_normal_pair(seed, pixel, kLateral);
-    du = s.noise.lateral_sigma_px * n.a;
-    dv = s.noise.lateral_sigma_px * n.b;
-  }
+  const Eigen::Vector2d jitter = ray_jitter(s, seed, pixel);
   // Direction with unit z in the camera frame: the ray parameter is the depth z.
-  const Eigen::Vector3d dir_c((u + du - k.cx) / k.fx, (v + dv - k.cy) / k.fy, 1.0);
+  const Eigen::Vector3d dir_c((u + jitter.x() - k.cx) / k.fx, (v + jitter.y() - k.cy) / k.fy, 1.0);
   const Eigen::Vector3d dir = pose.linear() * dir_c;
   const Eigen::Vector3d& eye = pose.translation();
   CleanPixel out;
@@ -190,11 +192,17 @@ std::vector<std::uint8_t> edge_mask(const std::vector<float>& z, int w, int h, c
 }
 
 // sensor.md: no depth "where the projector is shadowed by the object". Only objects cast
-// shadows: the floor and the walls bound the room the projector and every lit point are in.
+// shadows: the floor and the walls bound the room the projector and every lit point are in. The
+// lit point is where the pixel's jittered ray met the surface (the ray of cast_pixel, at depth
+// z): a point on the pixel centre's ray at that depth would lie inside slanted surfaces, which
+// would then shadow themselves.
 bool in_projector_shadow(const RenderObject& object, const ObjectView& view, const Pose& pose, const SensorConfig& s,
-                         int u, int v, double z) {
+                         std::uint64_t seed, int u, int v, double z) {
   const auto& k = s.intrinsics;
-  const Eigen::Vector3d point = pose * Eigen::Vector3d((u - k.cx) / k.fx * z, (v - k.cy) / k.fy * z, z);
+  const Eigen::Vector2d jitter =
+      ray_jitter(s, seed, static_cast<std::uint64_t>(v) * static_cast<std::uint64_t>(k.width) + static_cast<std::uint64_t>(u));
+  const Eigen::Vector3d point =
+      pose * Eigen::Vector3d((u + jitter.x() - k.cx) / k.fx * z, (v + jitter.y() - k.cy) / k.fy * z, z);
   const Eigen::Vector3d projector = pose * Eigen::Vector3d(s.noise.projector_baseline_m, 0.0, 0.0);
   if (object.identity)
     return object.raycaster->occluded(projector.cast<float>(), (point - projector).cast<float>(), kShadowEndFraction);
@@ -249,7 +257,7 @@ RenderedFrame finish(const Pass& p, const std::vector<CleanPixel>& clean, const 
   }
   auto shadowed = [&](int u, int v, double depth) {
     for (std::size_t j = first; j < last; ++j)
-      if (p.views[j].shadow.contains(u, v) && in_projector_shadow(p.in.objects[j], p.views[j], p.pose, s, u, v, depth))
+      if (p.views[j].shadow.contains(u, v) && in_projector_shadow(p.in.objects[j], p.views[j], p.pose, s, p.seed, u, v, depth))
         return true;
     return false;
   };

@@ -302,6 +302,55 @@ TEST(ScenePipeline, SeparatedShapesOnAFloorAreFoundAndClassifiedAsAlone) {
   EXPECT_GT(background, floor_points * 99 / 100);
 }
 
+/// A wall 3 m wide and 2 m high standing on that floor, facing the camera, `z` metres away.
+void add_wall(Cloud& frame, float z) {
+  std::mt19937 rng(9);
+  std::normal_distribution<float> noise(0.0f, 0.003f);
+  for (float y = -0.8f; y < 1.2f; y += 0.015f)
+    for (float x = -1.5f; x < 1.5f; x += 0.015f) frame.emplace_back(x, y, z + noise(rng));
+}
+
+TEST(ScenePipeline, AWallBehindTheObjectsIsRemovedAndTheObjectsStay) {
+  Cloud frame = floor_frame(false);
+  add_wall(frame, 5.0f);
+  sim::ShapeScanOptions options;
+  options.cut_probability = 0.0;
+  const std::size_t first = frame.size();
+  place(frame, sim::scan_shape(sim::Shape::Box, 31, options), 0.0f, 4.5f);  // 10 cm or so from the wall
+  ScenePipeline pipeline(shape_model());
+  const SceneResult& r = pipeline.process(frame);
+  ASSERT_TRUE(r.floor.has_value());
+  ASSERT_EQ(r.walls.size(), 1u);
+  EXPECT_NEAR(std::abs(r.walls[0].normal.z()), 1.0, 0.01);
+  EXPECT_NEAR(r.walls[0].offset, 5.0, 0.02);
+  ASSERT_EQ(r.objects.size(), 1u) << "the wall or its leftovers became objects";
+  for (const std::uint32_t i : r.objects[0].points) EXPECT_GE(i, first) << "a wall or floor point in the object";
+  // Without the walls' removal the box and the wall are one cluster, or the wall is one more.
+  SceneConfig config;
+  config.walls.enabled = false;
+  ScenePipeline keeping(shape_model(), config);
+  const SceneResult& k = keeping.process(frame);
+  EXPECT_TRUE(k.walls.empty());
+  bool wall_in_an_object = false;
+  for (const SceneObject& o : k.objects)
+    for (const std::uint32_t i : o.points) wall_in_an_object = wall_in_an_object || i < first;
+  EXPECT_TRUE(wall_in_an_object);
+}
+
+TEST(ScenePipeline, WallsNeedToKnowUp) {
+  // No floor removal and no "up": nothing tells a wall from a large flat object.
+  Cloud frame;
+  add_wall(frame, 3.0f);
+  SceneConfig config;
+  config.remove_floor = false;
+  ScenePipeline pipeline(shape_model(), config);
+  EXPECT_TRUE(pipeline.process(frame).walls.empty());
+  config.up = Eigen::Vector3d(0, -1, 0);  // the camera's -y is up
+  ScenePipeline told(shape_model(), config);
+  EXPECT_EQ(told.process(frame).walls.size(), 1u);
+  EXPECT_TRUE(told.process(frame).objects.empty());
+}
+
 TEST(ScenePipeline, ReusedPipelineGivesTheSameResultAsAFreshOne) {
   Cloud frame = floor_frame(false);
   place(frame, sim::scan_shape(sim::Shape::Box, 3), 0.0f, 2.5f);

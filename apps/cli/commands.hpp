@@ -12,6 +12,7 @@ void add_dataset(CLI::App& app);   // dataset shapes | dataset sweethome3d | dat
 void add_scan(CLI::App& app);
 void add_eval(CLI::App& app);
 void add_scene(CLI::App& app);
+void add_eval_scenes(CLI::App& app);
 
 /// Exit status a command asks for (0 unless a command sets it, e.g. classify with bad files).
 int& exit_status();

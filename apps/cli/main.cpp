@@ -1,4 +1,4 @@
-// The `ironbag` command: train, classify, scene, bench, dataset, scan, eval.
+// The `ironbag` command: train, classify, scene, bench, dataset, scan, eval, eval-scenes.
 #include <iostream>
 
 #include "commands.hpp"
@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   ironbag::cli::add_scan(app);
   ironbag::cli::add_eval(app);
   ironbag::cli::add_scene(app);
+  ironbag::cli::add_eval_scenes(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

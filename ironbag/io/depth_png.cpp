@@ -38,6 +38,7 @@ constexpr std::size_t kMessageBytes = 256;
 struct PngState {
   const unsigned char* data = nullptr;  ///< whole file (reading)
   std::size_t size = 0, pos = 0;
+  std::string* out = nullptr;           ///< the file's bytes (writing to memory)
   char message[kMessageBytes] = "";
 };
 
@@ -90,10 +91,17 @@ bool read_rows(png_structp png, png_infop info, png_bytepp rows) {
   return true;
 }
 
-bool write_rows(png_structp png, png_infop info, std::FILE* file, png_uint_32 width, png_uint_32 height,
-                int bit_depth, int colour_type, png_bytepp rows) {
+void on_write(png_structp png, png_bytep data, png_size_t length) {
+  static_cast<PngState*>(png_get_io_ptr(png))->out->append(reinterpret_cast<const char*>(data), length);
+}
+void on_flush(png_structp) {}
+
+// Writes to `file`, or to state.out when `file` is null.
+bool write_rows(png_structp png, png_infop info, std::FILE* file, PngState& state, png_uint_32 width,
+                png_uint_32 height, int bit_depth, int colour_type, png_bytepp rows) {
   if (setjmp(png_jmpbuf(png))) return false;
-  png_init_io(png, file);
+  if (file != nullptr) png_init_io(png, file);
+  else png_set_write_fn(png, &state, on_write, on_flush);
   // Measured on 300 rendered VGA object scans: no row filter at zlib level 1 writes in 1.9 ms
   // and 27 KB what libpng's defaults (adaptive row filters, level 6) write in 9.2 ms and 28 KB.
   // Row filters pay off on smooth images; a scan is mostly zeros around the object, which
@@ -211,28 +219,49 @@ DepthImage read_depth_png(const std::string& path) {
   return image;
 }
 
-void detail::write_png(const std::string& path, int width, int height, int bit_depth, int channels,
-                       std::vector<unsigned char>& samples) {
+namespace {
+
+// Encodes `samples` to `file`, or into `out` when `file` is null; `name` stands for the file in
+// messages.
+void encode(std::FILE* file, std::string* out, const std::string& name, int width, int height, int bit_depth,
+            int channels, std::vector<unsigned char>& samples) {
   if (width <= 0 || height <= 0 || static_cast<png_uint_32>(width) > kMaxSide ||
       static_cast<png_uint_32>(height) > kMaxSide)
     throw InputError("cannot write a PNG of " + std::to_string(width) + " x " + std::to_string(height) +
                      " pixels (1.." + std::to_string(kMaxSide) + " per side)");
   const int colour = channels == 3 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY;
   std::vector<png_bytep> rows = row_pointers(samples, static_cast<std::size_t>(height));
-  std::unique_ptr<std::FILE, FileCloser> file(std::fopen(path.c_str(), "wb"));
-  if (!file) throw IoError(path, "cannot open for writing: " + std::string(std::strerror(errno)));
   PngState state;
+  state.out = out;
   WriteStructs structs;
   structs.png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &state, on_error, on_warning);
   if (structs.png) structs.info = png_create_info_struct(structs.png);
-  if (!structs.info) throw IoError(path, "out of memory for the PNG encoder");
-  if (!write_rows(structs.png, structs.info, file.get(), static_cast<png_uint_32>(width),
-                  static_cast<png_uint_32>(height), bit_depth, colour, rows.data())) {
+  if (!structs.info) throw IoError(name, "out of memory for the PNG encoder");
+  if (!write_rows(structs.png, structs.info, file, state, static_cast<png_uint_32>(width),
+                  static_cast<png_uint_32>(height), bit_depth, colour, rows.data()))
+    throw IoError(name, std::string("cannot write PNG: ") + state.message);
+}
+
+}  // namespace
+
+void detail::write_png(const std::string& path, int width, int height, int bit_depth, int channels,
+                       std::vector<unsigned char>& samples) {
+  std::unique_ptr<std::FILE, FileCloser> file(std::fopen(path.c_str(), "wb"));
+  if (!file) throw IoError(path, "cannot open for writing: " + std::string(std::strerror(errno)));
+  try {
+    encode(file.get(), nullptr, path, width, height, bit_depth, channels, samples);
+  } catch (const Error&) {
     file.reset();
     std::remove(path.c_str());  // leave no half-written image behind
-    throw IoError(path, std::string("cannot write PNG: ") + state.message);
+    throw;
   }
   if (std::fclose(file.release()) != 0) throw IoError(path, "write error: " + std::string(std::strerror(errno)));
+}
+
+std::string detail::encode_png(int width, int height, int bit_depth, int channels, std::vector<unsigned char>& samples) {
+  std::string bytes;
+  encode(nullptr, &bytes, "<memory>", width, height, bit_depth, channels, samples);
+  return bytes;
 }
 
 void write_depth_png(const std::string& path, const DepthImage& image) {

@@ -126,6 +126,11 @@ int RgbImage::text_width(std::string_view text, int scale) {
 
 int RgbImage::text_height(int scale) { return kGlyphHeight * std::max(1, scale); }
 
+std::string encode_png(const RgbImage& image) {
+  std::vector<unsigned char> samples(image.bytes().begin(), image.bytes().end());
+  return detail::encode_png(image.width(), image.height(), 8, 3, samples);
+}
+
 void write_png(const std::string& path, const RgbImage& image) {
   std::vector<unsigned char> samples(image.bytes().begin(), image.bytes().end());
   detail::write_png(path, image.width(), image.height(), 8, 3, samples);

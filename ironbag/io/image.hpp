@@ -43,5 +43,7 @@ class RgbImage {
 /// Writes `image` as an 8-bit RGB PNG. Throws InputError for an empty image or one over 16384
 /// pixels a side, IoError when the file cannot be written.
 void write_png(const std::string& path, const RgbImage& image);
+/// The bytes of that PNG file (for a page that embeds the picture).
+std::string encode_png(const RgbImage& image);
 
 }  // namespace ironbag::io

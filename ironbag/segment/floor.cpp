@@ -12,6 +12,25 @@
 #include "ironbag/core/simd.hpp"
 
 namespace ironbag {
+// Which normals a plane may have: any, within an angle of an axis (the floor around "up"), or
+// within an angle of the plane perpendicular to it (a wall).
+struct PlaneFinder::Orientation {
+  enum class Kind { Any, Along, Across } kind = Kind::Any;
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  // unit
+  double limit = 0.0;  // Along: the smallest cosine; Across: the largest |cosine|
+  static Orientation along(const Eigen::Vector3d& axis, double max_angle_deg) {
+    return {Kind::Along, axis.normalized(), std::cos(max_angle_deg * std::numbers::pi / 180.0)};
+  }
+  static Orientation across(const Eigen::Vector3d& axis, double max_angle_deg) {
+    return {Kind::Across, axis.normalized(), std::sin(max_angle_deg * std::numbers::pi / 180.0)};
+  }
+  bool accepts(const Eigen::Vector3d& normal) const {
+    if (kind == Kind::Along) return !(normal.dot(axis) < limit);
+    if (kind == Kind::Across) return std::abs(normal.dot(axis)) <= limit;
+    return true;
+  }
+};
+
 namespace {
 constexpr double kMinCross = 1e-9;  // a degenerate (collinear) sample has no plane
 constexpr std::uint64_t kSampleStream = 11, kHypothesisStream = 12;
@@ -30,19 +49,23 @@ struct FloorView {
   std::size_t n;
 };
 
+// The arrays of n points in a buffer that grows only (PlaneFinder keeps it between frames).
 class FloorPoints {
  public:
-  explicit FloorPoints(std::size_t n) : n_(n), data_(std::make_unique_for_overwrite<double[]>(kArrays * n)) {}
-  double* array(std::size_t a) { return data_.get() + a * n_; }
-  const double* array(std::size_t a) const { return data_.get() + a * n_; }
+  enum : std::size_t { kX, kY, kZ, kRx, kRy, kRz, kRange, kLateral, kArrays };
+  FloorPoints(std::vector<double>& storage, std::size_t n) : n_(n) {
+    if (storage.size() < kArrays * n) storage.resize(kArrays * n);
+    data_ = storage.data();
+  }
+  double* array(std::size_t a) { return data_ + a * n_; }
+  const double* array(std::size_t a) const { return data_ + a * n_; }
   FloorView view() const {
     return {array(kX), array(kY), array(kZ), array(kRx), array(kRy), array(kRz), array(kRange), array(kLateral), n_};
   }
-  enum : std::size_t { kX, kY, kZ, kRx, kRy, kRz, kRange, kLateral, kArrays };
 
  private:
   std::size_t n_;
-  std::unique_ptr<double[]> data_;
+  double* data_ = nullptr;
 };
 
 // The per-point loops, in three passes that each vectorise: the norms in float, the rays, the
@@ -86,18 +109,20 @@ void sensor_sigmas(const double* __restrict z, const float* __restrict norm, std
   }
 }
 
-FloorPoints floor_points(const Cloud& points, const FloorRemovalConfig& c, const DepthNoise* noise) {
+FloorPoints floor_points(const Cloud& points, const FloorRemovalConfig& c, const DepthNoise* noise,
+                         std::vector<double>& storage, std::vector<float>& norms) {
   const std::size_t n = points.size();
-  FloorPoints s(n);
+  FloorPoints s(storage, n);
   if (n == 0) return s;
   static_assert(sizeof(Point) == 3 * sizeof(float), "a Cloud is packed x y z floats");
   const float* xyz = points.data()->data();
-  const auto norm = std::make_unique_for_overwrite<float[]>(n);
-  point_norms(xyz, n, norm.get());
-  point_rays(xyz, norm.get(), n, s.array(s.kX), s.array(s.kY), s.array(s.kZ), s.array(s.kRx), s.array(s.kRy),
+  if (norms.size() < n) norms.resize(n);
+  float* norm = norms.data();
+  point_norms(xyz, n, norm);
+  point_rays(xyz, norm, n, s.array(s.kX), s.array(s.kY), s.array(s.kZ), s.array(s.kRx), s.array(s.kRy),
              s.array(s.kRz));
   if (noise != nullptr) {
-    sensor_sigmas(s.array(s.kZ), norm.get(), n, *noise, s.array(s.kRange), s.array(s.kLateral));
+    sensor_sigmas(s.array(s.kZ), norm, n, *noise, s.array(s.kRange), s.array(s.kLateral));
   } else {
     std::fill_n(s.array(s.kRange), n, c.fixed_threshold_m / c.noise_sigmas);
     std::fill_n(s.array(s.kLateral), n, 0.0);
@@ -106,8 +131,8 @@ FloorPoints floor_points(const Cloud& points, const FloorRemovalConfig& c, const
 }
 
 // The points listed in `sample`, gathered so that the hypotheses' loop reads them in order.
-FloorPoints gather(const FloorPoints& all, const std::vector<std::uint32_t>& sample) {
-  FloorPoints s(sample.size());
+FloorPoints gather(const FloorPoints& all, const std::vector<std::uint32_t>& sample, std::vector<double>& storage) {
+  FloorPoints s(storage, sample.size());
   for (std::size_t a = 0; a < FloorPoints::kArrays; ++a) {
     const double* from = all.array(a);
     double* to = s.array(a);
@@ -201,22 +226,20 @@ std::optional<Plane> refit(const Cloud& points, const std::vector<std::uint32_t>
   return p;
 }
 
-std::vector<std::uint32_t> draw_sample(std::size_t n, int count, std::uint64_t seed) {
-  std::vector<std::uint32_t> sample;
+void draw_sample(std::size_t n, int count, std::uint64_t seed, std::vector<std::uint32_t>& sample) {
+  sample.clear();
   if (n <= static_cast<std::size_t>(count)) {
     for (std::size_t i = 0; i < n; ++i) sample.push_back(static_cast<std::uint32_t>(i));
-    return sample;
+    return;
   }
   for (int i = 0; i < count; ++i)
     sample.push_back(static_cast<std::uint32_t>(uniform01(seed, static_cast<std::uint64_t>(i), kSampleStream) * n));
-  return sample;
 }
 
 // RANSAC over the sample: the plane with the most inliers that passes the orientation and
-// "nothing below the floor" tests.
+// "nothing below (behind) the plane" tests.
 std::optional<Plane> best_hypothesis(const FloorPoints& sample, const FloorRemovalConfig& config,
-                                     const std::optional<Eigen::Vector3d>& expected, std::uint64_t seed) {
-  const double min_cos = std::cos(config.max_normal_angle_deg * std::numbers::pi / 180.0);
+                                     const PlaneFinder::Orientation& orientation, std::uint64_t seed) {
   const FloorView v = sample.view();
   const std::size_t n = v.n;
   auto point = [&](std::size_t j) {
@@ -240,7 +263,7 @@ std::optional<Plane> best_hypothesis(const FloorPoints& sample, const FloorRemov
       idx[k] = static_cast<std::size_t>(
           uniform01(seed, static_cast<std::uint64_t>(h * kPointsPerHypothesis + k), kHypothesisStream) * n);
     const auto plane = plane_through(point(idx[0]), point(idx[1]), point(idx[2]));
-    if (!plane || (expected && plane->normal.dot(*expected) < min_cos)) continue;
+    if (!plane || !orientation.accepts(plane->normal)) continue;
     const Counts c = count_plane(v, terms(*plane, config));
     if (static_cast<double>(c.below) > config.max_below_fraction * static_cast<double>(n)) continue;
     if (c.inliers > best_count) { best_count = c.inliers; best = plane; }
@@ -249,40 +272,105 @@ std::optional<Plane> best_hypothesis(const FloorPoints& sample, const FloorRemov
 }
 }  // namespace
 
-FloorRemoval find_floor(const Cloud& points, const FloorRemovalConfig& config, const DepthNoise* noise,
-                        const std::optional<Eigen::Vector3d>& expected_normal, std::uint64_t seed) {
-  FloorRemoval out;
-  auto no_floor = [&] {  // no floor: every point kept
-    out.kept.resize(points.size());
-    for (std::size_t i = 0; i < points.size(); ++i) out.kept[i] = static_cast<std::uint32_t>(i);
-    return std::move(out);
-  };
-  if (points.size() < kPointsPerHypothesis) return no_floor();
-  const FloorPoints all = floor_points(points, config, noise);
-  std::optional<Eigen::Vector3d> expected;
-  if (expected_normal) expected = expected_normal->normalized();
-  auto plane = best_hypothesis(gather(all, draw_sample(points.size(), config.sample_points, seed)), config, expected, seed);
-  if (!plane) return no_floor();
-  std::vector<std::uint32_t> inliers;
-  std::vector<std::uint8_t> is_inlier(points.size());
+// The best plane of `points` for RANSAC and its least-squares refits; is_inlier_ then marks its
+// inliers among all points, `inliers` lists them. Empty when no hypothesis passes.
+std::optional<Plane> PlaneFinder::fit(const Cloud& points, const FloorRemovalConfig& config, const DepthNoise* noise,
+                                      const Orientation& orientation, std::uint64_t seed) {
+  const FloorPoints all = floor_points(points, config, noise, all_, norms_);
+  draw_sample(points.size(), config.sample_points, seed, sample_index_);
+  auto plane = best_hypothesis(gather(all, sample_index_, sample_), config, orientation, seed);
+  if (!plane) return plane;
+  is_inlier_.resize(points.size());
   for (int r = 0; r <= config.refine_iterations; ++r) {
-    inliers.clear();
-    mark_inliers(all.view(), terms(*plane, config), is_inlier.data());
+    inliers_.clear();
+    mark_inliers(all.view(), terms(*plane, config), is_inlier_.data());
     for (std::size_t i = 0; i < points.size(); ++i)
-      if (is_inlier[i]) inliers.push_back(static_cast<std::uint32_t>(i));
+      if (is_inlier_[i]) inliers_.push_back(static_cast<std::uint32_t>(i));
     if (r == config.refine_iterations) break;
-    const auto refined = refit(points, inliers);
+    const auto refined = refit(points, inliers_);
     if (!refined) break;
     plane = refined;
   }
-  if (static_cast<double>(inliers.size()) < config.min_inlier_fraction * static_cast<double>(points.size()))
+  return plane;
+}
+
+// The points that are not inliers of the last fit (is_inlier_ holds its last pass).
+void PlaneFinder::keep_outliers(std::size_t n, std::vector<std::uint32_t>& kept) const {
+  kept.clear();
+  kept.reserve(n - inliers_.size());
+  for (std::size_t i = 0; i < n; ++i)
+    if (!is_inlier_[i]) kept.push_back(static_cast<std::uint32_t>(i));
+}
+
+void PlaneFinder::find_floor(const Cloud& points, const FloorRemovalConfig& config, const DepthNoise* noise,
+                             const std::optional<Eigen::Vector3d>& expected_normal, std::uint64_t seed,
+                             FloorRemoval& out) {
+  out.found = false;
+  out.removed = 0;
+  auto no_floor = [&] {  // no floor: every point kept
+    out.kept.resize(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) out.kept[i] = static_cast<std::uint32_t>(i);
+  };
+  if (points.size() < kPointsPerHypothesis) return no_floor();
+  const Orientation orientation =
+      expected_normal ? Orientation::along(*expected_normal, config.max_normal_angle_deg) : Orientation{};
+  const std::optional<Plane> plane = fit(points, config, noise, orientation, seed);
+  if (!plane || static_cast<double>(inliers_.size()) < config.min_inlier_fraction * static_cast<double>(points.size()))
     return no_floor();
   out.found = true;
   out.plane = *plane;
-  out.removed = inliers.size();
-  out.kept.reserve(points.size() - inliers.size());
-  for (std::size_t i = 0; i < points.size(); ++i)  // is_inlier holds the last pass: the inliers
-    if (!is_inlier[i]) out.kept.push_back(static_cast<std::uint32_t>(i));
+  out.removed = inliers_.size();
+  keep_outliers(points.size(), out.kept);
+}
+
+// Spread of the inliers along a unit direction: the 2nd to 98th percentile, so that a few stray
+// points that happen to lie in the plane's extension do not widen it.
+double PlaneFinder::inlier_extent(const Cloud& points, const Eigen::Vector3d& direction) {
+  projections_.clear();
+  for (const std::uint32_t i : inliers_) projections_.push_back(direction.dot(points[i].cast<double>()));
+  if (projections_.size() < 2) return 0.0;
+  const auto at = [&](double q) {
+    const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(projections_.size() - 1));
+    std::nth_element(projections_.begin(), projections_.begin() + k, projections_.end());
+    return projections_[static_cast<std::size_t>(k)];
+  };
+  const double low = at(0.02);
+  return at(0.98) - low;
+}
+
+void PlaneFinder::find_walls(const Cloud& points, const FloorRemovalConfig& ransac, const WallRemovalConfig& config,
+                             const DepthNoise* noise, const Eigen::Vector3d& up, std::uint64_t seed, WallRemoval& out) {
+  out.walls.clear();
+  out.removed = 0;
+  out.kept.resize(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) out.kept[i] = static_cast<std::uint32_t>(i);
+  const Eigen::Vector3d vertical = up.normalized();
+  for (int w = 0; w < config.max_walls; ++w) {
+    remaining_.clear();
+    for (const std::uint32_t i : out.kept) remaining_.push_back(points[i]);
+    if (remaining_.size() < kPointsPerHypothesis) return;
+    const std::optional<Plane> plane = fit(remaining_, ransac, noise, Orientation::across(vertical, config.max_normal_angle_deg),
+                                           hash_combine(seed, static_cast<std::uint64_t>(w)));
+    if (!plane) return;
+    const double needed = std::max(static_cast<double>(config.min_inliers),
+                                   config.min_inlier_fraction * static_cast<double>(remaining_.size()));
+    if (static_cast<double>(inliers_.size()) < needed) return;
+    const Eigen::Vector3d across = vertical.cross(plane->normal).normalized();
+    if (inlier_extent(remaining_, across) < config.min_width_m || inlier_extent(remaining_, vertical) < config.min_height_m)
+      return;  // planar and large, but not a wall: the largest such plane, so no wall remains
+    out.walls.push_back(*plane);
+    out.removed += inliers_.size();
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < out.kept.size(); ++k)
+      if (!is_inlier_[k]) out.kept[kept++] = out.kept[k];
+    out.kept.resize(kept);
+  }
+}
+
+FloorRemoval find_floor(const Cloud& points, const FloorRemovalConfig& config, const DepthNoise* noise,
+                        const std::optional<Eigen::Vector3d>& expected_normal, std::uint64_t seed) {
+  FloorRemoval out;
+  PlaneFinder().find_floor(points, config, noise, expected_normal, seed, out);
   return out;
 }
 

@@ -58,6 +58,7 @@ struct Plane {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
   double offset = 0.0;
   double distance(const Point& p) const { return normal.dot(p.cast<double>()) + offset; }
+  double distance(const Eigen::Vector3d& p) const { return normal.dot(p) + offset; }
 };
 
 struct FloorRemoval {
@@ -65,6 +66,54 @@ struct FloorRemoval {
   Plane plane;                        ///< the floor (valid when found)
   std::vector<std::uint32_t> kept;    ///< indices of the points that are not floor
   std::size_t removed = 0;            ///< floor points removed
+};
+
+/// Walls: large vertical planes behind the objects, which would join everything near them into
+/// one cluster. Each is the largest plane whose normal is within max_normal_angle_deg of
+/// horizontal ("up" known: the floor's normal or the camera's tilt) and that passes the floor's
+/// tests (inlier distance, nothing behind it), with enough inliers spread at least min_width_m
+/// and min_height_m (between the 2nd and 98th percentile): a person's back, a chair's seat or a
+/// cabinet door is smaller.
+struct WallRemovalConfig {
+  bool enabled = true;
+  int max_walls = 3;
+  double max_normal_angle_deg = 10.0;  ///< tilt of the normal from horizontal [deg]
+  double min_inlier_fraction = 0.05;   ///< of the points left after the floor
+  int min_inliers = 2000;
+  double min_width_m = 1.2;            ///< horizontal spread of the inliers [m]
+  double min_height_m = 1.2;           ///< vertical spread of the inliers [m]
+};
+
+struct WallRemoval {
+  std::vector<Plane> walls;          ///< in the order found
+  std::vector<std::uint32_t> kept;   ///< indices of the points that are on no wall
+  std::size_t removed = 0;
+};
+
+/// Support planes of whole frames: the floor, then walls. Keeps its buffers between calls, so a
+/// video's frames allocate nothing after the first few. Not thread-safe: one per thread.
+class PlaneFinder {
+ public:
+  /// As find_floor below, into `out` (reusing its storage).
+  void find_floor(const Cloud& points, const FloorRemovalConfig& config, const DepthNoise* noise,
+                  const std::optional<Eigen::Vector3d>& expected_normal, std::uint64_t seed, FloorRemoval& out);
+  /// The walls among `points` (the floor already removed), with the floor's RANSAC settings.
+  void find_walls(const Cloud& points, const FloorRemovalConfig& ransac, const WallRemovalConfig& config,
+                  const DepthNoise* noise, const Eigen::Vector3d& up, std::uint64_t seed, WallRemoval& out);
+  struct Orientation;  // which normals a plane may have (floor.cpp)
+
+ private:
+  std::optional<Plane> fit(const Cloud& points, const FloorRemovalConfig& config, const DepthNoise* noise,
+                           const Orientation& orientation, std::uint64_t seed);
+  void keep_outliers(std::size_t n, std::vector<std::uint32_t>& kept) const;
+  double inlier_extent(const Cloud& points, const Eigen::Vector3d& direction);
+
+  std::vector<double> all_, sample_;   // the points' arrays (floor.cpp), all and the sample
+  std::vector<float> norms_;
+  std::vector<std::uint32_t> sample_index_, inliers_;
+  std::vector<std::uint8_t> is_inlier_;
+  std::vector<double> projections_;
+  Cloud remaining_;
 };
 
 /// Finds the floor among `points` (finite, camera frame, origin = sensor). `noise` (optional)

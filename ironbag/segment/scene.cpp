@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "ironbag/core/error.hpp"
+#include "ironbag/core/random.hpp"
 
 namespace ironbag {
 namespace {
@@ -54,7 +55,7 @@ const SceneResult& ScenePipeline::process(const Cloud& frame) {
   StageClock clock(result_);
   prepare(frame);
   clock.mark(SceneStage::Prepare);
-  remove_floor();
+  remove_planes();
   clock.mark(SceneStage::Floor);
   ndt_.build(points_, map_);
   ndt_.point_cells(cell_of_point_);
@@ -76,7 +77,9 @@ void ScenePipeline::prepare(const Cloud& frame) {
   result_.input_points = n;
   result_.objects.clear();
   result_.floor.reset();
+  result_.walls.clear();
   result_.floor_points = 0;
+  result_.wall_points = 0;
   result_.point_cluster.assign(n, SceneResult::kNotObject);
   result_.point_label.assign(n, SceneResult::kBackground);
   points_.clear();
@@ -92,22 +95,39 @@ void ScenePipeline::prepare(const Cloud& frame) {
   result_.finite_points = points_.size();
 }
 
-// The floor's inliers leave points_ (docs/method.md §9: the paper removes the ground plane first).
-void ScenePipeline::remove_floor() {
-  if (!config_.remove_floor) return;
-  const FloorRemoval floor =
-      find_floor(points_, config_.floor, config_.noise_model ? &config_.noise : nullptr, config_.up, config_.seed);
-  if (!floor.found) return;
-  result_.floor = floor.plane;
-  result_.floor_points = floor.removed;
-  std::size_t kept = 0;
-  for (const std::uint32_t k : floor.kept) {  // increasing: compaction in place
-    points_[kept] = points_[k];
-    input_of_[kept] = input_of_[k];
-    ++kept;
+// The floor's inliers leave points_ (docs/method.md §9: the paper removes the ground plane first),
+// then the walls'.
+void ScenePipeline::remove_planes() {
+  const DepthNoise* noise = config_.noise_model ? &config_.noise : nullptr;
+  if (config_.remove_floor) {
+    planes_.find_floor(points_, config_.floor, noise, config_.up, config_.seed, floor_);
+    if (floor_.found) {
+      result_.floor = floor_.plane;
+      result_.floor_points = floor_.removed;
+      keep(floor_.kept);
+    }
   }
-  points_.resize(kept);
-  input_of_.resize(kept);
+  if (!config_.walls.enabled || config_.walls.max_walls == 0) return;
+  std::optional<Eigen::Vector3d> up = config_.up;
+  if (result_.floor) up = result_.floor->normal;
+  if (!up) return;  // walls are vertical: without "up" there is no telling them from objects
+  planes_.find_walls(points_, config_.floor, config_.walls, noise, *up, hash_combine(config_.seed, 1), walls_);
+  if (walls_.walls.empty()) return;
+  result_.walls = walls_.walls;
+  result_.wall_points = walls_.removed;
+  keep(walls_.kept);
+}
+
+// Keeps the points listed in `kept` (increasing: compaction in place).
+void ScenePipeline::keep(const std::vector<std::uint32_t>& kept) {
+  std::size_t n = 0;
+  for (const std::uint32_t k : kept) {
+    points_[n] = points_[k];
+    input_of_[n] = input_of_[k];
+    ++n;
+  }
+  points_.resize(n);
+  input_of_.resize(n);
 }
 
 // DBSCAN on the cell means; clusters of at least min_object_cells cells become objects.
@@ -115,12 +135,20 @@ void ScenePipeline::cluster() {
   means_.resize(map_.cells.size());
   for (std::size_t c = 0; c < map_.cells.size(); ++c) means_[c] = map_.cells[c].mean;
   dbscan_.run(means_, clusters_);
-  std::vector<int> cells_of(static_cast<std::size_t>(clusters_.count), 0);
-  for (const int label : clusters_.label)
-    if (label != Clusters::kNoise) ++cells_of[static_cast<std::size_t>(label)];
-  object_of_cluster_.assign(static_cast<std::size_t>(clusters_.count), SceneResult::kNotObject);
+  const auto clusters = static_cast<std::size_t>(clusters_.count);
+  std::vector<int> cells_of(clusters, 0);
+  std::vector<double> top(clusters, -std::numeric_limits<double>::infinity());  // above the floor
+  for (std::size_t cell = 0; cell < clusters_.label.size(); ++cell) {
+    const int label = clusters_.label[cell];
+    if (label == Clusters::kNoise) continue;
+    ++cells_of[static_cast<std::size_t>(label)];
+    if (result_.floor)
+      top[static_cast<std::size_t>(label)] = std::max(top[static_cast<std::size_t>(label)], result_.floor->distance(means_[cell]));
+  }
+  object_of_cluster_.assign(clusters, SceneResult::kNotObject);
   for (int c = 0; c < clusters_.count; ++c) {
     if (cells_of[static_cast<std::size_t>(c)] < config_.min_object_cells) continue;
+    if (result_.floor && top[static_cast<std::size_t>(c)] < config_.min_object_height_m) continue;
     object_of_cluster_[static_cast<std::size_t>(c)] = static_cast<int>(result_.objects.size());
     SceneObject object;
     object.id = static_cast<int>(result_.objects.size());

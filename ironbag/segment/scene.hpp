@@ -17,7 +17,7 @@
 
 namespace ironbag {
 
-/// The stages of a frame: the finite points, the floor, the NDT map, DBSCAN, every object's
+/// The stages of a frame: the finite points, the floor and walls, the NDT map, DBSCAN, every object's
 /// descriptors, the rest of every object's classification, and the objects' points and boxes.
 enum class SceneStage { Prepare, Floor, Ndt, Clusters, Descriptors, Classify, Objects, Count };
 const char* to_string(SceneStage stage);
@@ -44,7 +44,8 @@ struct SceneResult {
   static constexpr int kBackground = -2; ///< label of a point that is not on an object
   std::vector<SceneObject> objects;
   std::optional<Plane> floor;          ///< when found (camera frame)
-  std::size_t input_points = 0, finite_points = 0, floor_points = 0, cells = 0;
+  std::vector<Plane> walls;            ///< walls removed (camera frame)
+  std::size_t input_points = 0, finite_points = 0, floor_points = 0, wall_points = 0, cells = 0;
   std::vector<int> point_cluster;      ///< per input point: its object's id, or kNotObject
   std::vector<int> point_label;        ///< per input point: class index, kUnknown or kBackground
   std::array<double, static_cast<int>(SceneStage::Count)> seconds{};  ///< per-stage wall time
@@ -66,7 +67,8 @@ class ScenePipeline {
 
  private:
   void prepare(const Cloud& frame);
-  void remove_floor();
+  void remove_planes();
+  void keep(const std::vector<std::uint32_t>& kept);
   void cluster();
   void classify_objects();
   void collect_points();
@@ -74,6 +76,9 @@ class ScenePipeline {
   const SceneConfig config_;
   Classifier classifier_;
   NdtBuilder ndt_;
+  PlaneFinder planes_;
+  FloorRemoval floor_;
+  WallRemoval walls_;
   Dbscan dbscan_;
   SceneResult result_;
   Cloud points_;                        // the finite points kept, then those off the floor

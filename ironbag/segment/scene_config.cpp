@@ -31,9 +31,17 @@ void for_each_field(C& c, F&& f) {
   f("noise", "axial_z0_m", c.noise.axial_z0_m);
   f("noise", "quantisation_k_per_m", c.noise.quantisation_k_per_m);
   f("noise", "lateral_rad", c.noise.lateral_rad);
+  f("walls", "enabled", c.walls.enabled);
+  f("walls", "max_walls", c.walls.max_walls);
+  f("walls", "max_normal_angle_deg", c.walls.max_normal_angle_deg);
+  f("walls", "min_inlier_fraction", c.walls.min_inlier_fraction);
+  f("walls", "min_inliers", c.walls.min_inliers);
+  f("walls", "min_width_m", c.walls.min_width_m);
+  f("walls", "min_height_m", c.walls.min_height_m);
   f("dbscan", "eps_m", c.dbscan.eps_m);
   f("dbscan", "min_points", c.dbscan.min_points);
   f("", "min_object_cells", c.min_object_cells);
+  f("", "min_object_height_m", c.min_object_height_m);
   f("", "max_range_m", c.max_range_m);
   f("", "reject", c.reject);
   f("", "seed", c.seed);
@@ -68,6 +76,15 @@ void SceneConfig::validate() const {
     require(std::isfinite(v) && v >= 0.0, "noise terms must be finite and >= 0");
   require(std::isfinite(noise.axial_z0_m), "noise.axial_z0_m must be finite");
   if (up) require(up->allFinite() && up->norm() > 0.0, "up must be a finite non-zero vector");
+  require(walls.max_walls >= 0, "walls.max_walls must be >= 0");
+  require(std::isfinite(walls.max_normal_angle_deg) && walls.max_normal_angle_deg >= 0.0 &&
+              walls.max_normal_angle_deg <= 90.0,
+          "walls.max_normal_angle_deg must be in [0, 90]");
+  require(in_unit(walls.min_inlier_fraction), "walls.min_inlier_fraction must be in [0, 1]");
+  require(walls.min_inliers >= 3, "walls.min_inliers must be >= 3");
+  require(std::isfinite(walls.min_width_m) && walls.min_width_m >= 0.0, "walls.min_width_m must be >= 0");
+  require(std::isfinite(walls.min_height_m) && walls.min_height_m >= 0.0, "walls.min_height_m must be >= 0");
+  require(std::isfinite(min_object_height_m), "min_object_height_m must be finite");
   dbscan.validate();
   require(min_object_cells >= 1, "min_object_cells must be >= 1");
   require(std::isfinite(max_range_m) && max_range_m >= 0.0, "max_range_m must be finite and >= 0");

@@ -20,11 +20,16 @@ struct SceneConfig {
   /// it); off: floor.fixed_threshold_m everywhere.
   bool noise_model = true;
   DepthNoise noise = DepthNoise::primesense();
+  /// Large vertical planes removed after the floor (needs "up": the floor's normal, or `up`).
+  WallRemovalConfig walls;
   /// "Up" in the camera frame (gravity from an IMU, or the known camera tilt): restricts the
   /// floor's orientation to floor.max_normal_angle_deg around it. Empty: any orientation.
   std::optional<Eigen::Vector3d> up;
   DbscanConfig dbscan;                 ///< on the NDT cell means (docs/method.md §9)
   int min_object_cells = 12;           ///< smaller clusters are noise, not objects
+  /// With a floor: a cluster whose cells' means all lie lower above it is floor the RANSAC left
+  /// (a sensor's depth distortion bends the floor), not an object [m].
+  double min_object_height_m = 0.05;
   double max_range_m = 0.0;            ///< drop points farther than this from the sensor (0 = off)
   bool reject = true;                  ///< outlier rejection of each object's class (docs/method.md §8)
   std::uint64_t seed = 1;              ///< the floor RANSAC's draws
@@ -33,6 +38,8 @@ struct SceneConfig {
 };
 
 /// SceneConfig <-> JSON: keys remove_floor, floor.{iterations, sample_points, ...}, noise_model,
+/// walls.{enabled, max_walls, max_normal_angle_deg, min_inlier_fraction, min_inliers, min_width_m,
+/// min_height_m}, min_object_height_m,
 /// noise.{axial_a_m, axial_b_per_m, axial_z0_m, quantisation_k_per_m, lateral_rad}, up ([x, y, z]
 /// or null), dbscan.{eps_m, min_points}, min_object_cells, max_range_m, reject, seed. Missing keys
 /// keep their defaults; an unknown key, a wrong type or a value out of range throws ConfigError

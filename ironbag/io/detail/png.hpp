@@ -11,5 +11,7 @@ namespace ironbag::io::detail {
 /// cannot be written (and leaves no partial file).
 void write_png(const std::string& path, int width, int height, int bit_depth, int channels,
                std::vector<unsigned char>& samples);
+/// The same PNG file's bytes, in memory.
+std::string encode_png(int width, int height, int bit_depth, int channels, std::vector<unsigned char>& samples);
 
 }  // namespace ironbag::io::detail

@@ -35,6 +35,9 @@ namespace {
 constexpr double kMinCross = 1e-9;  // a degenerate (collinear) sample has no plane
 constexpr std::uint64_t kSampleStream = 11, kHypothesisStream = 12;
 constexpr int kPointsPerHypothesis = 3;
+// The least-squares refit and a wall's extent use at most this many inliers, evenly spread over
+// the cloud: the plane's parameters and percentiles are then exact to well below the sensor's noise.
+constexpr std::size_t kMaxFitPoints = 20000;
 constexpr double kTwelve = 12.0;   // variance of a uniform step: step^2 / 12
 
 // The points and their sensor sigmas as a structure of arrays, in double: the loops below run
@@ -131,14 +134,10 @@ FloorPoints floor_points(const Cloud& points, const FloorRemovalConfig& c, const
 }
 
 // The points listed in `sample`, gathered so that the hypotheses' loop reads them in order.
-FloorPoints gather(const FloorPoints& all, const std::vector<std::uint32_t>& sample, std::vector<double>& storage) {
-  FloorPoints s(storage, sample.size());
-  for (std::size_t a = 0; a < FloorPoints::kArrays; ++a) {
-    const double* from = all.array(a);
-    double* to = s.array(a);
-    for (std::size_t j = 0; j < sample.size(); ++j) to[j] = from[sample[j]];
-  }
-  return s;
+Cloud& gather(const Cloud& points, const std::vector<std::uint32_t>& sample, Cloud& out) {
+  out.clear();
+  for (const std::uint32_t i : sample) out.push_back(points[i]);
+  return out;
 }
 
 // One plane's terms for the loops: its normal, offset and |(n_x, n_y)|, and the config's.
@@ -187,16 +186,49 @@ Counts count_plane(const FloorView& view, const PlaneTerms& plane) {
   return {inliers, below};
 }
 
-// inlier[i] = 1 for the plane's inliers among all points.
-IRONBAG_HOT_LOOP
-void mark_inliers(const FloorView& view, const PlaneTerms& plane, std::uint8_t* __restrict inlier) {
-  const FloorView s = view;
+// inlier[i] = 1 for the plane's inliers among all n points of `xyz`. Each point's arrays of
+// floor_points are computed on the fly, operation for operation as there, so the inliers are the
+// same; a frame's 300,000 points then never pass through eight arrays of doubles.
+template <bool kNoise>
+[[gnu::always_inline]] inline void mark_cloud_inliers(const float* __restrict xyz, std::size_t n,
+                                                      const DepthNoise& model, double fixed_range,
+                                                      const PlaneTerms& plane, std::uint8_t* __restrict inlier) {
+  const DepthNoise noise = model;
   const PlaneTerms t = plane;
-  const std::size_t n = s.n;
   for (std::size_t i = 0; i < n; ++i) {
-    const double d = signed_distance(s, t, i);
-    inlier[i] = d * d <= threshold_sq(s, t, i) ? 1 : 0;
+    const float fx = xyz[3 * i], fy = xyz[3 * i + 1], fz = xyz[3 * i + 2];
+    const float norm = std::sqrt(fx * fx + fy * fy + fz * fz);  // point_norms
+    const double px = fx, py = fy, pz = fz, r = norm;             // point_rays
+    const bool ok = r > 0;
+    const double safe = ok ? r : 1.0;
+    const double rx = ok ? px / safe : 0.0, ry = ok ? py / safe : 0.0, rz = ok ? pz / safe : 1.0;
+    double range = fixed_range, lateral = 0.0;
+    if constexpr (kNoise) {  // sensor_sigmas
+      const double dz = pz - noise.axial_z0_m;
+      const double axial = noise.axial_a_m + noise.axial_b_per_m * dz * dz;
+      const double step = noise.quantisation_k_per_m * pz * pz;
+      range = std::sqrt(axial * axial + step * step / kTwelve) * r / std::max(pz, 1e-9);
+      lateral = noise.lateral_rad * pz;
+    }
+    const double d = t.nx * px + t.ny * py + t.nz * pz + t.offset;  // signed_distance
+    const double along = range * (t.nx * rx + t.ny * ry + t.nz * rz);  // threshold_sq
+    const double across = lateral * t.normal_xy;
+    const double v = t.sigmas_sq * (along * along + across * across);
+    const double t_sq = t.min_threshold_sq < v ? v : t.min_threshold_sq;
+    inlier[i] = d * d <= t_sq ? 1 : 0;
   }
+}
+
+IRONBAG_HOT_LOOP
+void mark_inliers_with_noise(const float* __restrict xyz, std::size_t n, const DepthNoise& noise,
+                             const PlaneTerms& plane, std::uint8_t* __restrict inlier) {
+  mark_cloud_inliers<true>(xyz, n, noise, 0.0, plane, inlier);
+}
+
+IRONBAG_HOT_LOOP
+void mark_inliers_fixed(const float* __restrict xyz, std::size_t n, double range, const PlaneTerms& plane,
+                        std::uint8_t* __restrict inlier) {
+  mark_cloud_inliers<false>(xyz, n, DepthNoise{}, range, plane, inlier);
 }
 
 std::optional<Plane> plane_through(const Point& a, const Point& b, const Point& c) {
@@ -208,7 +240,7 @@ std::optional<Plane> plane_through(const Point& a, const Point& b, const Point& 
   return p;
 }
 
-// Least-squares plane of the inliers: centroid and smallest principal axis.
+// Least-squares plane of the inliers listed: centroid and smallest principal axis.
 std::optional<Plane> refit(const Cloud& points, const std::vector<std::uint32_t>& inliers) {
   if (inliers.size() < kPointsPerHypothesis) return std::nullopt;
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -236,37 +268,62 @@ void draw_sample(std::size_t n, int count, std::uint64_t seed, std::vector<std::
     sample.push_back(static_cast<std::uint32_t>(uniform01(seed, static_cast<std::uint64_t>(i), kSampleStream) * n));
 }
 
+// The number of ones among mask[0, n) (each 0 or 1).
+IRONBAG_HOT_LOOP
+std::size_t count_marked(const std::uint8_t* __restrict mask, std::size_t n) {
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < n; ++i) count += mask[i];
+  return count;
+}
+
+// The vertical plane through a and b (a wall, "up" being `axis`): two points define it.
+std::optional<Plane> vertical_plane_through(const Point& a, const Point& b, const Eigen::Vector3d& axis) {
+  const Eigen::Vector3d n = (b - a).cast<double>().cross(axis);
+  if (n.norm() < kMinCross) return std::nullopt;
+  Plane p{n.normalized(), 0.0};
+  p.offset = -p.normal.dot(a.cast<double>());
+  if (p.offset < 0) { p.normal = -p.normal; p.offset = -p.offset; }
+  return p;
+}
+
+struct Hypothesis {
+  std::optional<Plane> plane;
+  std::size_t inliers = 0;  // among the sample
+};
+
 // RANSAC over the sample: the plane with the most inliers that passes the orientation and
-// "nothing below (behind) the plane" tests.
-std::optional<Plane> best_hypothesis(const FloorPoints& sample, const FloorRemovalConfig& config,
-                                     const PlaneFinder::Orientation& orientation, std::uint64_t seed) {
+// "nothing below (behind) the plane" tests. A vertical plane (Orientation::Kind::Across) is
+// drawn through two points, any other through three.
+Hypothesis best_hypothesis(const FloorPoints& sample, const FloorRemovalConfig& config,
+                           const PlaneFinder::Orientation& orientation, double min_share, std::uint64_t seed) {
   const FloorView v = sample.view();
   const std::size_t n = v.n;
+  const bool vertical = orientation.kind == PlaneFinder::Orientation::Kind::Across;
+  const int points = vertical ? 2 : kPointsPerHypothesis;
   auto point = [&](std::size_t j) {
     return Point(static_cast<float>(v.x[j]), static_cast<float>(v.y[j]), static_cast<float>(v.z[j]));
   };
-  std::optional<Plane> best;
-  std::size_t best_count = 0;
-  // Hypotheses needed for `confidence` at the best plane's inlier share (every one while none
-  // is found).
+  Hypothesis best;
+  // Hypotheses needed for `confidence` at the best plane's inlier share, or at the smallest share
+  // that counts (a smaller plane is of no use, so it need not be searched for).
   auto needed = [&] {
-    if (best_count == 0) return config.max_iterations;
-    const double w = static_cast<double>(best_count) / static_cast<double>(n);
-    const double miss = 1.0 - w * w * w;  // a draw of three points not all inliers
+    const double w = std::max(min_share, static_cast<double>(best.inliers) / static_cast<double>(n));
+    const double miss = 1.0 - std::pow(w, points);  // a draw that is not all inliers
     if (!(miss > 0.0)) return 0;
     const double draws = std::ceil(std::log(1.0 - config.confidence) / std::log(miss));
     return static_cast<int>(std::min<double>(config.max_iterations, draws));
   };
   for (int h = 0; h < config.max_iterations && (h < config.iterations || h < needed()); ++h) {
     std::size_t idx[kPointsPerHypothesis];
-    for (int k = 0; k < kPointsPerHypothesis; ++k)
+    for (int k = 0; k < points; ++k)
       idx[k] = static_cast<std::size_t>(
           uniform01(seed, static_cast<std::uint64_t>(h * kPointsPerHypothesis + k), kHypothesisStream) * n);
-    const auto plane = plane_through(point(idx[0]), point(idx[1]), point(idx[2]));
+    const auto plane = vertical ? vertical_plane_through(point(idx[0]), point(idx[1]), orientation.axis)
+                                : plane_through(point(idx[0]), point(idx[1]), point(idx[2]));
     if (!plane || !orientation.accepts(plane->normal)) continue;
     const Counts c = count_plane(v, terms(*plane, config));
     if (static_cast<double>(c.below) > config.max_below_fraction * static_cast<double>(n)) continue;
-    if (c.inliers > best_count) { best_count = c.inliers; best = plane; }
+    if (c.inliers > best.inliers) best = {plane, c.inliers};
   }
   return best;
 }
@@ -275,17 +332,21 @@ std::optional<Plane> best_hypothesis(const FloorPoints& sample, const FloorRemov
 // The best plane of `points` for RANSAC and its least-squares refits; is_inlier_ then marks its
 // inliers among all points, `inliers` lists them. Empty when no hypothesis passes.
 std::optional<Plane> PlaneFinder::fit(const Cloud& points, const FloorRemovalConfig& config, const DepthNoise* noise,
-                                      const Orientation& orientation, std::uint64_t seed) {
-  const FloorPoints all = floor_points(points, config, noise, all_, norms_);
+                                      const Orientation& orientation, double min_share, std::uint64_t seed) {
   draw_sample(points.size(), config.sample_points, seed, sample_index_);
-  auto plane = best_hypothesis(gather(all, sample_index_, sample_), config, orientation, seed);
-  if (!plane) return plane;
+  const FloorPoints sample = floor_points(gather(points, sample_index_, sample_points_), config, noise, sample_, norms_);
+  const Hypothesis best = best_hypothesis(sample, config, orientation, min_share, seed);
+  // Too few inliers in the sample already: the whole cloud need not be looked at.
+  if (!best.plane || static_cast<double>(best.inliers) < 0.5 * min_share * static_cast<double>(sample_index_.size()))
+    return std::nullopt;
+  std::optional<Plane> plane = best.plane;
   is_inlier_.resize(points.size());
   for (int r = 0; r <= config.refine_iterations; ++r) {
-    inliers_.clear();
-    mark_inliers(all.view(), terms(*plane, config), is_inlier_.data());
-    for (std::size_t i = 0; i < points.size(); ++i)
-      if (is_inlier_[i]) inliers_.push_back(static_cast<std::uint32_t>(i));
+    const float* xyz = points.data()->data();
+    if (noise != nullptr) mark_inliers_with_noise(xyz, points.size(), *noise, terms(*plane, config), is_inlier_.data());
+    else mark_inliers_fixed(xyz, points.size(), config.fixed_threshold_m / config.noise_sigmas, terms(*plane, config),
+                            is_inlier_.data());
+    list_inliers(points.size());
     if (r == config.refine_iterations) break;
     const auto refined = refit(points, inliers_);
     if (!refined) break;
@@ -294,10 +355,24 @@ std::optional<Plane> PlaneFinder::fit(const Cloud& points, const FloorRemovalCon
   return plane;
 }
 
+// inlier_count_ and inliers_: every k-th inlier, at most kMaxFitPoints of them.
+void PlaneFinder::list_inliers(std::size_t n) {
+  inlier_count_ = count_marked(is_inlier_.data(), n);
+  const std::size_t stride = std::max<std::size_t>(1, (inlier_count_ + kMaxFitPoints - 1) / kMaxFitPoints);
+  inliers_.clear();
+  for (std::size_t i = 0, seen = 0, next = 0; i < n; ++i) {
+    if (!is_inlier_[i]) continue;
+    if (seen++ == next) {
+      inliers_.push_back(static_cast<std::uint32_t>(i));
+      next += stride;
+    }
+  }
+}
+
 // The points that are not inliers of the last fit (is_inlier_ holds its last pass).
 void PlaneFinder::keep_outliers(std::size_t n, std::vector<std::uint32_t>& kept) const {
   kept.clear();
-  kept.reserve(n - inliers_.size());
+  kept.reserve(n - inlier_count_);
   for (std::size_t i = 0; i < n; ++i)
     if (!is_inlier_[i]) kept.push_back(static_cast<std::uint32_t>(i));
 }
@@ -314,12 +389,12 @@ void PlaneFinder::find_floor(const Cloud& points, const FloorRemovalConfig& conf
   if (points.size() < kPointsPerHypothesis) return no_floor();
   const Orientation orientation =
       expected_normal ? Orientation::along(*expected_normal, config.max_normal_angle_deg) : Orientation{};
-  const std::optional<Plane> plane = fit(points, config, noise, orientation, seed);
-  if (!plane || static_cast<double>(inliers_.size()) < config.min_inlier_fraction * static_cast<double>(points.size()))
+  const std::optional<Plane> plane = fit(points, config, noise, orientation, config.min_inlier_fraction, seed);
+  if (!plane || static_cast<double>(inlier_count_) < config.min_inlier_fraction * static_cast<double>(points.size()))
     return no_floor();
   out.found = true;
   out.plane = *plane;
-  out.removed = inliers_.size();
+  out.removed = inlier_count_;
   keep_outliers(points.size(), out.kept);
 }
 
@@ -349,17 +424,18 @@ void PlaneFinder::find_walls(const Cloud& points, const FloorRemovalConfig& rans
     remaining_.clear();
     for (const std::uint32_t i : out.kept) remaining_.push_back(points[i]);
     if (remaining_.size() < kPointsPerHypothesis) return;
-    const std::optional<Plane> plane = fit(remaining_, ransac, noise, Orientation::across(vertical, config.max_normal_angle_deg),
-                                           hash_combine(seed, static_cast<std::uint64_t>(w)));
+    const std::optional<Plane> plane =
+        fit(remaining_, ransac, noise, Orientation::across(vertical, config.max_normal_angle_deg),
+            config.min_inlier_fraction, hash_combine(seed, static_cast<std::uint64_t>(w)));
     if (!plane) return;
     const double needed = std::max(static_cast<double>(config.min_inliers),
                                    config.min_inlier_fraction * static_cast<double>(remaining_.size()));
-    if (static_cast<double>(inliers_.size()) < needed) return;
+    if (static_cast<double>(inlier_count_) < needed) return;
     const Eigen::Vector3d across = vertical.cross(plane->normal).normalized();
     if (inlier_extent(remaining_, across) < config.min_width_m || inlier_extent(remaining_, vertical) < config.min_height_m)
       return;  // planar and large, but not a wall: the largest such plane, so no wall remains
     out.walls.push_back(*plane);
-    out.removed += inliers_.size();
+    out.removed += inlier_count_;
     std::size_t kept = 0;
     for (std::size_t k = 0; k < out.kept.size(); ++k)
       if (!is_inlier_[k]) out.kept[kept++] = out.kept[k];

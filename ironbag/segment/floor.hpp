@@ -78,7 +78,7 @@ struct WallRemovalConfig {
   bool enabled = true;
   int max_walls = 3;
   double max_normal_angle_deg = 10.0;  ///< tilt of the normal from horizontal [deg]
-  double min_inlier_fraction = 0.05;   ///< of the points left after the floor
+  double min_inlier_fraction = 0.1;    ///< of the points left after the floor
   int min_inliers = 2000;
   double min_width_m = 1.2;            ///< horizontal spread of the inliers [m]
   double min_height_m = 1.2;           ///< vertical spread of the inliers [m]
@@ -104,13 +104,16 @@ class PlaneFinder {
 
  private:
   std::optional<Plane> fit(const Cloud& points, const FloorRemovalConfig& config, const DepthNoise* noise,
-                           const Orientation& orientation, std::uint64_t seed);
+                           const Orientation& orientation, double min_share, std::uint64_t seed);
+  void list_inliers(std::size_t n);
   void keep_outliers(std::size_t n, std::vector<std::uint32_t>& kept) const;
   double inlier_extent(const Cloud& points, const Eigen::Vector3d& direction);
 
-  std::vector<double> all_, sample_;   // the points' arrays (floor.cpp), all and the sample
+  std::vector<double> sample_;         // the sample's arrays (floor.cpp)
+  Cloud sample_points_;
   std::vector<float> norms_;
-  std::vector<std::uint32_t> sample_index_, inliers_;
+  std::vector<std::uint32_t> sample_index_, inliers_;  // inliers_: at most 20,000, evenly spread
+  std::size_t inlier_count_ = 0;
   std::vector<std::uint8_t> is_inlier_;
   std::vector<double> projections_;
   Cloud remaining_;

@@ -87,7 +87,7 @@ void ScenePipeline::prepare(const Cloud& frame) {
   const double range_sq = config_.max_range_m * config_.max_range_m;
   for (std::size_t i = 0; i < n; ++i) {
     const Point& p = frame[i];
-    if (!p.allFinite()) continue;
+    if (!(std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z()))) continue;
     if (config_.max_range_m > 0.0 && p.cast<double>().squaredNorm() > range_sq) continue;
     points_.push_back(p);
     input_of_.push_back(static_cast<std::uint32_t>(i));

@@ -25,7 +25,10 @@ struct SceneConfig {
   /// "Up" in the camera frame (gravity from an IMU, or the known camera tilt): restricts the
   /// floor's orientation to floor.max_normal_angle_deg around it. Empty: any orientation.
   std::optional<Eigen::Vector3d> up;
-  DbscanConfig dbscan;                 ///< on the NDT cell means (docs/method.md §9)
+  /// On the NDT cell means (docs/method.md §9). eps 0.125 m bridges one missing 5 cm cell, so
+  /// that an object seen through a gap stays whole; 0.15 and more joins objects that stand close
+  /// (docs/evaluation.md, scenes).
+  DbscanConfig dbscan{0.125, 4};
   int min_object_cells = 12;           ///< smaller clusters are noise, not objects
   /// With a floor: a cluster whose cells' means all lie lower above it is floor the RANSAC left
   /// (a sensor's depth distortion bends the floor), not an object [m].

@@ -464,6 +464,13 @@ void save_model(const Model& model, const std::string& path) {
   detail::write_file_atomically(path, encode_model(model), "model file");
 }
 
+std::string save_model_to_memory(const Model& model) {
+  model.config.validate();
+  if (const std::string problem = find_inconsistency(model); !problem.empty())
+    throw InputError("cannot save the model: " + problem);
+  return encode_model(model);
+}
+
 Model load_model(const std::string& path) { return load_model_from_memory(read_model_bytes(path), path); }
 
 Model load_model_from_memory(std::string_view bytes, const std::string& name) {

@@ -15,6 +15,8 @@ inline constexpr int kModelFormatVersion = 1;
 /// Writes `model` to `path` atomically. Throws InputError for an inconsistent model (naming the
 /// problem), ConfigError for an invalid config, IoError when the file cannot be written.
 void save_model(const Model& model, const std::string& path);
+/// The bytes save_model writes, in memory (the same checks, the same errors but IoError).
+std::string save_model_to_memory(const Model& model);
 /// Reads the model at `path`. Throws ModelFileError naming the file and the problem.
 Model load_model(const std::string& path);
 /// The same from the bytes of a model file held in memory; `name` stands for the file in messages.

@@ -25,12 +25,14 @@ int padded(int words) { return (words + kLanes - 1) / kLanes * kLanes; }
 // exp(x) = 2^n exp(r) with n = round(x / ln 2), |r| <= ln 2 / 2, exp(r) from its Taylor series
 // to r^7 (truncation below 2e-9 relative), 2^n put into the exponent bits. ln 2 is split in two
 // (Cody-Waite) so that r is exact to float precision. Relative error: a few float ulps; inputs
-// below -87 give exp(-87) (about 1.6e-38, still a normal float) instead of a denormal or zero.
+// below -87 give exp(-87) (about 1.6e-38, still a normal float) instead of a denormal or zero,
+// and so does NaN (a select, not std::max, which passes NaN on to the conversion to int below,
+// undefined behaviour); a model whose distances could overflow is refused when loaded (model.cpp).
 [[gnu::always_inline]] inline float exp_nonpositive(float x) {
   constexpr float kLog2e = 1.44269504088896341f;
   constexpr float kLn2Hi = 0.693145751953125f;  // 15 significant bits: n * kLn2Hi is exact for |n| < 2^9
   constexpr float kLn2Lo = 1.42860682030941723212e-6f;
-  x = std::max(x, -87.0f);
+  x = x > -87.0f ? x : -87.0f;
   const float t = x * kLog2e + 0.5f;
   const int t_trunc = static_cast<int>(t);
   const int n = t_trunc - (t < static_cast<float>(t_trunc) ? 1 : 0);  // floor(t) = round(x log2 e)

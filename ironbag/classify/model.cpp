@@ -1,6 +1,7 @@
 #include "ironbag/classify/model.hpp"
 
 #include <cmath>
+#include <limits>
 #include <set>
 #include <string>
 
@@ -9,6 +10,25 @@ namespace {
 
 /// Chi-squared(K-1) needs K-1 >= 1 degrees of freedom (docs/method.md §8).
 constexpr Eigen::Index kMinWords = 2;
+/// Largest bound of a signature distance (bag/signature.cpp) a model may have: the encoder
+/// computes it in float, and differences of two of them must not overflow (FLT_MAX is 3.4e38).
+constexpr double kMaxDistanceBound = 1e37;
+
+/// A bound of every squared distance the signature encoder computes in float for a standardised
+/// descriptor (squared length F, so every |x_j| <= sqrt(F)): |offset_k| + 2 sqrt(F) |P_k|, with
+/// P = T C^T and offset_k = |c_k|^2 + 2 m^T P_k (method.md §4-6), in absolute values, so that it
+/// also bounds every partial sum. Shapes are checked before.
+double distance_bound(const Model& m) {
+  const Eigen::MatrixXd t = m.whitening.transform.cast<double>().cwiseAbs();
+  const Eigen::MatrixXd c = m.codebook.cast<double>().cwiseAbs();
+  const Eigen::MatrixXd p = t * c.transpose();  // F x K
+  const Eigen::VectorXd mean = m.whitening.mean.cast<double>().cwiseAbs();
+  const double root_f = std::sqrt(static_cast<double>(mean.size()));
+  double bound = 0.0;
+  for (Eigen::Index k = 0; k < p.cols(); ++k)
+    bound = std::max(bound, c.row(k).squaredNorm() + 2.0 * mean.dot(p.col(k)) + 2.0 * root_f * p.col(k).norm());
+  return bound;
+}
 
 std::string check_shapes(const Model& m) {
   const auto classes = static_cast<int>(m.class_names.size());
@@ -49,7 +69,10 @@ std::string check_values(const Model& m) {
 
 std::string find_inconsistency(const Model& m) {
   std::string problem = check_values(m);
-  return problem.empty() ? check_shapes(m) : problem;
+  if (problem.empty()) problem = check_shapes(m);
+  if (problem.empty() && !(distance_bound(m) <= kMaxDistanceBound))
+    problem = "the whitening and code book values are so large that signature distances could overflow float";
+  return problem;
 }
 
 }  // namespace ironbag

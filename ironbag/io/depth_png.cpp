@@ -31,6 +31,14 @@ constexpr std::size_t kSignatureBytes = 8;
 /// a hostile header cannot make us allocate gigabytes.
 constexpr png_uint_32 kMaxSide = 1u << 14;
 constexpr std::uint64_t kMaxPixels = 1u << 24;
+/// Deflate encodes at most 1032 decoded bytes per compressed byte (zlib's technical notes): an
+/// image whose samples (2 bytes each) would need more than that many times the file's size
+/// cannot be in the file, and is refused before its buffer is allocated.
+constexpr std::uint64_t kMaxDeflateRatio = 1032;
+/// Largest ancillary chunk (text, ICC profile, ...) libpng may allocate; none is used.
+constexpr png_alloc_size_t kMaxChunkBytes = 1u << 20;
+/// The IHDR chunk right after the signature: length (4), "IHDR" (4), width (4), height (4).
+constexpr std::size_t kIhdrTypeOffset = kSignatureBytes + 4, kIhdrWidthOffset = kSignatureBytes + 8;
 constexpr std::size_t kMessageBytes = 256;
 
 /// State shared with the libpng callbacks (plain data only).
@@ -74,6 +82,7 @@ struct FileCloser {
 bool read_info(png_structp png, png_infop info) {
   if (setjmp(png_jmpbuf(png))) return false;
   png_set_user_limits(png, kMaxSide, kMaxSide);
+  png_set_chunk_malloc_max(png, kMaxChunkBytes);
   png_read_info(png, info);
   return true;
 }
@@ -126,6 +135,31 @@ std::vector<png_bytep> row_pointers(std::vector<unsigned char>& bytes, std::size
   return rows;
 }
 
+/// The image size the IHDR chunk declares, checked against the limits before libpng reads it (so
+/// that the message names the field and the limit).
+void check_declared_size(std::string_view file, const std::string& path) {
+  if (file.size() < kIhdrWidthOffset + 8 || file.substr(kIhdrTypeOffset, 4) != "IHDR") return;  // libpng says why
+  const auto width = detail::load<std::uint32_t>(file.data() + kIhdrWidthOffset, std::endian::big);
+  const auto height = detail::load<std::uint32_t>(file.data() + kIhdrWidthOffset + 4, std::endian::big);
+  const auto side = [&](const char* field, std::uint32_t value) {
+    if (value > kMaxSide)
+      throw FormatError(path, std::string("IHDR ") + field + " " + std::to_string(value) + " is larger than the limit of " +
+                                  std::to_string(kMaxSide) + " pixels");
+  };
+  side("width", width);
+  side("height", height);
+  const std::uint64_t pixels = std::uint64_t{width} * height;
+  if (pixels > kMaxPixels)
+    throw FormatError(path, "IHDR size " + std::to_string(width) + " x " + std::to_string(height) +
+                                " is larger than the limit of " + std::to_string(kMaxPixels) + " pixels");
+  const std::uint64_t decoded = pixels * kBytesPerSample;
+  if (decoded > kMaxDeflateRatio * file.size())
+    throw FormatError(path, "IHDR size " + std::to_string(width) + " x " + std::to_string(height) + " needs " +
+                                std::to_string(decoded) + " bytes of image data, more than a PNG of " +
+                                std::to_string(file.size()) + " bytes holds (at most " +
+                                std::to_string(kMaxDeflateRatio) + " per byte)");
+}
+
 void check_image(const DepthImage& image) {
   if (image.width < 0 || image.height < 0 ||
       image.depth.size() != static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height))
@@ -165,6 +199,7 @@ void decode_depth_png(std::string_view file, const std::string& path, DepthImage
   const auto* bytes = reinterpret_cast<const unsigned char*>(file.data());
   if (file.size() < kSignatureBytes || png_sig_cmp(bytes, 0, kSignatureBytes) != 0)
     throw FormatError(path, "not a PNG file");
+  check_declared_size(file, path);
   PngState state;
   state.data = bytes;
   state.size = file.size();

@@ -137,6 +137,10 @@ Cloud read_compressed(std::string_view file, const PcdHeader& header, const std:
     throw FormatError(path, "binary_compressed uncompressed size " + std::to_string(unpacked) +
                                 " differs from POINTS " + std::to_string(header.points) + " * " +
                                 std::to_string(header.point_bytes) + " bytes per point");
+  if (unpacked / detail::kLzfMaxExpansion > packed)
+    throw FormatError(path, "binary_compressed uncompressed size " + std::to_string(unpacked) + " is more than " +
+                                std::to_string(packed) + " compressed bytes can hold (LZF expands at most " +
+                                std::to_string(detail::kLzfMaxExpansion) + " times)");
   const std::optional<std::string> plain = detail::lzf_decode(body.substr(0, packed), unpacked);
   if (!plain) throw FormatError(path, "corrupt LZF data in binary_compressed DATA");
   std::array<std::size_t, 3> base = field_offsets(header), stride{};

@@ -215,18 +215,28 @@ void IronExtractor::sort_into_buckets() {
   const std::size_t n = cell_.size();
   if (n == 0) return;
   const float inv_r = static_cast<float>(1.0 / config_.radius_m);
+  // Bucket coordinates floor(m / r) must fit an int with room for the extent (2^30); a tiny radius
+  // or far coordinates are refused here, before any conversion could overflow.
+  constexpr float kMaxBucketCoordinate = 0x1p30f;
   Eigen::Vector3i lo = Eigen::Vector3i::Constant(std::numeric_limits<int>::max()), hi = -lo;
   bucket_of_.resize(n);
   std::vector<Eigen::Vector3i> b(n);  // small: one per surfel
   for (std::size_t i = 0; i < n; ++i) {
-    b[i] = Eigen::Vector3i(static_cast<int>(std::floor(mx_[i] * inv_r)), static_cast<int>(std::floor(my_[i] * inv_r)),
-                           static_cast<int>(std::floor(mz_[i] * inv_r)));
+    const Eigen::Vector3f f(std::floor(mx_[i] * inv_r), std::floor(my_[i] * inv_r), std::floor(mz_[i] * inv_r));
+    if (!(f.cwiseAbs().maxCoeff() < kMaxBucketCoordinate))
+      throw InputError("a cell mean lies " + std::to_string(f.cwiseAbs().maxCoeff()) + " IRON radii (iron.radius_m = " +
+                       std::to_string(config_.radius_m) + " m) from the origin, more than the limit of 2^30");
+    b[i] = f.cast<int>();
     lo = lo.cwiseMin(b[i]);
     hi = hi.cwiseMax(b[i]);
   }
-  bucket_dims_ = hi - lo + Eigen::Vector3i::Ones();
-  const std::int64_t buckets = std::int64_t{bucket_dims_.x()} * bucket_dims_.y() * bucket_dims_.z();
-  if (buckets > kMaxBuckets) throw InputError("the cloud spans too large a volume for IRON neighbour buckets");
+  const Eigen::Matrix<std::int64_t, 3, 1> dims = (hi.cast<std::int64_t>() - lo.cast<std::int64_t>()).array() + 1;
+  if (dims.maxCoeff() > kMaxBuckets || dims.x() * dims.y() > kMaxBuckets || dims.prod() > kMaxBuckets)
+    throw InputError("the cloud spans " + std::to_string(dims.x()) + " x " + std::to_string(dims.y()) + " x " +
+                     std::to_string(dims.z()) + " IRON neighbour buckets of iron.radius_m = " +
+                     std::to_string(config_.radius_m) + " m, more than the limit of " + std::to_string(kMaxBuckets));
+  bucket_dims_ = dims.cast<int>();
+  const std::int64_t buckets = dims.prod();
   bucket_start_.assign(static_cast<std::size_t>(buckets) + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector3i r = b[i] - lo;

@@ -109,7 +109,8 @@ void cell_normals(std::size_t n, const double* __restrict xx, const double* __re
     const bool has_normal = norm_sq > 0.0;
     const double length = std::sqrt(has_normal ? norm_sq : 1.0);
     const double ux = bx / length, uy = by / length, uz = bz / length;
-    const bool finite = (std::abs(ux) <= kHuge) & (std::abs(uy) <= kHuge) & (std::abs(uz) <= kHuge);
+    const bool fx = std::abs(ux) <= kHuge, fy = std::abs(uy) <= kHuge, fz = std::abs(uz) <= kHuge;
+    const bool finite = fx & fy & fz;
     nx[i] = ux, ny[i] = uy, nz[i] = uz;
     // & rather than &&: short-circuit branches would keep the loop from vectorising.
     const bool pass = nonzero & spread & positive & !(planarity > max_planarity_ratio) &
@@ -572,6 +573,12 @@ __attribute__((target("default"))) std::size_t compact_within(const Codes& c, st
   return compact_within_scalar(c, len, r_sq);
 }
 
+// Clang 14 takes the avx2 version of a target-multiversioned function for unused (it is
+// called through the dispatcher below).
+#if defined(__clang__)
+#pragma clang diagnostic push
+#pragma clang diagnostic ignored "-Wunused-function"
+#endif
 __attribute__((target("avx2"))) std::size_t compact_within(const Codes& c, std::size_t len, float r_sq) {
   static_assert(kBlock % 8 == 0);
   const __m256 limit = _mm256_set1_ps(r_sq), zero = _mm256_setzero_ps();
@@ -587,6 +594,9 @@ __attribute__((target("avx2"))) std::size_t compact_within(const Codes& c, std::
   }
   return count;
 }
+#if defined(__clang__)
+#pragma clang diagnostic pop
+#endif
 #else
 std::size_t compact_within(const Codes& c, std::size_t len, float r_sq) { return compact_within_scalar(c, len, r_sq); }
 #endif

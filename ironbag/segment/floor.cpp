@@ -157,7 +157,7 @@ Counts count_plane(const FloorView& view, const PlaneTerms& plane) {
     const double d = signed_distance(s, t, i);
     const double t_sq = threshold_sq(s, t, i);
     inliers += d * d <= t_sq ? 1 : 0;
-    below += (d < -t.below_margin) & (d < -(std::sqrt(t_sq) + t.below_margin)) ? 1 : 0;
+    below += ((d < -t.below_margin) & (d < -(std::sqrt(t_sq) + t.below_margin))) ? 1 : 0;
   }
   return {inliers, below};
 }

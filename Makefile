@@ -1,10 +1,26 @@
 # The two commands of the README:
 #   make demo   install missing Debian packages, build the command, make the built-in data, train, evaluate
-#   make test   install missing Debian packages, build everything, run every test
+#   make test   install missing Debian packages, build everything, run every test; then build the
+#               test suite again with AddressSanitizer + UndefinedBehaviorSanitizer and run it
+# More (docs/reliability.md):
+#   make test-normal   the normal suite only (build/)
+#   make test-asan     the suite under ASan + UBSan (build-asan/)
+#   make test-tsan     the threaded tests under ThreadSanitizer (build-tsan/; not part of `make test`)
+#   scripts/fuzz.sh TARGET SECONDS   fuzz one parser (build-fuzz/, Clang)
 BUILD ?= build
+ASAN_BUILD ?= build-asan
+TSAN_BUILD ?= build-tsan
 JOBS ?= $(shell nproc)
+# The sanitizer builds: the library, the command and the test programs, at -O1 with assertions
+# on; without the benchmarks, the Python module (an interpreter would have to load the
+# sanitizer runtime first), the instruction-set variant libraries and the install test (both
+# check results and packaging, not memory; the dispatched hot loops run in every other test).
+SANITIZED = -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
+            -DIRONBAG_BUILD_BENCH=OFF -DIRONBAG_BUILD_PYTHON=OFF
+# The tests that run threads: training (TBB), classification with a shared model, data sets.
+TSAN_TESTS = test_threads|test_classify|test_end_to_end|test_segment|test_model_file|test_sim_dataset
 
-.PHONY: setup configure build demo test bench clean
+.PHONY: setup configure build demo test test-normal test-asan test-tsan bench clean
 
 setup:
 	bash scripts/setup.sh
@@ -20,11 +36,26 @@ demo: configure
 	cmake --build $(BUILD) -j $(JOBS) --target ironbag_cli
 	bash scripts/demo.sh $(BUILD)
 
-test: build
+test: test-normal test-asan
+
+test-normal: build
 	ctest --test-dir $(BUILD) -j $(JOBS) --output-on-failure
+
+test-asan: setup
+	cmake -S . -B $(ASAN_BUILD) $(SANITIZED) -DIRONBAG_SANITIZE=address,undefined
+	cmake --build $(ASAN_BUILD) -j $(JOBS)
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1 \
+	UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  ctest --test-dir $(ASAN_BUILD) -j $(JOBS) --output-on-failure
+
+test-tsan: setup
+	cmake -S . -B $(TSAN_BUILD) $(SANITIZED) -DIRONBAG_SANITIZE=thread
+	cmake --build $(TSAN_BUILD) -j $(JOBS)
+	TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
+	  ctest --test-dir $(TSAN_BUILD) -j $(JOBS) --output-on-failure -R '$(TSAN_TESTS)'
 
 bench: build
 	bash scripts/bench.sh $(BUILD)
 
 clean:
-	rm -rf $(BUILD)
+	rm -rf $(BUILD) $(ASAN_BUILD) $(TSAN_BUILD)

@@ -26,6 +26,14 @@ endforeach()
 # The programs that run the command need it built.
 add_dependencies(test_cli ironbag_cli)
 
+# The sanitizer builds (IRONBAG_SANITIZE, docs/reliability.md) leave out the instruction-set
+# variant libraries and the install test: they check results and packaging, not memory or
+# threads, and would double the sanitizer build's time (the dispatched hot loops run in every
+# test above). A consumer of a sanitized install would have to be built with the sanitizer too.
+if(IRONBAG_SANITIZE)
+  return()
+endif()
+
 # Results must not depend on the instruction set the hot loops run on (ironbag/core/simd.hpp):
 # the stages' sources are built a second time with runtime dispatch off, and a third time
 # without the AVX-512 versions (IRONBAG_NO_AVX512), so that the AVX2 ones are checked on CPUs

@@ -1,7 +1,13 @@
 #pragma once
 // Classification of one cloud: NDT map -> IRON -> standardise -> whiten -> signature -> kNN ->
 // outlier check. A Classifier keeps every buffer between calls, so its hot path does not
-// allocate per point. Not thread-safe: one Classifier per thread over a shared Model.
+// allocate per point.
+//
+// Threading contract: a Classifier is not thread-safe (its buffers change on every call); give
+// each thread its own. Any number of Classifiers may share one const Model (model.hpp) and run at
+// once; each gives exactly the results a single thread gets (bit for bit: no stage depends on
+// the thread count), which tests/test_threads.cpp checks under ThreadSanitizer. The Python
+// module's classify_many does the same with one Classifier per worker thread.
 #include <array>
 #include <memory>
 #include <span>
@@ -39,7 +45,7 @@ struct ClassifyOptions {
 
 class Classifier {
  public:
-  /// `model` must outlive the classifier.
+  /// `model` must outlive the classifier and must not change while it lives (it is only read).
   explicit Classifier(const Model& model, IndexKind index = IndexKind::Scan);
   /// Throws InputError when the cloud gives no descriptor (too few points or cells). A Cloud
   /// converts to the span; so do points held elsewhere, without a copy.

@@ -1,6 +1,11 @@
 #pragma once
-// Everything training produces. Immutable once trained: share one Model between threads, give
-// each thread its own Classifier.
+// Everything training produces.
+//
+// Threading contract: a Model is a plain value with no hidden state (no caches, no lazy
+// members), so any number of threads may read one Model at once, e.g. through one Classifier or
+// ScenePipeline each (classifier.hpp, segment/scene.hpp), as long as no thread modifies or
+// destroys it meanwhile. tests/test_threads.cpp checks this under ThreadSanitizer
+// (docs/reliability.md).
 #include <string>
 #include <vector>
 

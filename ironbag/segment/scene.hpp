@@ -66,7 +66,13 @@ struct SceneResult {
 };
 
 /// The frame pipeline. Reused from frame to frame, it keeps every buffer, so a video's frames
-/// cost no allocation after the first few. Not thread-safe: one per thread over a shared Model.
+/// cost no allocation after the first few.
+///
+/// Threading contract: not thread-safe (process() rewrites the pipeline's buffers and its
+/// result); give each thread its own pipeline. Any number of pipelines may share one const Model
+/// and process frames at once, each with the single-thread results (tests/test_threads.cpp, run
+/// under ThreadSanitizer). The SceneResult a pipeline returns belongs to it: read it on the
+/// pipeline's thread, or copy it, before the next process().
 class ScenePipeline {
  public:
   /// `model` must outlive the pipeline. Throws ConfigError for a bad config.

@@ -78,7 +78,10 @@ class BinaryReader {
     if (!detail::load_count(take(property.count_type.size, element, index), property.count_type, order_, items))
       throw FormatError(path_, "element '" + element.name + "' entry " + std::to_string(index) +
                                    ": negative length of list '" + property.name + "'");
-    if (items > remaining() / property.type.size) throw FormatError(path_, truncated(element, index));
+    if (items > remaining() / property.type.size)
+      throw FormatError(path_, truncated(element, index) + ": list '" + property.name + "' says " +
+                                   std::to_string(items) + " items of " + std::to_string(property.type.size) +
+                                   " bytes, the file has " + std::to_string(remaining()) + " bytes left");
     take(static_cast<std::size_t>(items) * property.type.size, element, index);
   }
 
@@ -171,7 +174,9 @@ class AsciiReader {
         std::uint64_t items = 0;
         if (!detail::parse_number(tokens_[pos], items))
           fail("bad list length '" + std::string(tokens_[pos]) + "' of '" + property.name + "'");
-        if (items > tokens_.size() - pos - 1) fail("too few values for element '" + element.name + "'");
+        if (items > tokens_.size() - pos - 1)
+          fail("list '" + property.name + "' of element '" + element.name + "' says " + std::to_string(items) +
+               " items, the line has " + std::to_string(tokens_.size() - pos - 1) + " values left");
         pos += 1 + static_cast<std::size_t>(items);
         continue;
       }

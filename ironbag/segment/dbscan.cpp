@@ -14,10 +14,10 @@ namespace {
 // Bucket coordinates are packed into 21 bits each, relative to the points' lowest corner.
 constexpr int kKeyBits = 21;
 constexpr std::int64_t kMaxBucket = (std::int64_t{1} << kKeyBits) - 2;  // room for the +1 neighbour
-/// Most neighbour-list entries (pairs within eps, each counted from both ends) kept at once: 256 MB.
+/// Most neighbour-list entries (pairs within eps, each counted from both ends) kept at once: 64 MB.
 /// The cell means of a frame have a few dozen neighbours each at the scene's eps; a far larger eps
 /// or many points in one spot are refused instead of exhausting memory.
-constexpr std::size_t kMaxNeighbourEntries = std::size_t{1} << 26;
+constexpr std::size_t kMaxNeighbourEntries = std::size_t{1} << 24;
 
 std::int64_t pack(std::int64_t x, std::int64_t y, std::int64_t z) {
   return (x << (2 * kKeyBits)) | (y << kKeyBits) | z;
@@ -87,7 +87,7 @@ void Dbscan::find_neighbours(std::span<const Eigen::Vector3d> points) {
         const auto hi = std::upper_bound(lo, sorted_keys_.end(), pack(x, y, bz + 1));
         if (neighbours_.size() + static_cast<std::size_t>(hi - lo) > kMaxNeighbourEntries)
           throw InputError("DBSCAN: the points have more than " + std::to_string(kMaxNeighbourEntries) +
-                           " neighbour pairs within eps = " + std::to_string(config_.eps_m) + " m (the limit)");
+                           " neighbours within eps = " + std::to_string(config_.eps_m) + " m in all (the limit)");
         for (auto k = lo; k != hi; ++k) {
           const std::int32_t j = order_[static_cast<std::size_t>(k - sorted_keys_.begin())];
           if (static_cast<std::size_t>(j) != i && (points[static_cast<std::size_t>(j)] - points[i]).squaredNorm() <= eps_sq)

@@ -33,7 +33,7 @@ struct Clusters {
 class Dbscan {
  public:
   explicit Dbscan(DbscanConfig config = {});
-  /// Clusters `points` into `out`. Throws InputError when more than 2^26 neighbour pairs lie within
+  /// Clusters `points` into `out`. Throws InputError when more than 2^24 neighbour entries lie within
   /// eps (a memory bound), or when the points' extent would need a grid
   /// of more than 2^21 buckets along an axis (coordinates far beyond a room), naming the extent.
   void run(std::span<const Eigen::Vector3d> points, Clusters& out);

@@ -14,6 +14,7 @@
 namespace ironbag::sim {
 namespace {
 constexpr zip_uint64_t kMaxEntryBytes = 1ULL << 30;  // no model file of the package is near 1 GiB
+constexpr zip_uint64_t kMaxDeflateRatio = 1032;      // zlib's technical notes
 
 struct ZipCloser {
   void operator()(zip_t* z) const { zip_discard(z); }
@@ -41,7 +42,18 @@ std::vector<std::uint8_t> read_entry(zip_t* z, zip_uint64_t index, const std::st
   zip_stat_init(&st);
   if (zip_stat_index(z, index, 0, &st) != 0 || (st.valid & ZIP_STAT_SIZE) == 0)
     throw IoError(archive, "cannot stat entry " + name);
-  if (st.size > kMaxEntryBytes) throw FormatError(archive, "entry " + name + " is implausibly large");
+  if (st.size > kMaxEntryBytes)
+    throw FormatError(archive, "entry " + name + " says " + std::to_string(st.size) + " bytes, more than the limit of " +
+                                   std::to_string(kMaxEntryBytes));
+  // The buffer is sized by the entry's declared size: it must fit what its compressed bytes can
+  // hold (deflate: at most 1032 bytes per byte; stored: the same size), so that a small archive
+  // cannot make it allocate a gigabyte.
+  const bool deflated = (st.valid & ZIP_STAT_COMP_METHOD) != 0 && st.comp_method == ZIP_CM_DEFLATE;
+  const bool stored = (st.valid & ZIP_STAT_COMP_METHOD) != 0 && st.comp_method == ZIP_CM_STORE;
+  if ((st.valid & ZIP_STAT_COMP_SIZE) != 0 && ((deflated && st.size / kMaxDeflateRatio > st.comp_size) ||
+                                               (stored && st.size > st.comp_size)))
+    throw FormatError(archive, "entry " + name + " says " + std::to_string(st.size) + " bytes, more than its " +
+                                   std::to_string(st.comp_size) + " compressed bytes can hold");
   std::unique_ptr<zip_file_t, ZipFileCloser> file(zip_fopen_index(z, index, 0));
   if (!file) throw IoError(archive, "cannot open entry " + name + ": " + zip_strerror(z));
   std::vector<std::uint8_t> bytes(st.size);

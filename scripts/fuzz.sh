@@ -31,8 +31,12 @@ if [ ! -f "$B/CMakeCache.txt" ]; then
     -DIRONBAG_BUILD_TESTS=OFF -DIRONBAG_BUILD_BENCH=OFF -DIRONBAG_BUILD_CLI=OFF -DIRONBAG_BUILD_PYTHON=OFF \
     "${launcher[@]}" >/dev/null
 fi
-cmake --build "$B" -j "${JOBS:-$(nproc)}" --target "fuzz_${target}" fuzz_make_seeds
-[ -d "$B/seeds" ] || "$B/tests/fuzz/fuzz_make_seeds" "$B/seeds"
+# One build at a time in the folder (two fuzzers may be started at once).
+(
+  flock 9
+  cmake --build "$B" -j "${JOBS:-$(nproc)}" --target "fuzz_${target}" fuzz_make_seeds
+  [ -d "$B/seeds" ] || "$B/tests/fuzz/fuzz_make_seeds" "$B/seeds"
+) 9>"$B/.build.lock"
 
 corpus="$B/corpus/$target" artifacts="$B/artifacts/$target/"
 mkdir -p "$corpus" "$artifacts" "$B/logs"

@@ -86,6 +86,19 @@ Cloud decode(const std::string& bytes, io::CloudFormat format, const std::string
   return io::decode_cloud(bytes, format, name);
 }
 
+TEST(BoundedMemory, TheLimitStopsALargeAllocation) {
+#ifdef IRONBAG_SHADOW_MEMORY
+  GTEST_SKIP() << "no address-space limit under a sanitizer";
+#else
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_EXIT(run_limited([] {
+                std::vector<char> large(kHeadroom + (std::size_t{64} << 20), 'x');
+                std::fprintf(stderr, "%c", large.back());
+              }),
+              ::testing::ExitedWithCode(3), "bad_alloc");
+#endif
+}
+
 TEST(BoundedMemory, PcdClaimingFourBillionPointsInOneKilobyte) {
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   const std::string binary = one_kilobyte(pcd_header("4000000000", "binary"));
@@ -190,7 +203,7 @@ TEST(BoundedMemory, ExtentsThatWouldMakeAGridExplode) {
   // (one cell per patch), the IRON buckets would be a dense 2000^3 grid: refused, naming it.
   Cloud wide;
   // (Corners 1 cm inside their NDT cells, so that each patch is one cell.)
-  for (const Point corner : {Point(0.01f, 0.01f, 1.01f), Point(1000.01f, 0.01f, 1.01f), Point(0.01f, 1000.01f, 1000.01f)})
+  for (const Point& corner : {Point(0.01f, 0.01f, 1.01f), Point(1000.01f, 0.01f, 1.01f), Point(0.01f, 1000.01f, 1000.01f)})
     for (int i = 0; i < 400; ++i)
       wide.push_back(corner + Point(0.002f * static_cast<float>(i % 20), 0.002f * static_cast<float>(i / 20),
                                     0.0004f * static_cast<float>(i % 7)));

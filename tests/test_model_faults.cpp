@@ -69,7 +69,9 @@ std::vector<fs::path> temporaries(const fs::path& target) {
 void expect_not_a_model(const fs::path& temp, std::uintmax_t complete_size) {
   EXPECT_NE(temp.extension(), ".ibm") << temp;
   EXPECT_FALSE(io::is_cloud_file(temp.string())) << temp;
-  if (fs::file_size(temp) < complete_size) EXPECT_THROW(load_model(temp.string()), ModelFileError) << temp;
+  if (fs::file_size(temp) < complete_size) {
+    EXPECT_THROW(load_model(temp.string()), ModelFileError) << temp;
+  }
 }
 
 TEST(ModelFaults, WriterKilledMidWriteLeavesThePreviousModel) {

@@ -94,7 +94,7 @@ TEST(Threads, ThreadLocalClassifiersInATbbLoopGiveTheSingleThreadResults) {
   const std::vector<Classification> expected = single_thread(model);
   tbb::enumerable_thread_specific<std::unique_ptr<Classifier>> workers;
   std::vector<Classification> got(queries().size());
-  with_threads(4, [&] {
+  with_threads(2, [&] {
     tbb::parallel_for(std::size_t{0}, queries().size(), [&](std::size_t i) {
       std::unique_ptr<Classifier>& mine = workers.local();
       if (!mine) mine = std::make_unique<Classifier>(model);

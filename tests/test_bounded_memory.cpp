@@ -215,7 +215,7 @@ TEST(BoundedMemory, ExtentsThatWouldMakeAGridExplode) {
   loose.min_linearity_ratio = 0.0;
   EXPECT_REFUSED_WITHIN_BOUND(IronExtractor(loose).compute(wide_map),
                               "refused: the cloud spans 2001 x 2001 x 1999 IRON neighbour buckets of iron.radius_m = "
-                              "0.500000 m, more than the limit of 16777216");
+                              "0.5 m, more than the limit of 16777216");
   // A tiny radius puts the bucket coordinates beyond an int: refused, not undefined behaviour.
   IronConfig tiny = loose;
   tiny.radius_m = 1e-12;

@@ -47,8 +47,12 @@ std::vector<RowMatrixf> compute_descriptors(const TrainingSource& source, const 
       DescriptorWorker& w = workers.local();
       for (std::size_t i = chunk + b; i < chunk + e; ++i) {
         const Cloud cloud = source.cloud(i);
-        w.ndt.build(cloud, w.map, mix64(config.seed ^ i));
-        w.iron.compute(w.map, w.descriptors);
+        try {
+          w.ndt.build(cloud, w.map, mix64(config.seed ^ i));
+          w.iron.compute(w.map, w.descriptors);
+        } catch (const InputError& e) {  // a cloud the stages refuse (its extent): name it
+          throw InputError(source.name(i) + ": " + e.what());
+        }
         standardise_rows(w.descriptors.values);
         per_cloud[i] = w.descriptors.values;
       }

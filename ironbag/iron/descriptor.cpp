@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <charconv>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -219,14 +220,18 @@ void IronExtractor::sort_into_buckets() {
   // Bucket coordinates floor(m / r) must fit an int with room for the extent (2^30); a tiny radius
   // or far coordinates are refused here, before any conversion could overflow.
   constexpr float kMaxBucketCoordinate = 0x1p30f;
+  const auto shortest = [](double value) {
+    char text[32];
+    return std::string(text, std::to_chars(text, text + sizeof text, value).ptr);
+  };
   Eigen::Vector3i lo = Eigen::Vector3i::Constant(std::numeric_limits<int>::max()), hi = -lo;
   bucket_of_.resize(n);
   std::vector<Eigen::Vector3i> b(n);  // small: one per surfel
   for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector3f f(std::floor(mx_[i] * inv_r), std::floor(my_[i] * inv_r), std::floor(mz_[i] * inv_r));
     if (!(f.cwiseAbs().maxCoeff() < kMaxBucketCoordinate))
-      throw InputError("a cell mean lies " + std::to_string(f.cwiseAbs().maxCoeff()) + " IRON radii (iron.radius_m = " +
-                       std::to_string(config_.radius_m) + " m) from the origin, more than the limit of 2^30");
+      throw InputError("a cell mean lies " + shortest(f.cwiseAbs().maxCoeff()) + " IRON radii (iron.radius_m = " +
+                       shortest(config_.radius_m) + " m) from the origin, more than the limit of 2^30");
     b[i] = f.cast<int>();
     lo = lo.cwiseMin(b[i]);
     hi = hi.cwiseMax(b[i]);
@@ -235,7 +240,7 @@ void IronExtractor::sort_into_buckets() {
   if (dims.maxCoeff() > kMaxBuckets || dims.x() * dims.y() > kMaxBuckets || dims.prod() > kMaxBuckets)
     throw InputError("the cloud spans " + std::to_string(dims.x()) + " x " + std::to_string(dims.y()) + " x " +
                      std::to_string(dims.z()) + " IRON neighbour buckets of iron.radius_m = " +
-                     std::to_string(config_.radius_m) + " m, more than the limit of " + std::to_string(kMaxBuckets));
+                     shortest(config_.radius_m) + " m, more than the limit of " + std::to_string(kMaxBuckets));
   bucket_dims_ = dims.cast<int>();
   const std::int64_t buckets = dims.prod();
   bucket_start_.assign(static_cast<std::size_t>(buckets) + 1, 0);

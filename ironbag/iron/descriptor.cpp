@@ -215,6 +215,7 @@ void IronExtractor::collect_surfels(const NdtMap& map) {
 // in the 27 buckets around its own. The surfel arrays are reordered bucket by bucket.
 void IronExtractor::sort_into_buckets() {
   const std::size_t n = cell_.size();
+  bucket_dims_.setZero();  // (a cloud without surfels leaves no dimensions of an earlier one behind)
   if (n == 0) return;
   const float inv_r = static_cast<float>(1.0 / config_.radius_m);
   // Bucket coordinates floor(m / r) must fit an int with room for the extent (2^30); a tiny radius

@@ -66,7 +66,7 @@ class IronExtractor {
   // surfels [bucket_start_[b], bucket_start_[b + 1]).
   std::vector<int> bucket_start_;
   std::vector<int> bucket_of_;
-  Eigen::Vector3i bucket_dims_;
+  Eigen::Vector3i bucket_dims_ = Eigen::Vector3i::Zero();  // of the last cloud: zero when it had no surfel
   std::vector<int> order_;
   std::vector<std::int32_t> hist1_, hist2_;   // per surfel D*A counts
   std::vector<std::int32_t> local1_, local2_; // the current surfel's counts, in interleaved lanes

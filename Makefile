@@ -17,8 +17,10 @@ JOBS ?= $(shell nproc)
 # check results and packaging, not memory; the dispatched hot loops run in every other test).
 SANITIZED = -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
             -DIRONBAG_BUILD_BENCH=OFF -DIRONBAG_BUILD_PYTHON=OFF
-# The tests that run threads: training (TBB), classification with a shared model, data sets.
-TSAN_TESTS = test_threads|test_classify|test_end_to_end|test_segment|test_model_file|test_sim_dataset
+# The tests that run threads: training (TBB), classification with a shared model, scenes, data
+# sets; the TSan build builds only these.
+TSAN_TARGETS = test_threads test_classify test_end_to_end test_segment test_model_file test_sim_dataset
+TSAN_TESTS = $(subst $(eval) ,|,$(strip $(TSAN_TARGETS)))
 
 .PHONY: setup configure build demo test test-normal test-asan test-tsan bench clean
 
@@ -50,9 +52,9 @@ test-asan: setup
 
 test-tsan: setup
 	cmake -S . -B $(TSAN_BUILD) $(SANITIZED) -DIRONBAG_SANITIZE=thread
-	cmake --build $(TSAN_BUILD) -j $(JOBS)
+	cmake --build $(TSAN_BUILD) -j $(JOBS) --target $(TSAN_TARGETS)
 	TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
-	  ctest --test-dir $(TSAN_BUILD) -j $(JOBS) --output-on-failure -R '$(TSAN_TESTS)'
+	  ctest --test-dir $(TSAN_BUILD) -j $(JOBS) --output-on-failure -R '^($(TSAN_TESTS))$$'
 
 bench: build
 	bash scripts/bench.sh $(BUILD)

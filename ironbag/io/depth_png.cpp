@@ -208,6 +208,11 @@ void decode_depth_png(std::string_view file, const std::string& path, DepthImage
   if (structs.png) structs.info = png_create_info_struct(structs.png);
   if (!structs.info) throw IoError(path, "out of memory for the PNG decoder");
   png_set_read_fn(structs.png, &state, on_read);
+#ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
+  // Fuzzing builds only (cmake/ironbagSanitize.cmake): chunk CRCs are not checked, so that the
+  // fuzzer's mutations of a chunk reach the decoder instead of stopping at its CRC.
+  png_set_crc_action(structs.png, PNG_CRC_QUIET_USE, PNG_CRC_QUIET_USE);
+#endif
 #ifdef PNG_IGNORE_ADLER32
   // zlib's Adler-32 of the image data took a tenth of reading a VGA scan; the CRC-32 of every
   // chunk, which libpng checks anyway, already covers the same bytes.

@@ -19,8 +19,10 @@ if(IRONBAG_BUILD_FUZZ)
   # Coverage instrumentation and the sanitizers for every object; the fuzz targets alone link
   # libFuzzer's main (-fsanitize=fuzzer, tests/fuzz/CMakeLists.txt).
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
-  # The conventional macro of fuzzing builds: the depth PNG reader then skips chunk CRCs.
-  add_compile_definitions(FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION)
+  # The conventional macro of fuzzing builds, for the one source that uses it: the depth PNG
+  # reader then skips chunk CRCs.
+  set_source_files_properties(${PROJECT_SOURCE_DIR}/ironbag/io/depth_png.cpp PROPERTIES
+                              COMPILE_DEFINITIONS FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION)
   add_link_options(-fsanitize=address,undefined)
 elseif(IRONBAG_SANITIZE)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")

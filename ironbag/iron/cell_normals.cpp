@@ -85,7 +85,8 @@ namespace {
     const bool has_normal = norm_sq > 0.0;
     const double length = std::sqrt(has_normal ? norm_sq : 1.0);
     const double ux = bx / length, uy = by / length, uz = bz / length;
-    const bool finite = (std::abs(ux) <= kHuge) & (std::abs(uy) <= kHuge) & (std::abs(uz) <= kHuge);
+    const bool fx = std::abs(ux) <= kHuge, fy = std::abs(uy) <= kHuge, fz = std::abs(uz) <= kHuge;
+    const bool finite = fx & fy & fz;
     nx[i] = ux, ny[i] = uy, nz[i] = uz;
     // & rather than &&: short-circuit branches would keep the loop from vectorising.
     const bool pass = nonzero & spread & positive & !(planarity > max_planarity_ratio) &

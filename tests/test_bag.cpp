@@ -1,4 +1,4 @@
-// Bag of words (paper V-B..V-E, method.md §3-§6): standardisation, PCA whitening, the code
+// Bag of words (paper V-B..V-E, docs/method.md §3-§6): standardisation, PCA whitening, the code
 // book (seeding and K-means) and the soft-assignment signature, each against direct
 // computations on planted data.
 #include <gtest/gtest.h>
@@ -155,7 +155,7 @@ TEST(Whitening, StandardisedIronDescriptorsLoseTheirNullDirections) {
   ASSERT_EQ(x.cols(), 48);
   ASSERT_GT(x.rows(), 1000);
   const Whitening w = fit_whitening(x, kExact);
-  // Each standardised descriptor sums to zero on each of its two histograms (method.md §4).
+  // Each standardised descriptor sums to zero on each of its two histograms (docs/method.md §4).
   EXPECT_LE(w.output_dim(), 46);
   EXPECT_GE(w.output_dim(), 30);
   Eigen::VectorXf first = Eigen::VectorXf::Zero(48), second = Eigen::VectorXf::Zero(48);

@@ -1,4 +1,4 @@
-// Classification stages (paper V-F, V-G; method.md §7, §8): the exact neighbour index (k-d tree
+// Classification stages (paper V-F, V-G; docs/method.md §7, §8): the exact neighbour index (k-d tree
 // and scan against a brute-force sort), the weighted vote on hand-computed cases, and the
 // chi-squared outlier test against a direct inverse over K-1 coordinates.
 #include <gtest/gtest.h>
@@ -35,7 +35,7 @@ RowMatrixf random_signatures(Eigen::Index rows, Eigen::Index words, std::uint64_
   return s;
 }
 
-// ---- neighbour index (method.md §7) ----------------------------------------------------------
+// ---- neighbour index (docs/method.md §7) ----------------------------------------------------------
 
 TEST(NeighbourIndex, KdTreeAndScanEqualBruteForce) {
   constexpr int kRows = 2000, kWords = 50, kQueries = 100, kK = 18;

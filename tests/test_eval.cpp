@@ -1,4 +1,4 @@
-// Evaluation (issue 4): protocols split correctly, the confusion matrix adds up and its
+// Evaluation: protocols split correctly, the confusion matrix adds up and its
 // figures match hand-derived ones, and `ironbag eval` on a small generated data set writes
 // the JSON and an HTML report that headless Chromium renders.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// NDT map (method.md §1): cell geometry against a direct computation, the world-aligned cell
+// NDT map (docs/method.md §1): cell geometry against a direct computation, the world-aligned cell
 // index, the point-count limits, non-finite points, far-apart clusters and subsampling.
 #include <gtest/gtest.h>
 

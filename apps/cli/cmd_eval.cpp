@@ -1,7 +1,7 @@
 // ironbag eval --data DIR [--unknown DIR2] [--protocol random|object] [--rounds 10]
 //   [--train-fraction 0.7] [--seed S] [--json OUT.json] [--report OUT.html] [--config FILE]
 //   [--threads N] [--timed-scans N] [--quiet]
-// The paper's evaluation (VI-D, Tables I and II) and the object hold-out of issue 4.
+// The paper's evaluation (VI-D, Tables I and II) and the object hold-out (whole objects left out of training).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>

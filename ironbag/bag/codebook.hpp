@@ -1,5 +1,5 @@
 #pragma once
-// Code book (paper V-D, method.md §5): K-means on whitened descriptors, seeded by drawing
+// Code book (paper V-D, docs/method.md §5): K-means on whitened descriptors, seeded by drawing
 // seed_factor*K random descriptors and repeatedly removing the seed closest to any other until
 // K remain.
 #include <cstdint>

@@ -1,5 +1,5 @@
 #pragma once
-// Structural signature (paper V-E, method.md §6): soft assignment of every whitened descriptor
+// Structural signature (paper V-E, docs/method.md §6): soft assignment of every whitened descriptor
 // of one map to the K code words with an RBF kernel, each assignment L1-normalised, averaged
 // over the map's descriptors. A signature has K values summing to 1.
 #include "ironbag/core/config.hpp"

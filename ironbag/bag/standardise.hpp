@@ -1,5 +1,5 @@
 #pragma once
-// Per-descriptor standardisation (paper V-B, method.md §3): subtract the mean of a
+// Per-descriptor standardisation (paper V-B, docs/method.md §3): subtract the mean of a
 // descriptor's own values and divide by their standard deviation.
 #include "ironbag/core/types.hpp"
 

@@ -40,7 +40,7 @@ Whitening fit_whitening(const RowMatrixf& samples, const WhiteningConfig& config
   for (const auto& g : grams) cov += g;
   cov /= static_cast<double>(n);
 
-  // Sigma_s = U L U^T (paper V-C); keep directions above the floor (method.md §4).
+  // Sigma_s = U L U^T (paper V-C); keep directions above the floor (docs/method.md §4).
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(cov);
   const Eigen::VectorXd& l = solver.eigenvalues();  // ascending
   const double largest = l(d - 1);

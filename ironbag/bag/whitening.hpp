@@ -1,5 +1,5 @@
 #pragma once
-// PCA whitening (paper V-C, method.md §4): x' = (L + eps)^(-1/2) U^T (x - mu) over the kept
+// PCA whitening (paper V-C, docs/method.md §4): x' = (L + eps)^(-1/2) U^T (x - mu) over the kept
 // directions. Standardised descriptors sum to zero and each histogram sums to one, so the
 // covariance is singular; the null directions (eigenvalue below relative_eigenvalue_floor *
 // largest) are dropped. The kept ones are regularised by WhiteningConfig::epsilon as Coates et

@@ -1,5 +1,5 @@
 #pragma once
-// Weighted nearest-neighbour vote (paper V-F, method.md §7): with the K_neigh+1 nearest
+// Weighted nearest-neighbour vote (paper V-F, docs/method.md §7): with the K_neigh+1 nearest
 // training signatures, d_k = dist_k / dist_{K_neigh+1}, w_k = exp(-gamma_neigh d_k), summed per
 // class; the largest weight wins.
 #include <vector>

@@ -16,7 +16,7 @@ constexpr double kMaxDistanceBound = 1e37;
 
 /// A bound of every squared distance the signature encoder computes in float for a standardised
 /// descriptor (squared length F, so every |x_j| <= sqrt(F)): |offset_k| + 2 sqrt(F) |P_k|, with
-/// P = T C^T and offset_k = |c_k|^2 + 2 m^T P_k (method.md §4-6), in absolute values, so that it
+/// P = T C^T and offset_k = |c_k|^2 + 2 m^T P_k (docs/method.md §4-6), in absolute values, so that it
 /// also bounds every partial sum. Shapes are checked before.
 double distance_bound(const Model& m) {
   const Eigen::MatrixXd t = m.whitening.transform.cast<double>().cwiseAbs();

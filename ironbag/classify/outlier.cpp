@@ -47,7 +47,7 @@ double ledoit_wolf_alpha(const RowMatrixf& signatures, const std::vector<int>& l
 }
 
 ClassGaussian pseudo_inverse_gaussian(const Eigen::MatrixXd& cov, const Eigen::VectorXd& mean, const OutlierConfig& config) {
-  // Signatures sum to one, so Sigma lives on the sum-zero subspace (rank <= K-1, method.md §8).
+  // Signatures sum to one, so Sigma lives on the sum-zero subspace (rank <= K-1, docs/method.md §8).
   // Invert it there: B is an orthonormal basis of that subspace (the Householder reflection of
   // the all-ones direction), Sigma^+ = B (B^T Sigma B)^+ B^T. This drops the all-ones direction
   // exactly, even where rounding leaves it a tiny positive variance.

@@ -1,5 +1,5 @@
 #pragma once
-// Outlier rejection (paper V-G, method.md §8): a Gaussian per class over its training
+// Outlier rejection (paper V-G, docs/method.md §8): a Gaussian per class over its training
 // signatures; a signature is rejected when its squared Mahalanobis distance to the predicted
 // class exceeds the chi-squared(K-1) quantile at p.
 // Signatures sum to one, so the class covariance has rank at most K-1: it is inverted with a
@@ -22,7 +22,7 @@ struct ClassGaussian {
 /// Chi-squared quantile with `dof` degrees of freedom at probability p (Boost.Math).
 double chi_squared_quantile(int dof, double p);
 
-/// The rejection threshold of a model with `words` code words at p (method.md §8): signatures
+/// The rejection threshold of a model with `words` code words at p (docs/method.md §8): signatures
 /// sum to one, so d^2 has words - 1 degrees of freedom. Training and eval's curve over p use it.
 double rejection_threshold(int words, double p);
 

@@ -35,7 +35,7 @@ struct DescriptorWorker {
   DescriptorWorker(const Config& c) : ndt(c.ndt), iron(c.iron) {}
 };
 
-// Stage 1 (method.md §1-3): read, NDT map, IRON, standardise; one matrix per cloud.
+// Stage 1 (docs/method.md §1-3): read, NDT map, IRON, standardise; one matrix per cloud.
 std::vector<RowMatrixf> compute_descriptors(const TrainingSource& source, const Config& config,
                                             const TrainOptions& options) {
   const std::size_t n = source.size();

@@ -16,9 +16,9 @@ using nlohmann::json;
 using nlohmann::ordered_json;
 
 /// A cell needs three points before its covariance can span the plane whose normal IRON uses
-/// (method.md §1-2); with fewer, every eigenvalue ratio is 0/0.
+/// (docs/method.md §1-2); with fewer, every eigenvalue ratio is 0/0.
 constexpr long long kMinPointsForPlane = 3;
-/// Chi-squared(K-1) needs K-1 >= 1 degrees of freedom (method.md §8).
+/// Chi-squared(K-1) needs K-1 >= 1 degrees of freedom (docs/method.md §8).
 constexpr long long kMinWords = 2;
 /// Indentation of config_to_json, for people who edit the file.
 constexpr int kJsonIndent = 2;
@@ -98,7 +98,7 @@ void validate_iron(const IronConfig& c) {
          format_value(static_cast<long long>(c.distance_bins) * c.angle_bins));
   require_at_least("iron.min_neighbours", c.min_neighbours, 1);
   // l0/l1 and l1/l2 of sorted eigenvalues lie in [0, 1]: 1 keeps every cell for the planarity
-  // cut, 0 keeps every cell for the linearity cut (method.md §2).
+  // cut, 0 keeps every cell for the linearity cut (docs/method.md §2).
   require_unit_interval("iron.max_planarity_ratio", c.max_planarity_ratio, End::Open, End::Closed);
   require_unit_interval("iron.min_linearity_ratio", c.min_linearity_ratio, End::Closed, End::Closed);
 }
@@ -252,7 +252,7 @@ json parse_document(const std::string& text, const std::string& origin) {
 void Config::validate() const {
   validate_ndt(ndt);
   validate_iron(iron);
-  // A floor of 0 would keep the null directions of method.md §4 and divide by ~0.
+  // A floor of 0 would keep the null directions of docs/method.md §4 and divide by ~0.
   require_unit_interval("whitening.relative_eigenvalue_floor", whitening.relative_eigenvalue_floor, End::Open,
                         End::Open);
   require_non_negative("whitening.epsilon", whitening.epsilon);

@@ -7,7 +7,7 @@
 
 namespace ironbag {
 
-/// NDT map construction (method.md §1).
+/// NDT map construction (docs/method.md §1).
 struct NdtConfig {
   double cell_size_m = 0.05;        ///< edge of a voxel [m]; paper: 5 cm
   int min_points_per_cell = 5;      ///< cells with fewer points are dropped (IRON reference: 5)
@@ -23,7 +23,7 @@ struct NdtConfig {
 /// into one 32-bit word, 10 bits each (iron/descriptor.cpp). The paper uses 3 * 8 = 24.
 inline constexpr int kMaxIronHistogramBins = 1024;
 
-/// IRON descriptor (method.md §2).
+/// IRON descriptor (docs/method.md §2).
 struct IronConfig {
   double radius_m = 0.5;                ///< neighbourhood radius [m]; paper: 0.5 m
   int distance_bins = 3;                ///< D; paper: 3
@@ -34,7 +34,7 @@ struct IronConfig {
   int dimension() const { return 2 * distance_bins * angle_bins; }
 };
 
-/// PCA whitening (method.md §4). Directions whose eigenvalue is below
+/// PCA whitening (docs/method.md §4). Directions whose eigenvalue is below
 /// `relative_eigenvalue_floor` times the largest are dropped (they are the null directions
 /// that standardisation creates); the others are scaled by (L + epsilon)^(-1/2).
 struct WhiteningConfig {
@@ -44,12 +44,11 @@ struct WhiteningConfig {
   /// below epsilon (mostly noise) are damped instead of blown up to unit variance. 0 is the
   /// exact L^(-1/2) of the paper's formula. A standardised descriptor has squared length equal
   /// to its dimension, so the eigenvalues average at most about 1 whatever the data, and
-  /// epsilon needs no rescaling. 0.3 was chosen on the QVGA walk set (docs/evaluation.md,
-  /// "Latest figures: regularised whitening").
+  /// epsilon needs no rescaling. The choice of 0.3: docs/evaluation.md, "Parameter studies".
   double epsilon = 0.3;
 };
 
-/// Code book (method.md §5).
+/// Code book (docs/method.md §5).
 struct CodebookConfig {
   int words = 50;                    ///< K; paper: 50
   int seed_factor = 100;             ///< draw seed_factor*K seeds, thin to K (paper V-D)
@@ -59,18 +58,18 @@ struct CodebookConfig {
                                      ///< random (0 = all). Whitening always uses all of them.
 };
 
-/// Signature (method.md §6).
+/// Signature (docs/method.md §6).
 struct SignatureConfig {
   double gamma = 0.01;  ///< gamma_sig; paper: 0.01
 };
 
-/// Weighted nearest neighbours (method.md §7).
+/// Weighted nearest neighbours (docs/method.md §7).
 struct KnnConfig {
   int neighbours = 17;   ///< K_neigh; paper: 17
   double gamma = 2.0;    ///< gamma_neigh; paper: 2.0
 };
 
-/// Outlier rejection (method.md §8).
+/// Outlier rejection (docs/method.md §8).
 struct OutlierConfig {
   double p = 0.999;                          ///< chi-squared quantile; paper: 0.999
   double relative_eigenvalue_floor = 1e-9;   ///< pseudo-inverse cut for the class covariance

@@ -1,5 +1,5 @@
 #pragma once
-// Evaluation rounds (issue 4; paper VI-D, Tables I and II): per round, split the known data
+// Evaluation rounds (paper VI-D, Tables I and II): per round, split the known data
 // set, train on the training part, classify the test part (and, with an unknown data set, all
 // of its scans with outlier rejection on), and time every stage.
 // Clouds are never cached: training reads each training scan once (train() computes its
@@ -82,7 +82,7 @@ struct MachineInfo {
   int threads_used = 0;
 };
 
-/// How the scans of one object fared, summed over every round that tested it (issue 4: which
+/// How the scans of one object fared, summed over every round that tested it (which
 /// objects lower the accuracy). Unknown objects count as right when rejected.
 struct ObjectResult {
   int row = 0;                  ///< confusion-matrix row of its class (unknown classes after the known)
@@ -94,7 +94,7 @@ struct ObjectResult {
   double accuracy() const { return scans ? static_cast<double>(right) / static_cast<double>(scans) : 0.0; }
 };
 
-/// Table II at another value of outlier.p, from the same classifications (issue 4: the
+/// Table II at another value of outlier.p, from the same classifications (the
 /// trade-off between rejecting unknowns and keeping knowns). The kNN label does not depend on
 /// p, so a scan is rejected at p exactly when its d^2 exceeds the chi-squared quantile at p.
 struct RejectionPoint {

@@ -1,5 +1,5 @@
 #pragma once
-// The evaluation as one self-contained HTML page (issue 4): no script, style sheet, font or
+// The evaluation as one self-contained HTML page: no script, style sheet, font or
 // image is fetched; every figure is inline SVG. Shows the summed and per-round confusion
 // matrices as heat maps, accuracy per round, per-stage timing bars (classification on one
 // thread, training per round) and example scans drawn as their NDT cell means, projected on

@@ -1,5 +1,5 @@
 #pragma once
-// An evaluation as JSON (issue 4): every figure per round and summed, the config, the data
+// An evaluation as JSON: every figure per round and summed, the config, the data
 // set summary and the machine. Fractions are in [0, 1], times in seconds; NaN becomes null.
 #include <string>
 

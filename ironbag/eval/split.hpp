@@ -1,5 +1,5 @@
 #pragma once
-// Train/test splits of a data set for evaluation rounds (issue 4; paper VI-D).
+// Train/test splits of a data set for evaluation rounds (paper VI-D).
 //   random: the paper's protocol: a fraction of the scans of every class, drawn at random,
 //           trains; the rest tests. (Drawn per class, so every class keeps the fraction.)
 //   object: whole objects are held out: a fraction of the objects of every class trains, the

@@ -137,7 +137,7 @@ DatasetOptions DatasetOptions::from_preset(DatasetPreset preset) {
   // scale: recorded as the paper recorded (section III: moving around the object, over 1,000
   // depth images a minute): each object's scans are the consecutive frames of one walk at the
   // Xtion's 30 Hz (Capture::Walk, docs/sim.md "Capture modes"); written as 16-bit depth PNG in
-  // mm, the Xtion's own output, so the 37,000 scans fit issue 3's 3 GB (as PCD they take 7.8 GB).
+  // mm, the Xtion's own output, so the 37,000 scans take under 3 GB (as PCD they take 7.8 GB).
   if (preset == DatasetPreset::Paper) {
     o.scan.views.capture = Capture::Walk;
     o.scan.views.frame_rate_hz = kXtionFrameRateHz;

@@ -1,5 +1,5 @@
 #pragma once
-// The built-in data set rendered from a model catalog (issue 3 §4-5): every listed object of
+// The built-in data set rendered from a model catalog: every listed object of
 // Debian's sweethome3d-furniture (or of any catalog in the same format) is read from its .sh3f
 // archive, placed as Sweet Home 3D places it, and scanned; the scans of a class are spread
 // evenly over its objects so that every class gets the same number of scans.

@@ -80,7 +80,7 @@ def list_dataset(path: PathLike) -> Dataset:
 # ---- stages ----------------------------------------------------------------------------------
 
 class NdtMap:
-    """An NDT map (method.md §1); the arrays are read-only views of the map."""
+    """An NDT map (docs/method.md §1); the arrays are read-only views of the map."""
 
     @property
     def cell_size(self) -> float:
@@ -110,7 +110,7 @@ def iron_descriptors(
     """IRON descriptors (D, 48) of a cloud or NDT map, and the NDT cell (D,) of each."""
 
 def standardise(descriptors: npt.ArrayLike) -> npt.NDArray[np.float32]:
-    """Each row minus its mean, over its standard deviation (method.md §3)."""
+    """Each row minus its mean, over its standard deviation (docs/method.md §3)."""
 
 # ---- classification --------------------------------------------------------------------------
 

@@ -1,4 +1,4 @@
-// ironbag.standardise, Model.signature, Model.encode (ironbag/bag, method.md §3-6).
+// ironbag.standardise, Model.signature, Model.encode (ironbag/bag, docs/method.md §3-6).
 #include "arrays.hpp"
 #include "bindings.hpp"
 #include "ironbag/bag/signature.hpp"
@@ -36,7 +36,7 @@ void define_bag(py::module_& m) {
         return matrix_array(std::move(rows));
       },
       py::arg("descriptors"),
-      R"doc(Standardises every descriptor (method.md §3): minus the mean of its own values, over their
+      R"doc(Standardises every descriptor (docs/method.md §3): minus the mean of its own values, over their
 standard deviation (a row with none becomes zeros).
 
 Parameters
@@ -65,7 +65,7 @@ numpy.ndarray
         return vector_array(std::move(s));
       },
       py::arg("points"),
-      R"doc(The structural signature of a cloud (method.md §6): NDT map, IRON descriptors, standardised,
+      R"doc(The structural signature of a cloud (docs/method.md §6): NDT map, IRON descriptors, standardised,
 whitened, soft-assigned to the code book and averaged. Releases the GIL.
 
 Parameters
@@ -101,7 +101,7 @@ InputError
         return vector_array(std::move(s));
       },
       py::arg("descriptors"),
-      R"doc(The signature of standardised IRON descriptors (method.md §4-6): whitened with the model's
+      R"doc(The signature of standardised IRON descriptors (docs/method.md §4-6): whitened with the model's
 whitening and soft-assigned to its code book.
 
 ``model.encode(standardise(iron_descriptors(points, model.config)[0]))`` equals

@@ -1,4 +1,4 @@
-// ironbag.Model and ironbag.Classification (ironbag/classify, method.md §7-8; the model file of
+// ironbag.Model and ironbag.Classification (ironbag/classify, docs/method.md §7-8; the model file of
 // ironbag/io).
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
@@ -161,7 +161,7 @@ py::array model_matrix(const py::object& self, const RowMatrixf& m) {
 
 void define_classification(py::module_& m) {
   py::class_<Result> classification_class(m, "Classification", R"doc(The result of :meth:`Model.classify`: the class, the kNN weights and the
-outlier test (method.md §7-8). Compare with ``ironbag classify --json``: the same fields.)doc");
+outlier test (docs/method.md §7-8). Compare with ``ironbag classify --json``: the same fields.)doc");
   in_package(classification_class)
       .def_property_readonly(
           "label", [](const Result& r) { return r.name(r.c.label); },
@@ -177,10 +177,10 @@ outlier test (method.md §7-8). Compare with ``ironbag classify --json``: the sa
           "int: index of ``nearest_class`` in ``Model.class_names``.")
       .def_property_readonly(
           "weights", &Result::weights,
-          "dict: the kNN weight of every class (name -> float); the largest wins (method.md §7).")
+          "dict: the kNN weight of every class (name -> float); the largest wins (docs/method.md §7).")
       .def_property_readonly(
           "d2", [](const Result& r) { return r.c.d2; },
-          "float: squared Mahalanobis distance of the signature to ``nearest_class`` (method.md §8).")
+          "float: squared Mahalanobis distance of the signature to ``nearest_class`` (docs/method.md §8).")
       .def_property_readonly(
           "threshold", [](const Result& r) { return r.c.threshold; },
           "float: the model's rejection threshold (chi-squared quantile at ``outlier.p``).")
@@ -306,10 +306,10 @@ IoError
           "int: the length of an IRON descriptor (48 with the paper's parameters).")
       .def_property_readonly(
           "whitened_dim", [](const ModelHandle& h) { return h.model().whitening.output_dim(); },
-          "int: the length of a whitened descriptor (method.md §4).")
+          "int: the length of a whitened descriptor (docs/method.md §4).")
       .def_property_readonly(
           "threshold", [](const ModelHandle& h) { return h.model().threshold; },
-          "float: the rejection threshold, the chi-squared(K-1) quantile at ``outlier.p`` (method.md §8).")
+          "float: the rejection threshold, the chi-squared(K-1) quantile at ``outlier.p`` (docs/method.md §8).")
       .def_property_readonly(
           "signatures", [](const py::object& self) { return model_matrix(self, self.cast<const ModelHandle&>().model().signatures); },
           "numpy.ndarray: (num_signatures, K) float32, the training signatures (a read-only view).")
@@ -323,7 +323,7 @@ IoError
           "numpy.ndarray: (num_signatures,) int32, the class index of each training signature (a read-only view).")
       .def_property_readonly(
           "codebook", [](const py::object& self) { return model_matrix(self, self.cast<const ModelHandle&>().model().codebook); },
-          "numpy.ndarray: (K, whitened_dim) float32, the code words (a read-only view; method.md §5).")
+          "numpy.ndarray: (K, whitened_dim) float32, the code words (a read-only view; docs/method.md §5).")
       .def_property_readonly(
           "train_report",
           [](const ModelHandle& h) -> py::object {
@@ -405,7 +405,7 @@ InputError
           },
           py::arg("signature"), py::arg("reject") = true,
           R"doc(Classifies a signature (from :meth:`signature` or :meth:`encode`): the kNN vote and the outlier
-test alone (method.md §7-8).
+test alone (docs/method.md §7-8).
 
 Parameters
 ----------

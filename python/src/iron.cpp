@@ -1,4 +1,4 @@
-// ironbag.iron_descriptors (ironbag/iron, method.md §2; §3 when standardised).
+// ironbag.iron_descriptors (ironbag/iron, docs/method.md §2; §3 when standardised).
 #include <cstdint>
 
 #include "arrays.hpp"
@@ -35,7 +35,7 @@ void define_iron(py::module_& m) {
         return py::make_tuple(matrix_array(std::move(out.values)), cell_array);
       },
       py::arg("source"), py::arg("config") = py::none(), py::arg("standardise") = false,
-      R"doc(IRON descriptors of a cloud or an NDT map (method.md §2).
+      R"doc(IRON descriptors of a cloud or an NDT map (docs/method.md §2).
 
 One descriptor per NDT cell with a well-defined normal and enough neighbours within
 ``iron.radius_m``: two D x A histograms side by side (angles between normals, and between a
@@ -50,7 +50,7 @@ config : dict, optional
     Parameters as in :func:`train` (``iron``: ``radius_m``, ``distance_bins``, ``angle_bins``,
     ``min_neighbours``, ...). Pass ``model.config`` to describe clouds as a model does.
 standardise : bool, optional
-    Standardise every row (method.md §3: minus its mean, over its standard deviation), as
+    Standardise every row (docs/method.md §3: minus its mean, over its standard deviation), as
     classification does before the signature. Default False: the histograms.
 
 Returns

@@ -1,4 +1,4 @@
-// ironbag.NdtMap, ironbag.ndt_map (ironbag/ndt, method.md §1).
+// ironbag.NdtMap, ironbag.ndt_map (ironbag/ndt, docs/method.md §1).
 #include <pybind11/stl.h>
 
 #include <cstdint>
@@ -32,7 +32,7 @@ py::array cell_field(const py::object& self, const T* first, std::vector<py::ssi
 void define_ndt(py::module_& m) {
   constexpr py::ssize_t d = sizeof(double), i = sizeof(int);
   static_assert(sizeof(int) == sizeof(std::int32_t));
-  py::class_<NdtMap> ndtmap_class(m, "NdtMap", R"doc(An NDT map (method.md §1): the cells of a voxel grid aligned to the world
+  py::class_<NdtMap> ndtmap_class(m, "NdtMap", R"doc(An NDT map (docs/method.md §1): the cells of a voxel grid aligned to the world
 grid (cell index = floor(coordinate / cell size)) that hold enough points, each with the mean
 and covariance of its points. Made by :func:`ndt_map`; :func:`iron_descriptors` takes it.
 
@@ -90,7 +90,7 @@ The array properties are read-only views of the map (no copy), kept valid by the
         return NdtBuilder(c.ndt).build(point_span(view, scratch), seed);
       },
       py::arg("points"), py::arg("cell_size") = py::none(), py::arg("config") = py::none(), py::arg("seed") = 0,
-      R"doc(Builds the NDT map of a cloud (method.md §1), as classification does.
+      R"doc(Builds the NDT map of a cloud (docs/method.md §1), as classification does.
 
 Parameters
 ----------

@@ -8,10 +8,10 @@ namespace ironbag::test {
 
 namespace {
 
-// method.md §2: every bin is floor(value * bins / (range + 1e-6)).
+// docs/method.md §2: every bin is floor(value * bins / (range + 1e-6)).
 constexpr double kBinEpsilon = 1e-6;
 
-// Angle between two directions folded into [0, pi/2] (method.md §2: a > pi/2 -> pi - a).
+// Angle between two directions folded into [0, pi/2] (docs/method.md §2: a > pi/2 -> pi - a).
 double folded_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   const double c = std::clamp(a.dot(b) / (a.norm() * b.norm()), -1.0, 1.0);
   const double angle = std::acos(c);

@@ -13,7 +13,7 @@
 
 namespace ironbag::test {
 
-// ---- method.md §1: NDT cell of a set of points ------------------------------------------------
+// ---- docs/method.md §1: NDT cell of a set of points ------------------------------------------------
 
 struct ReferenceCell {
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -33,7 +33,7 @@ Eigen::Vector3i voxel_index(const Point& p, double cell_size_m);
 std::map<std::array<int, 3>, ReferenceCell> reference_ndt(const Cloud& cloud, double cell_size_m, int min_points,
                                                           int max_points);
 
-// ---- method.md §2: IRON descriptor ----------------------------------------------------------
+// ---- docs/method.md §2: IRON descriptor ----------------------------------------------------------
 
 struct ReferenceSurfel {
   Eigen::Vector3d mean;
@@ -53,18 +53,18 @@ struct ReferenceIron {
   double min_angle_margin = 1e300;
 };
 
-/// IRON descriptors of `surfels` by the formulas of method.md §2, all pairs, acos() and floor().
+/// IRON descriptors of `surfels` by the formulas of docs/method.md §2, all pairs, acos() and floor().
 ReferenceIron reference_iron(const std::vector<ReferenceSurfel>& surfels, const IronConfig& config,
                              double tie_tolerance = 1e-5);
 
-// ---- method.md §6: signature ----------------------------------------------------------------
+// ---- docs/method.md §6: signature ----------------------------------------------------------------
 
 /// Paper V-E evaluated directly in double: t_k = exp(-gamma |x - mu_k|^2) (shifted by the row's
 /// smallest |x - mu|^2 only when `stable`), L1-normalised per descriptor, averaged.
 Eigen::VectorXd reference_signature(const RowMatrixf& whitened, const RowMatrixf& codebook, double gamma,
                                     bool stable = false);
 
-// ---- method.md §7: nearest neighbours ---------------------------------------------------------
+// ---- docs/method.md §7: nearest neighbours ---------------------------------------------------------
 
 struct ReferenceNeighbour {
   int index;

@@ -2,8 +2,14 @@
 // bad input (non-zero exit, a message naming the file, never a crash).
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <sstream>
 
 #include "ironbag/io/cloud_io.hpp"
@@ -123,11 +129,136 @@ TEST_F(CliTest, BenchReportsStagesAndRate) {
 }
 
 TEST_F(CliTest, EveryCommandHasHelp) {
-  for (const char* cmd : {"train", "classify", "bench", "dataset", "dataset shapes", "scan", "eval"}) {
+  for (const char* cmd : {"train", "classify", "bench", "dataset", "dataset shapes", "dataset scenes", "scan", "eval",
+                          "scene", "eval-scenes"}) {
     const auto r = run_command(cli() + " " + cmd + " --help");
     EXPECT_EQ(r.status, 0) << cmd;
     EXPECT_NE(r.out.find("--"), std::string::npos) << cmd;
   }
+}
+
+// ---- whole frames -------------------------------------------------------------------------
+
+// A frame: a floor 1.2 m below the camera (y down) with 3 mm of noise, a box and a sphere scan of
+// the data set standing on it 1.5 m apart, NaN in every 7th point; organized as rows of 200.
+io::Frame shapes_frame(const fs::path& box, const fs::path& sphere) {
+  io::Frame frame;
+  std::mt19937 rng(4);
+  std::normal_distribution<float> noise(0.0f, 0.003f);
+  for (float z = 1.0f; z < 5.0f; z += 0.02f)
+    for (float x = -1.5f; x < 1.5f; x += 0.015f) frame.points.emplace_back(x, 1.2f + noise(rng), z);
+  const std::pair<fs::path, float> shapes[] = {{box, -0.75f}, {sphere, 0.75f}};
+  for (const auto& [path, x] : shapes) {
+    const Cloud scan = io::read_cloud(path.string());
+    Eigen::Vector3f lo = Eigen::Vector3f::Constant(1e9f), hi = -lo;
+    for (const Point& p : scan) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    const Eigen::Vector3f shift(x - (lo.x() + hi.x()) / 2, 1.15f - hi.y(), 2.5f - (lo.z() + hi.z()) / 2);
+    for (const Point& p : scan) frame.points.push_back(p + shift);
+  }
+  for (std::size_t i = 0; i < frame.points.size(); i += 7) frame.points[i].setConstant(std::nanf(""));
+  while (frame.points.size() % 200 != 0) frame.points.emplace_back(Point::Constant(std::nanf("")));
+  frame.set_size(200, frame.points.size() / 200, "frame");
+  return frame;
+}
+
+// The binary PCD `scene --out` writes: x y z as float, cluster and label as int32 per point.
+struct ScenePcd {
+  std::string header;
+  std::vector<std::array<float, 3>> xyz;
+  std::vector<std::int32_t> cluster, label;
+};
+
+ScenePcd read_scene_pcd(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ScenePcd pcd;
+  const std::size_t data = bytes.find("DATA binary\n");
+  if (data == std::string::npos) return pcd;
+  pcd.header = bytes.substr(0, data);
+  const std::size_t record = 5 * 4, first = data + 12, n = (bytes.size() - first) / record;
+  for (std::size_t i = 0; i < n; ++i) {
+    std::array<float, 3> p;
+    std::int32_t c, l;
+    std::memcpy(p.data(), bytes.data() + first + i * record, 12);
+    std::memcpy(&c, bytes.data() + first + i * record + 12, 4);
+    std::memcpy(&l, bytes.data() + first + i * record + 16, 4);
+    pcd.xyz.push_back(p), pcd.cluster.push_back(c), pcd.label.push_back(l);
+  }
+  return pcd;
+}
+
+TEST_F(CliTest, SceneFindsTheObjectsAndWritesTheFrameBackInOrder) {
+  const io::Frame frame = shapes_frame(first_scan(data(), "box"), first_scan(data(), "sphere"));
+  const fs::path in = *dir_ / "frames" / "room.pcd", out = *dir_ / "scene-out";
+  fs::create_directories(in.parent_path());
+  io::write_pcd(in.string(), frame, {});
+  const auto r = run_command(cli() + " scene --json --no-reject --model " + model().string() + " --out " +
+                             out.string() + " " + in.parent_path().string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["path"], in.string());
+  EXPECT_EQ(j["points"], frame.points.size());
+  ASSERT_TRUE(j["floor"].is_object());
+  ASSERT_EQ(j["objects"].size(), 2u) << r.out;
+  std::vector<std::string> labels;
+  for (const auto& o : j["objects"]) {
+    for (const char* key : {"id", "label", "weights", "d2", "threshold", "centroid", "box_min", "box_max",
+                            "height_above_floor_m", "cells", "points"})
+      EXPECT_TRUE(o.contains(key)) << key;
+    labels.push_back(o["label"]);
+  }
+  std::sort(labels.begin(), labels.end());
+  EXPECT_EQ(labels, (std::vector<std::string>{"box", "sphere"}));
+  for (const char* stage : {"floor", "ndt_map", "dbscan", "descriptors", "classify"})
+    EXPECT_TRUE(j["seconds"].contains(stage)) << stage;
+
+  // The frame comes back point for point (NaN stays NaN), organized as it was, with each point's
+  // cluster and label: the objects' points carry their cluster and class, every other point -2.
+  const ScenePcd pcd = read_scene_pcd(out / "room.scene.pcd");
+  EXPECT_NE(pcd.header.find("FIELDS x y z cluster label"), std::string::npos) << pcd.header;
+  EXPECT_NE(pcd.header.find("WIDTH 200\nHEIGHT " + std::to_string(frame.height) + "\n"), std::string::npos) << pcd.header;
+  ASSERT_EQ(pcd.xyz.size(), frame.points.size());
+  std::map<int, std::size_t> points_of;
+  for (std::size_t i = 0; i < frame.points.size(); ++i) {
+    for (int a = 0; a < 3; ++a) {
+      const float expected = frame.points[i][a], got = pcd.xyz[i][static_cast<std::size_t>(a)];
+      ASSERT_TRUE(std::isnan(expected) ? std::isnan(got) : got == expected) << "point " << i;
+    }
+    if (pcd.cluster[i] >= 0) ++points_of[pcd.cluster[i]];
+    else EXPECT_EQ(pcd.label[i], -2) << "point " << i;
+  }
+  for (const auto& o : j["objects"]) {
+    const int id = o["id"];
+    EXPECT_EQ(points_of[id], o["points"].get<std::size_t>()) << "object " << id;
+    const std::string name = o["label"];
+    const int expected_label = name == "box" ? 0 : name == "sphere" ? 1 : 2;
+    for (std::size_t i = 0; i < frame.points.size(); ++i)
+      if (pcd.cluster[i] == id) {
+        ASSERT_EQ(pcd.label[i], expected_label) << "point " << i;
+      }
+  }
+  const fs::path picture = out / "room.scene.png";
+  ASSERT_TRUE(fs::exists(picture));
+  std::ifstream png(picture, std::ios::binary);
+  std::string head(24, '\0');
+  png.read(head.data(), 24);
+  EXPECT_EQ(head.substr(1, 3), "PNG");
+  const auto be32 = [&](std::size_t at) {
+    return (std::uint32_t(std::uint8_t(head[at])) << 24) | (std::uint32_t(std::uint8_t(head[at + 1])) << 16) |
+           (std::uint32_t(std::uint8_t(head[at + 2])) << 8) | std::uint32_t(std::uint8_t(head[at + 3]));
+  };
+  EXPECT_EQ(be32(16), 200u);  // an organized frame's picture has its size
+  EXPECT_EQ(be32(20), static_cast<std::uint32_t>(frame.height));
+}
+
+TEST_F(CliTest, SceneNamesTheFrameItCannotRead) {
+  const fs::path bad = *dir_ / "bad-frame.pcd";
+  test::write_file(bad, "VERSION .7\nFIELDS x y z\nPOINTS 3\nDATA ascii\n1 2\n");
+  const auto r = run_command(cli() + " scene --model " + model().string() + " " + bad.string());
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find(bad.string()), std::string::npos) << r.err;
+  const auto empty = run_command(cli() + " scene --model " + model().string() + " " + (*dir_ / "frames-none").string());
+  EXPECT_NE(empty.status, 0);
 }
 
 // ---- bad input ---------------------------------------------------------------------------

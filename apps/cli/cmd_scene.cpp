@@ -92,32 +92,59 @@ void print_json(const std::string& path, const Model& model, const SceneResult& 
   std::cout << j.dump() << "\n";
 }
 
-// The frames to process, in order: files as given, and the cloud files directly inside each
-// folder, in natural name order (frame-2 before frame-10), as a recording is numbered.
-std::vector<std::string> frames_of(const std::vector<std::string>& inputs) {
-  std::vector<std::string> frames;
+struct FrameInput {
+  std::string path;
+  std::string stem;  // of its output files
+};
+
+// The cloud files directly inside `folder`, in natural name order (frame-2 before frame-10), as a
+// recording is numbered.
+std::vector<std::string> clouds_in(const fs::path& folder) {
+  std::vector<std::string> found;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(folder, ec))
+    if (entry.is_regular_file() && io::is_cloud_file(entry.path().string())) found.push_back(entry.path().string());
+  if (ec) throw IoError(folder.string(), "cannot list the folder: " + ec.message());
+  std::sort(found.begin(), found.end(), natural_less);
+  return found;
+}
+
+// The frames to process, in order: files as given; the cloud files directly inside each folder;
+// a folder without any but with folders that hold them (a root of `ironbag dataset scenes`, or
+// of several recordings): those folders' files, folder by folder, named <folder>_<frame>.
+std::vector<FrameInput> frames_of(const std::vector<std::string>& inputs) {
+  std::vector<FrameInput> frames;
   for (const std::string& input : inputs) {
     std::error_code ec;
     if (!fs::is_directory(input, ec)) {
-      frames.push_back(input);
+      frames.push_back({input, fs::path(input).stem().string()});
       continue;
     }
-    std::vector<std::string> found;
+    std::vector<std::string> found = clouds_in(input);
+    if (!found.empty()) {
+      for (const std::string& f : found) frames.push_back({f, fs::path(f).stem().string()});
+      continue;
+    }
+    std::vector<std::string> folders;
     for (const auto& entry : fs::directory_iterator(input, ec))
-      if (entry.is_regular_file() && io::is_cloud_file(entry.path().string())) found.push_back(entry.path().string());
+      if (entry.is_directory()) folders.push_back(entry.path().string());
     if (ec) throw IoError(input, "cannot list the folder: " + ec.message());
-    if (found.empty()) throw IoError(input, "the folder holds no point cloud or depth image");
-    std::sort(found.begin(), found.end(), natural_less);
-    frames.insert(frames.end(), found.begin(), found.end());
+    std::sort(folders.begin(), folders.end(), natural_less);
+    const std::size_t before = frames.size();
+    for (const std::string& folder : folders)
+      for (const std::string& f : clouds_in(folder))
+        frames.push_back({f, fs::path(folder).filename().string() + "_" + fs::path(f).stem().string()});
+    if (frames.size() == before)
+      throw IoError(input, "the folder holds no point cloud or depth image, nor do its folders");
   }
   return frames;
 }
 
 // <out>/<stem>.scene.pcd (the frame with fields cluster and label) and <stem>.scene.png (its
 // picture); a stem seen before gets -2, -3, ...
-void write_outputs(const std::string& out, const std::string& path, const io::Frame& frame, const Model& model,
+void write_outputs(const std::string& out, const FrameInput& input, const io::Frame& frame, const Model& model,
                    const SceneResult& r, std::map<std::string, int>& stems) {
-  std::string stem = fs::path(path).stem().string();
+  std::string stem = input.stem;
   if (const int seen = stems[stem]++; seen > 0) stem += "-" + std::to_string(seen + 1);
   const fs::path base = fs::path(out) / stem;
   io::write_pcd(base.string() + ".scene.pcd", frame,
@@ -133,17 +160,18 @@ void run(const SceneOptions& o) {
   if (o.max_range_m >= 0.0) config.max_range_m = o.max_range_m;
   const Model model = load_model(o.model);
   ScenePipeline pipeline(model, config);
-  const std::vector<std::string> frames = frames_of(o.inputs);
+  const std::vector<FrameInput> frames = frames_of(o.inputs);
   if (!o.out.empty()) fs::create_directories(o.out);
   std::map<std::string, int> stems;
   int failures = 0;
-  for (const std::string& path : frames) {
+  for (const FrameInput& input : frames) {
+    const std::string& path = input.path;
     try {
       const io::Frame frame = io::read_frame(path);
       const SceneResult& r = pipeline.process(frame.points);
       if (o.json) print_json(path, model, r);
       else print_text(path, model, r);
-      if (!o.out.empty()) write_outputs(o.out, path, frame, model, r, stems);
+      if (!o.out.empty()) write_outputs(o.out, input, frame, model, r, stems);
     } catch (const Error& e) {
       std::cerr << "ironbag: error: " << e.what() << "\n";
       ++failures;
@@ -164,7 +192,8 @@ void add_scene(CLI::App& app) {
                                           "(floor removal, DBSCAN over NDT cells)");
   cmd->add_option("--model", opt->model, "Model file from `ironbag train`")->required();
   cmd->add_option("inputs", opt->inputs, "Frames (.pcd .ply .xyz .txt, 16-bit depth .png), or folders of frames "
-                                         "processed in file-name order")->required();
+                                         "processed in file-name order (or a folder of such folders, "
+                                         "e.g. `ironbag dataset scenes` output)")->required();
   cmd->add_flag("--json", opt->json, "One JSON object per frame, with the per-stage times");
   cmd->add_option("--out", opt->out, "Folder for <frame>.scene.pcd (the frame with fields cluster and label) and "
                                      "<frame>.scene.png (a picture coloured by class)");

@@ -81,15 +81,33 @@ io::RgbImage label_picture(const Cloud& points, int width, int height, std::span
     if (v < a.top) a = Anchor{v, 0.0, 0};
     if (v == a.top) a.column_sum += u, ++a.columns;
   }
+  // Each text above its object's top, centred on it; where it would cover a text already placed,
+  // the nearest free row above or below (then the nominal place, if none is free).
+  struct Rect {
+    int x, y, w, h;
+    bool overlaps(const Rect& o) const { return x < o.x + o.w && o.x < x + w && y < o.y + o.h && o.y < y + h; }
+  };
+  std::vector<Rect> placed;
+  const int h = io::RgbImage::text_height(kTextScale);
   for (std::size_t k = 0; k < objects.size(); ++k) {
     const Anchor& a = anchor[k];
     if (a.columns == 0) continue;
     const std::string& text = objects[k].text;
-    const int w = io::RgbImage::text_width(text, kTextScale), h = io::RgbImage::text_height(kTextScale);
+    const int w = io::RgbImage::text_width(text, kTextScale);
     const int x = std::clamp(static_cast<int>(a.column_sum / a.columns) - w / 2, 0, std::max(0, width - w - 2));
-    const int y = std::clamp(a.top - h - 6, 0, std::max(0, height - h - 2));
-    image.fill_rect(x - 2, y - 2, w + 4, h + 4, {0, 0, 0});
-    image.draw_text(x, y, text, class_colour(objects[k].label), kTextScale);
+    const int nominal = a.top - h - 6;
+    const auto at = [&](int y) { return Rect{x - 2, std::clamp(y, 0, std::max(0, height - h - 2)) - 2, w + 4, h + 4}; };
+    Rect chosen = at(nominal);
+    for (int step = 0; step <= 16; ++step) {
+      const Rect r = at(nominal + (step % 2 == 0 ? -1 : 1) * ((step + 1) / 2) * (h + 4));
+      if (std::none_of(placed.begin(), placed.end(), [&](const Rect& o) { return r.overlaps(o); })) {
+        chosen = r;
+        break;
+      }
+    }
+    placed.push_back(chosen);
+    image.fill_rect(chosen.x, chosen.y, chosen.w, chosen.h, {0, 0, 0});
+    image.draw_text(chosen.x + 2, chosen.y + 2, text, class_colour(objects[k].label), kTextScale);
   }
   return image;
 }

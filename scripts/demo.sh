@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The main job end to end on built-in data: make the quick Sweet Home 3D data set (rendered by
 # the virtual depth sensor from Debian's sweethome3d-furniture models), then evaluate IRON-BAG on
-# it with the paper's protocol and outlier rejection, and print the tables.
+# it with the paper's protocol and outlier rejection, and print the tables; then whole frames:
+# rooms of several objects rendered with ground truth, split into objects and classified
+# (`eval-scenes`), and the real Xtion frames of ../shared/data/iron-examples, with pictures.
 # Usage: scripts/demo.sh [BUILD_DIR]   (make demo runs setup and the build first)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -29,4 +31,19 @@ echo "== evaluating: paper protocol (random 70/30 split), rejection on, unknown 
 
 echo "== speed on one core"
 "$IRONBAG" bench --model "$OUT/model.ibm" --data "$OUT/sh3d" --limit 300
-echo "report: $OUT/report.html"
+
+echo "== whole frames: 8 rendered rooms (3 poses each) and 4 with walls, split and classified"
+if [ ! -f "$OUT/scenes/.complete" ]; then
+  rm -rf "$OUT/scenes" "$OUT/scenes-walls"
+  "$IRONBAG" dataset scenes --catalog "$CATALOG" --out "$OUT/scenes" --scenes 8 --seed 3 --quiet > /dev/null
+  "$IRONBAG" dataset scenes --catalog "$CATALOG" --out "$OUT/scenes-walls" --scenes 4 --walls --seed 4 --quiet > /dev/null
+  touch "$OUT/scenes/.complete"
+fi
+"$IRONBAG" eval-scenes --model "$OUT/model.ibm" --data "$OUT/scenes" --report "$OUT/scenes.html" --quiet
+"$IRONBAG" eval-scenes --model "$OUT/model.ibm" --data "$OUT/scenes-walls" --report "$OUT/scenes-walls.html" --quiet \
+  | tail -n 3
+"$IRONBAG" scene --model "$OUT/model.ibm" --out "$OUT/scene-pictures" "$OUT/scenes" > "$OUT/scenes.txt"
+
+echo "== the real frames of ../shared/data/iron-examples (Xtion), pictures in $OUT/iron-examples"
+"$IRONBAG" scene --model "$OUT/model.ibm" --out "$OUT/iron-examples" ../shared/data/iron-examples/*.pcd
+echo "reports: $OUT/report.html $OUT/scenes.html $OUT/scenes-walls.html; pictures: $OUT/scene-pictures $OUT/iron-examples"

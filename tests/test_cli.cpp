@@ -214,6 +214,12 @@ TEST_F(CliTest, SceneFindsTheObjectsAndWritesTheFrameBackInOrder) {
 
   // The frame comes back point for point (NaN stays NaN), organized as it was, with each point's
   // cluster and label: the objects' points carry their cluster and class, every other point -2.
+  const io::Frame back = io::read_frame((out / "room.scene.pcd").string());  // the project's own reader
+  EXPECT_EQ(back.width, frame.width);
+  EXPECT_EQ(back.height, frame.height);
+  ASSERT_EQ(back.points.size(), frame.points.size());
+  for (std::size_t i = 0; i < frame.points.size(); ++i)
+    ASSERT_TRUE(frame.points[i].allFinite() ? back.points[i] == frame.points[i] : !back.points[i].allFinite()) << i;
   const ScenePcd pcd = read_scene_pcd(out / "room.scene.pcd");
   EXPECT_NE(pcd.header.find("FIELDS x y z cluster label"), std::string::npos) << pcd.header;
   EXPECT_NE(pcd.header.find("WIDTH 200\nHEIGHT " + std::to_string(frame.height) + "\n"), std::string::npos) << pcd.header;

@@ -1,11 +1,13 @@
 // Train on clouds made here (the surfaces of boxes and of spheres, in several sizes) and classify
-// held-out ones, through the installed core library alone.
+// held-out ones, then a frame of a box and a sphere standing on a floor split into its two
+// objects, through the installed core library alone.
 #include <cmath>
 #include <cstdio>
 #include <random>
 #include <ironbag/classify/classifier.hpp>
 #include <ironbag/classify/trainer.hpp>
 #include <ironbag/core/version.hpp>
+#include <ironbag/segment/scene.hpp>
 
 namespace {
 // Points on the surface of a box (shape 0) or a sphere (shape 1) about `size` metres across,
@@ -45,5 +47,18 @@ int main() {
   for (int i = 0; i < total; ++i)
     correct += classifier.classify(surface(i % 2, 0.65 + 0.01 * i, rng), {.reject = false}).label == i % 2;
   std::printf("ironbag %s: accuracy %g (%d of %d)\n", ironbag::version(), double(correct) / total, correct, total);
-  return correct * 10 >= total * 8 ? 0 : 1;
+
+  // A floor 1 m below the camera (y down) and the two shapes 1 m apart, standing on it.
+  ironbag::Cloud frame;
+  for (float z = 1.0f; z < 4.0f; z += 0.02f)
+    for (float x = -1.5f; x < 1.5f; x += 0.02f) frame.emplace_back(x, 1.0f, z);
+  for (int shape = 0; shape < 2; ++shape)
+    for (const ironbag::Point& p : surface(shape, 0.6, rng))
+      frame.push_back(p + Eigen::Vector3f(shape == 0 ? -0.5f : 0.5f, 0.65f, 0.0f));
+  ironbag::SceneConfig scene;
+  scene.reject = false;
+  ironbag::ScenePipeline pipeline(model, scene);
+  const ironbag::SceneResult& r = pipeline.process(frame);
+  std::printf("frame: %zu objects, floor %s\n", r.objects.size(), r.floor ? "found" : "not found");
+  return correct * 10 >= total * 8 && r.objects.size() == 2 && r.floor ? 0 : 1;
 }

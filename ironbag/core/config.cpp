@@ -4,9 +4,9 @@
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
-#include <set>
 #include <string_view>
 
+#include "ironbag/core/detail/json_fields.hpp"
 #include "ironbag/core/error.hpp"
 
 namespace ironbag {
@@ -147,106 +147,6 @@ void for_each_field(C& c, F&& f) {
   f("", "seed", c.seed);
 }
 
-std::string qualified(std::string_view section, std::string_view key) {
-  return section.empty() ? std::string(key) : std::string(section) + "." + std::string(key);
-}
-
-struct KnownKeys {
-  std::set<std::string> sections;   ///< "ndt", "iron", ...
-  std::set<std::string> qualified;  ///< "ndt.cell_size_m", ..., "seed"
-};
-
-KnownKeys known_keys() {
-  KnownKeys known;
-  const Config defaults;
-  for_each_field(defaults, [&](const char* section, const char* key, const auto&) {
-    if (*section != '\0') known.sections.insert(section);
-    known.qualified.insert(qualified(section, key));
-  });
-  return known;
-}
-
-[[noreturn]] void wrong_type(const std::string& origin, const std::string& name, std::string_view expected,
-                             const json& node) {
-  // Scalars are shown with their value, structures and null by their type only.
-  const bool show_value = node.is_primitive() && !node.is_null();
-  throw ConfigError(origin + ": '" + name + "' must be " + std::string(expected) + " (got " +
-                    std::string(node.type_name()) + (show_value ? " " + node.dump() : std::string()) + ")");
-}
-
-/// Every key of the document must be a field (or a section holding fields).
-void check_keys(const json& root, const std::string& origin) {
-  const KnownKeys known = known_keys();
-  for (const auto& [name, node] : root.items()) {
-    if (known.sections.count(name) != 0) {
-      if (!node.is_object()) wrong_type(origin, name, "an object", node);
-      for (const auto& item : node.items()) {
-        const std::string key = qualified(name, item.key());
-        if (known.qualified.count(key) == 0) throw ConfigError(origin + ": unknown key '" + key + "'");
-      }
-    } else if (known.qualified.count(name) == 0) {
-      throw ConfigError(origin + ": unknown key '" + name + "'");
-    }
-  }
-}
-
-/// A JSON integer within [lo, hi] (nlohmann keeps non-negative integers as unsigned).
-long long read_integer(const json& node, const std::string& origin, const std::string& name, long long lo,
-                       long long hi) {
-  const std::string expected = "an integer in [" + format_value(lo) + ", " + format_value(hi) + "]";
-  if (!node.is_number_integer()) wrong_type(origin, name, expected, node);
-  if (node.is_number_unsigned()) {
-    const auto value = node.get<std::uint64_t>();
-    if (value > static_cast<std::uint64_t>(hi)) wrong_type(origin, name, expected, node);
-    return static_cast<long long>(value);
-  }
-  const auto value = node.get<std::int64_t>();
-  if (value < lo || value > hi) wrong_type(origin, name, expected, node);
-  return value;
-}
-
-void read_value(const json& node, const std::string& origin, const std::string& name, double& out) {
-  if (!node.is_number()) wrong_type(origin, name, "a number", node);
-  out = node.get<double>();
-}
-
-void read_value(const json& node, const std::string& origin, const std::string& name, int& out) {
-  out = static_cast<int>(
-      read_integer(node, origin, name, std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
-}
-
-void read_value(const json& node, const std::string& origin, const std::string& name, long long& out) {
-  out = read_integer(node, origin, name, std::numeric_limits<long long>::min(), std::numeric_limits<long long>::max());
-}
-
-void read_value(const json& node, const std::string& origin, const std::string& name, std::uint64_t& out) {
-  if (!node.is_number_unsigned()) wrong_type(origin, name, "a non-negative integer (64-bit)", node);
-  out = node.get<std::uint64_t>();
-}
-
-const json* find_field(const json& root, const char* section, const char* key) {
-  const json* parent = &root;
-  if (*section != '\0') {
-    const auto it = root.find(section);
-    if (it == root.end()) return nullptr;
-    parent = &*it;
-  }
-  const auto it = parent->find(key);
-  return it == parent->end() ? nullptr : &*it;
-}
-
-json parse_document(const std::string& text, const std::string& origin) {
-  json root;
-  try {
-    root = json::parse(text);
-  } catch (const json::exception& e) {  // a syntax error, or a number too large for a double
-    throw ConfigError(origin + ": invalid JSON: " + e.what());
-  }
-  if (!root.is_object())
-    throw ConfigError(origin + ": the config must be a JSON object (got " + std::string(root.type_name()) + ")");
-  return root;
-}
-
 }  // namespace
 
 void Config::validate() const {
@@ -271,12 +171,9 @@ void Config::validate() const {
 }
 
 Config config_from_json(const std::string& json_text, const std::string& origin) {
-  const json root = parse_document(json_text, origin);
-  check_keys(root, origin);
+  const json root = detail::parse_object(json_text, origin, "the config");
   Config config;
-  for_each_field(config, [&](const char* section, const char* key, auto& field) {
-    if (const json* node = find_field(root, section, key)) read_value(*node, origin, qualified(section, key), field);
-  });
+  detail::read_fields(root, origin, config, [](auto& c, auto&& f) { for_each_field(c, f); });
   try {
     config.validate();
   } catch (const ConfigError& e) {
@@ -286,13 +183,7 @@ Config config_from_json(const std::string& json_text, const std::string& origin)
 }
 
 std::string config_to_json(const Config& config) {
-  ordered_json root = ordered_json::object();
-  for_each_field(config, [&](const char* section, const char* key, const auto& field) {
-    if (*section == '\0')
-      root[key] = field;
-    else
-      root[section][key] = field;
-  });
+  const ordered_json root = detail::write_fields(config, [](const auto& c, auto&& f) { for_each_field(c, f); });
   // nlohmann writes doubles in a form that parses back to the same bits.
   return root.dump(kJsonIndent) + "\n";
 }

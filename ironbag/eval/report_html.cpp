@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "ironbag/core/error.hpp"
+#include "ironbag/eval/detail/html.hpp"
 
 namespace ironbag::eval {
 namespace {
@@ -30,25 +31,9 @@ const char* const kPalette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#94
 constexpr const char* kUnknownColour = "#7f7f7f";
 constexpr const char* kFailedColour = "#000000";
 
-std::string fmt(const char* format, double x) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, format, x);
-  return buf;
-}
+using detail::escape;
+using detail::fmt;
 
-std::string escape(const std::string& text) {
-  std::string out;
-  for (char ch : text) {
-    switch (ch) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += ch;
-    }
-  }
-  return out;
-}
 
 std::string class_colour(int predicted) {
   if (predicted == kRejected) return kUnknownColour;

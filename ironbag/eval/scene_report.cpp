@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "ironbag/eval/detail/html.hpp"
 #include "ironbag/eval/scene_eval.hpp"
 
 namespace ironbag::eval {
@@ -10,29 +11,13 @@ namespace {
 
 constexpr double kPercent = 100.0, kMs = 1e3;
 
-std::string fmt(const char* format, double x) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, format, x);
-  return buf;
-}
+using detail::escape;
+using detail::fmt;
 
 std::string pct(std::size_t part, std::size_t whole) {
   return whole ? fmt("%.1f%%", kPercent * static_cast<double>(part) / static_cast<double>(whole)) : "n/a";
 }
 
-std::string escape(const std::string& text) {
-  std::string out;
-  for (char ch : text) {
-    switch (ch) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += ch;
-    }
-  }
-  return out;
-}
 
 // RFC 4648 base64, for pictures embedded as data: URIs. Written here because none of the
 // project's libraries offers it in a public interface (Boost's is a detail of Beast).

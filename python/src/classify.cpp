@@ -11,6 +11,7 @@
 #include <filesystem>
 
 #include "bindings.hpp"
+#include "classification.hpp"
 #include "config.hpp"
 #include "ironbag/core/error.hpp"
 #include "ironbag/core/parallel.hpp"
@@ -30,19 +31,7 @@ ModelHandle::Worker& ModelHandle::worker() {
 
 namespace {
 
-// A classification with the names of its model's classes.
-struct Result {
-  Classification c;
-  std::shared_ptr<const std::vector<std::string>> names;
-  py::object name(int index) const {
-    return index < 0 ? py::object(py::none()) : py::object(py::str((*names)[static_cast<std::size_t>(index)]));
-  }
-  py::dict weights() const {
-    py::dict w;
-    for (std::size_t k = 0; k < c.weights.size(); ++k) w[py::str((*names)[k])] = c.weights[k];
-    return w;
-  }
-};
+using Result = NamedClassification;
 
 // load_model reports a file it cannot open or read as a ModelFileError; to Python that is a file
 // error (IoError, an OSError), with the library's message. Corrupt content stays a ModelFileError.

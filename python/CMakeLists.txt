@@ -9,7 +9,7 @@ endif()
 
 set(IRONBAG_PYTHON_SOURCES
     src/module.cpp src/errors.cpp src/config.cpp src/arrays.cpp
-    src/io.cpp src/ndt.cpp src/iron.cpp src/bag.cpp src/classify.cpp src/train.cpp)
+    src/io.cpp src/ndt.cpp src/iron.cpp src/bag.cpp src/classify.cpp src/train.cpp src/segment.cpp)
 # NO_EXTRAS: no link-time optimisation (the hot code is in the library, built without it).
 pybind11_add_module(_ironbag MODULE NO_EXTRAS ${IRONBAG_PYTHON_SOURCES})
 target_link_libraries(_ironbag PRIVATE ironbag::ironbag)

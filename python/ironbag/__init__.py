@@ -12,6 +12,8 @@ buffers.
 >>> model = ironbag.train_folder("/data/shapes")          # DIR/<class>/<object>/<scan>.pcd
 >>> result = model.classify(ironbag.read_cloud("scan.pcd"))
 >>> result.label, result.weights                          # label None: rejected as unknown
+>>> scene = ironbag.segment(frame, model, up=(0, -1, 0))   # a whole (H, W, 3) depth frame
+>>> [(o.label, o.centroid) for o in scene.objects], scene.point_cluster   # (H, W) object ids
 
 Errors: every library error is an :class:`Error`; file errors (:class:`IoError`) are also
 ``OSError``, format, model-file, input and config errors (:class:`FormatError`,
@@ -29,12 +31,17 @@ from ._ironbag import (
     Model,
     ModelFileError,
     NdtMap,
+    Scene,
+    SceneObject,
+    ScenePipeline,
     __version__,
     default_config,
+    default_scene_config,
     iron_descriptors,
     list_dataset,
     ndt_map,
     read_cloud,
+    segment,
     standardise,
     train,
     train_folder,
@@ -51,12 +58,17 @@ __all__ = [
     "Model",
     "ModelFileError",
     "NdtMap",
+    "Scene",
+    "SceneObject",
+    "ScenePipeline",
     "__version__",
     "default_config",
+    "default_scene_config",
     "iron_descriptors",
     "list_dataset",
     "ndt_map",
     "read_cloud",
+    "segment",
     "standardise",
     "train",
     "train_folder",

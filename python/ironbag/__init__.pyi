@@ -220,3 +220,120 @@ def train_folder(
     progress: Optional[Progress] = None,
 ) -> Model:
     """Trains on a data set folder, as ``ironbag train --data`` does."""
+
+# ---- scenes ----------------------------------------------------------------------------------
+
+def default_scene_config() -> dict[str, Any]:
+    """Every setting of the frame pipeline with its default, as the ``scene --config`` JSON."""
+
+class SceneObject:
+    """One object of a frame (an object of ``ironbag scene --json``); an immutable copy."""
+
+    @property
+    def id(self) -> int:
+        """0, 1, ...; the value of ``Scene.point_cluster`` at its points."""
+    @property
+    def label(self) -> Optional[str]:
+        """The class, or None when unknown (rejected, or no descriptor)."""
+    @property
+    def label_index(self) -> int:
+        """Index of ``label`` in ``Model.class_names``; -1 when unknown."""
+    @property
+    def nearest_class(self) -> Optional[str]:
+        """The kNN winner before rejection; None without a descriptor."""
+    @property
+    def weights(self) -> dict[str, float]:
+        """kNN weight of every class."""
+    @property
+    def d2(self) -> float:
+        """Squared Mahalanobis distance to ``nearest_class``."""
+    @property
+    def threshold(self) -> float:
+        """The model's rejection threshold."""
+    @property
+    def rejected(self) -> bool: ...
+    @property
+    def described(self) -> bool:
+        """Its cells gave at least one IRON descriptor."""
+    @property
+    def descriptors(self) -> int: ...
+    @property
+    def classification(self) -> Classification:
+        """Its classification (a copy), with the signature."""
+    @property
+    def centroid(self) -> npt.NDArray[np.float64]:
+        """(3,) mean of its points, camera frame [m]."""
+    @property
+    def box_min(self) -> npt.NDArray[np.float64]:
+        """(3,) low corner of its points' axis-aligned box [m]."""
+    @property
+    def box_max(self) -> npt.NDArray[np.float64]:
+        """(3,) high corner of its points' axis-aligned box [m]."""
+    @property
+    def height_above_floor(self) -> Optional[Tuple[float, float]]:
+        """Lowest and highest height of its points above the floor [m]; None without a floor."""
+    @property
+    def cells(self) -> int:
+        """Its NDT cells."""
+    @property
+    def points(self) -> npt.NDArray[np.uint32]:
+        """(P,) indices of its points into the input's points, flattened order (read-only)."""
+    def to_dict(self) -> dict[str, Any]:
+        """The fields of an object of ``scene --json``; ``label`` is ``"unknown"`` when unknown."""
+
+class Scene:
+    """A frame split into objects; an immutable copy, valid after the pipeline's next frame."""
+
+    @property
+    def objects(self) -> list[SceneObject]: ...
+    @property
+    def point_cluster(self) -> npt.NDArray[np.int32]:
+        """Object id of each point ((N,) or (H, W), as the input); -1 on no object (read-only)."""
+    @property
+    def point_label(self) -> npt.NDArray[np.int32]:
+        """Class index of each point's object; -1 unknown, -2 on no object (read-only)."""
+    @property
+    def floor(self) -> Optional[dict[str, Any]]:
+        """The floor plane (``normal`` (3,), ``offset``) when found."""
+    @property
+    def walls(self) -> list[dict[str, Any]]:
+        """The walls removed, as ``floor``."""
+    @property
+    def seconds(self) -> dict[str, float]:
+        """Wall time of each stage [s], named as ``scene --json`` prints them."""
+    @property
+    def total_seconds(self) -> float: ...
+    @property
+    def input_points(self) -> int: ...
+    @property
+    def finite_points(self) -> int: ...
+    @property
+    def floor_points(self) -> int: ...
+    @property
+    def wall_points(self) -> int: ...
+    @property
+    def cells(self) -> int:
+        """NDT cells of the frame after the floor and walls are removed."""
+    def __len__(self) -> int: ...
+
+class ScenePipeline:
+    """The frame pipeline of ``ironbag scene``, reused frame to frame; keeps the model alive."""
+
+    def __init__(self, model: Model, config: Optional[Config] = None) -> None:
+        """``config``: any subset of :func:`default_scene_config`; ConfigError names a bad field."""
+    def process(self, points: Points) -> Scene:
+        """One (N, 3) or (H, W, 3) frame, NaN points kept in place (releases the GIL)."""
+    @property
+    def config(self) -> dict[str, Any]: ...
+    @property
+    def model(self) -> Model: ...
+
+def segment(
+    points: Points,
+    model: Model,
+    config: Optional[Config] = None,
+    up: Optional[Sequence[float]] = None,
+    reject: bool = True,
+    remove_floor: bool = True,
+) -> Scene:
+    """One frame through a fresh :class:`ScenePipeline`; ``reject``/``remove_floor`` False turn them off."""

@@ -1,6 +1,6 @@
 #pragma once
 // The extension module _ironbag, one binding file per layer of the library (io, ndt, iron, bag,
-// classify, train) plus the shared pieces (errors, config, arrays). Each file defines the Python
+// classify, train, segment) plus the shared pieces (errors, config, arrays). Each file defines the Python
 // names of its layer in define_<layer>(module); module.cpp calls them in dependency order.
 #include <pybind11/pybind11.h>
 
@@ -24,6 +24,6 @@ void define_iron(py::module_& m);      // iron.cpp: iron_descriptors
 void define_classify(py::module_& m);  // classify.cpp: Model, Classification
 void define_bag(py::module_& m);       // bag.cpp: standardise, Model.signature, Model.encode
 void define_train(py::module_& m);     // train.cpp: train, train_folder
-// segment.cpp (the scene module's segment()) will join these when that module lands.
+void define_segment(py::module_& m);  // segment.cpp: ScenePipeline, segment, Scene, SceneObject
 
 }  // namespace ironbag::python

@@ -15,4 +15,5 @@ PYBIND11_MODULE(_ironbag, m) {
   ib::define_classify(m);
   ib::define_bag(m);    // adds to Model: after define_classify
   ib::define_train(m);
+  ib::define_segment(m);  // uses Model and Classification: after define_classify
 }

@@ -5,8 +5,8 @@ outlier rejection (Schmiedel & Gross, "IRON-BAG: Fast Classification of Humans a
 3D NDT-Maps using Structural Signatures"), over the C++ library ironbag.
 
 Arrays go in and out as numpy arrays: clouds are (N, 3) or organized (H, W, 3) float32/float64
-arrays in metres (NaN points skipped), results are float32 arrays that own the library's
-buffers.
+arrays in metres (NaN points skipped; :func:`segment` keeps them in place), results are float32
+arrays that own the library's buffers.
 
 >>> import ironbag
 >>> model = ironbag.train_folder("/data/shapes")          # DIR/<class>/<object>/<scan>.pcd

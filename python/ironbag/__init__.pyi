@@ -1,7 +1,8 @@
 """Type stubs of the ironbag package (the extension ironbag._ironbag, re-exported).
 
 Clouds are (N, 3) or organized (H, W, 3) float32/float64 arrays in metres; points with a NaN or
-infinite coordinate are skipped. Anything else raises ValueError naming the expected shape.
+infinite coordinate are skipped (segment and ScenePipeline keep them in place, on no object).
+Anything else raises ValueError naming the expected shape.
 
 Exceptions::
 

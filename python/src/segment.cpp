@@ -368,7 +368,7 @@ may share the model). The pipeline keeps the model alive.)doc");
       .def(py::init([](ModelPtr model, const SceneConfigArg& config) {
              return std::make_unique<PyScenePipeline>(std::move(model), scene_config_from_py(config));
            }),
-           py::arg("model"), py::arg("config") = py::none(),
+           py::arg("model").none(false), py::arg("config") = py::none(),
            R"doc(Parameters
 ----------
 model : Model
@@ -414,7 +414,7 @@ ValueError
                                  with_overrides(scene_config_from_py(config), up, reject, remove_floor));
         return pipeline.process(points);
       },
-      py::arg("points"), py::arg("model"), py::arg("config") = py::none(), py::arg("up") = py::none(),
+      py::arg("points"), py::arg("model").none(false), py::arg("config") = py::none(), py::arg("up") = py::none(),
       py::arg("reject") = true, py::arg("remove_floor") = true,
       R"doc(Splits one frame into objects and classifies each: a :class:`ScenePipeline` for one frame
 (for a video, keep a pipeline instead).

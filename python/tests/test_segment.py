@@ -1,6 +1,7 @@
 """ironbag.segment and ironbag.ScenePipeline: whole frames split into objects, as `ironbag scene`."""
 
 import json
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pytest
@@ -192,3 +193,24 @@ def test_a_reused_pipeline_gives_fresh_results_and_keeps_old_ones(model, frame):
     objects = first.objects
     del pipeline, first
     assert [o.to_dict() for o in objects] == snapshot[0]
+
+
+def test_empty_and_all_nan_frames_give_no_objects(model):
+    for points in (np.zeros((0, 3), np.float32), np.full((100, 3), np.nan), np.full((4, 5, 3), np.nan, np.float32)):
+        scene = ironbag.segment(points, model)
+        assert scene.objects == [] and scene.floor is None and scene.finite_points == 0
+        assert scene.point_label.shape == points.shape[:-1] and (scene.point_label == -2).all()
+        assert (scene.point_cluster == -1).all()
+    with pytest.raises(TypeError):
+        ironbag.ScenePipeline(None)
+
+
+def test_threads_share_the_model_and_a_pipeline(model, frame):
+    points, _, _ = frame
+    expected = [o.to_dict() for o in ironbag.segment(points, model).objects]
+    shared = ironbag.ScenePipeline(model)
+    with ThreadPoolExecutor(4) as pool:
+        own = list(pool.map(lambda _: ironbag.ScenePipeline(model).process(points), range(4)))
+        one = list(pool.map(lambda _: shared.process(points), range(4)))  # one frame at a time
+    for scene in own + one:
+        assert [o.to_dict() for o in scene.objects] == expected

@@ -77,6 +77,7 @@ def test_objects_are_the_shapes_and_their_points(model, frame):
     flat_cluster = scene.point_cluster.reshape(-1)
     for obj in scene.objects:
         assert obj.points.dtype == np.uint32 and len(obj.points) > 0
+        assert (np.diff(obj.points.astype(np.int64)) > 0).all()  # increasing
         assert (scene.point_cluster[obj.points] == obj.id).all()
         assert (scene.point_label[obj.points] == obj.label_index).all()
         assert (flat_cluster == obj.id).sum() == len(obj.points)

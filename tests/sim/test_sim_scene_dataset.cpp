@@ -36,7 +36,7 @@ void write_archive(const fs::path& path) {
   ASSERT_NE(z, nullptr);
   const std::pair<const char*, std::string> entries[] = {
       {"lib/cube/cube.obj", kCubeObj}, {"lib/cube/cube.mtl", "newmtl m\nKd 1 1 1\n"},
-      {"lib/broken/broken.obj", std::string("\x01\x02\x03 not an obj", 17)}};
+      {"lib/broken/broken.obj", std::string("\x01\x02\x03 not an obj")}};
   for (const auto& [name, text] : entries) {
     zip_source_t* src = zip_source_buffer(z, text.data(), text.size(), 0);
     ASSERT_GE(zip_file_add(z, name, src, ZIP_FL_OVERWRITE), 0);

@@ -75,7 +75,7 @@ TEST_F(CliTest, ClassifyPrintsOneLinePerFile) {
   std::getline(lines, first);
   std::getline(lines, second);
   EXPECT_EQ(first.rfind(box.string() + "\t", 0), 0u) << first;
-  EXPECT_NE(first.find("d2="), std::string::npos);
+  EXPECT_NE(first.find("neighbour="), std::string::npos) << "the default rejection prints its score";
   EXPECT_NE(first.find("threshold="), std::string::npos);
   EXPECT_NE(first.find("sphere="), std::string::npos);
   EXPECT_EQ(second.rfind(table.string() + "\t", 0), 0u) << second;
@@ -90,6 +90,7 @@ TEST_F(CliTest, ClassifyJsonHasTheDocumentedFields) {
   EXPECT_EQ(j["label"], "box");  // a training scan is its own nearest neighbour
   EXPECT_EQ(j["weights"].size(), 3u);
   EXPECT_TRUE(j["d2"].is_number());
+  EXPECT_TRUE(j["score"].is_number());
   EXPECT_TRUE(j["threshold"].is_number());
   EXPECT_EQ(j["rejected"], false);
 }
@@ -112,7 +113,7 @@ TEST_F(CliTest, BenchReportsStagesAndRate) {
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_GT(j["classifications_per_second"].get<double>(), 0.0);
-  EXPECT_EQ(j["stages"].size(), 7u);
+  EXPECT_EQ(j["stages"].size(), 8u);
   EXPECT_EQ(j["classifications"], 20);
   for (const char* index : {"scan", "kdtree"}) {
     const auto t = run_command(cli() + " bench --limit 5 --repeat 1 --index " + index + " --model " + model().string() +

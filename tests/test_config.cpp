@@ -64,8 +64,17 @@ Config changed_config() {
   c.codebook.tolerance = std::nextafter(1e-3, 1.0);
   c.codebook.max_descriptors = 123456789012LL;  // beyond int
   c.signature.gamma = 0.0123456789012345;
+  c.shape.enabled = false;
+  c.shape.max_pair_cells = 100;
+  c.classifier.method = "knn";
+  c.classifier.l2 = 1.0 / 3.0;
+  c.classifier.max_iterations = 77;
+  c.classifier.tolerance = 2.5e-6;
   c.knn.neighbours = 9;
   c.knn.gamma = std::exp(1.0);
+  c.outlier.method = "chi_squared";
+  c.outlier.neighbour_rank = 11;
+  c.outlier.acceptance = 0.7 + 0.2;  // 0.8999999999999999
   c.outlier.p = std::nextafter(1.0, 0.0);
   c.outlier.relative_eigenvalue_floor = 3e-10;
   c.outlier.shrinkage = 0.25;
@@ -73,9 +82,14 @@ Config changed_config() {
   return c;
 }
 
-TEST(Config, DefaultsAreThePapersValuesAndValid) {
+TEST(Config, DefaultsAreValidAndKeepThePapersParameters) {
   const Config c;
   EXPECT_NO_THROW(c.validate());
+  // The default method: the paper's stages up to the signature, then the linear classifier on
+  // signature and shape, and the neighbour rejection.
+  EXPECT_EQ(c.classifier.method, "linear");
+  EXPECT_TRUE(c.shape.enabled);
+  EXPECT_EQ(c.outlier.method, "neighbour");
   EXPECT_EQ(c.ndt.cell_size_m, 0.05);
   EXPECT_EQ(c.iron.radius_m, 0.5);
   EXPECT_EQ(c.iron.dimension(), 48);
@@ -94,8 +108,10 @@ TEST(Config, JsonKeysAreExactlyTheFieldNames) {
       {"whitening", {"relative_eigenvalue_floor", "epsilon"}},
       {"codebook", {"words", "seed_factor", "max_iterations", "tolerance", "max_descriptors"}},
       {"signature", {"gamma"}},
+      {"shape", {"enabled", "max_pair_cells"}},
+      {"classifier", {"method", "l2", "max_iterations", "tolerance"}},
       {"knn", {"neighbours", "gamma"}},
-      {"outlier", {"p", "relative_eigenvalue_floor", "shrinkage"}},
+      {"outlier", {"method", "neighbour_rank", "acceptance", "p", "relative_eigenvalue_floor", "shrinkage"}},
   };
   const json j = json::parse(config_to_json(Config{}));
   std::set<std::string> top;
@@ -280,6 +296,15 @@ TEST(Config, ValidateNamesTheFieldOutOfRange) {
       {"codebook.max_descriptors", [](Config& c) { c.codebook.max_descriptors = -1; }},
       {"codebook.max_descriptors", [](Config& c) { c.codebook.max_descriptors = 49; }},
       {"signature.gamma", [](Config& c) { c.signature.gamma = 0.0; }},
+      {"shape.max_pair_cells", [](Config& c) { c.shape.max_pair_cells = 1; }},
+      {"classifier.method", [](Config& c) { c.classifier.method = "svm"; }},
+      {"classifier.l2", [](Config& c) { c.classifier.l2 = -1e-3; }},
+      {"classifier.max_iterations", [](Config& c) { c.classifier.max_iterations = 0; }},
+      {"classifier.tolerance", [](Config& c) { c.classifier.tolerance = 0.0; }},
+      {"outlier.method", [](Config& c) { c.outlier.method = "Chi_Squared"; }},
+      {"outlier.neighbour_rank", [](Config& c) { c.outlier.neighbour_rank = 0; }},
+      {"outlier.acceptance", [](Config& c) { c.outlier.acceptance = 0.0; }},
+      {"outlier.acceptance", [](Config& c) { c.outlier.acceptance = 1.5; }},
       {"knn.neighbours", [](Config& c) { c.knn.neighbours = 0; }},
       {"knn.gamma", [](Config& c) { c.knn.gamma = -2.0; }},
       {"knn.gamma", [=](Config& c) { c.knn.gamma = nan; }},
@@ -320,6 +345,46 @@ TEST(Config, BoundaryValuesAreAccepted) {
   EXPECT_NO_THROW(c.validate());
   c.ndt.max_points_per_cell = 0;  // no cap
   EXPECT_NO_THROW(c.validate());
+}
+
+
+TEST(Config, PaperPresetIsThePapersMethodAndDefaultOnlyChangesTheClassifier) {
+  const Config paper = preset_config("paper"), fresh = preset_config("default");
+  EXPECT_EQ(config_to_json(fresh), config_to_json(Config{}));
+  EXPECT_EQ(paper.classifier.method, "knn");
+  EXPECT_EQ(paper.outlier.method, "chi_squared");
+  EXPECT_FALSE(paper.shape.enabled);
+  EXPECT_NO_THROW(paper.validate());
+  // Every field outside shape, classifier and outlier.method is the same in both presets: the
+  // stages up to the signature are the paper's in either.
+  json a = json::parse(config_to_json(paper)), b = json::parse(config_to_json(fresh));
+  for (json* j : {&a, &b}) {
+    j->erase("shape"), j->erase("classifier");
+    (*j)["outlier"].erase("method");
+  }
+  EXPECT_EQ(a, b);
+  EXPECT_EQ(config_error([] { preset_config("fast"); }), "unknown preset \"fast\" (default or paper)");
+}
+
+TEST(Config, JsonPresetKeyStartsFromThatPresetAndFieldsOverrideIt) {
+  const Config c = config_from_json(R"({"preset": "paper", "knn": {"neighbours": 5}})");
+  EXPECT_EQ(c.classifier.method, "knn");
+  EXPECT_EQ(c.outlier.method, "chi_squared");
+  EXPECT_EQ(c.knn.neighbours, 5);
+  // A base given by the caller (the CLI's --preset) is used for the missing fields, and a
+  // preset key in the file wins over it.
+  const Config base = preset_config("paper");
+  EXPECT_EQ(config_from_json(R"({"seed": 3})", "x", base).classifier.method, "knn");
+  EXPECT_EQ(config_from_json(R"({"preset": "default"})", "x", base).classifier.method, "linear");
+  EXPECT_EQ(from_json_error(R"({"preset": "fast"})"), "my.json: unknown preset \"fast\" (default or paper)");
+  EXPECT_EQ(from_json_error(R"({"preset": 1})"), "my.json: 'preset' must be a string (got number 1)");
+  EXPECT_EQ(from_json_error(R"({"classifier": {"method": true}})"),
+            "my.json: 'classifier.method' must be a string (got boolean true)");
+  EXPECT_EQ(from_json_error(R"({"shape": {"enabled": 1}})"), "my.json: 'shape.enabled' must be true or false (got number 1)");
+  EXPECT_EQ(from_json_error(R"({"outlier": {"method": "gauss"}})"),
+            "my.json: outlier.method must be one of \"chi_squared\" \"neighbour\" (got \"gauss\")");
+  // The writer never writes the preset: every field is in the file.
+  EXPECT_EQ(json::parse(config_to_json(c)).count("preset"), 0u);
 }
 
 }  // namespace

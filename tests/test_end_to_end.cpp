@@ -1,5 +1,6 @@
 // End to end on generated data: partial, noisy scans of clearly different shapes at random
-// poses. Train on some, classify held-out ones; shapes never trained must be rejected.
+// poses. Train on some, classify held-out ones; shapes never trained must be rejected. The
+// paper's method (the "paper" preset) and the default one.
 #include <gtest/gtest.h>
 
 #include "ironbag/ironbag.hpp"
@@ -14,8 +15,8 @@ using sim::Shape;
 const std::vector<Shape> kKnown{Shape::Box, Shape::Sphere, Shape::Cylinder, Shape::Table};
 const std::vector<Shape> kUnknown{Shape::Torus, Shape::Cone};
 
-Config small_config() {
-  Config c;
+Config small_config(const std::string& preset = "paper") {
+  Config c = preset_config(preset);
   c.codebook.max_iterations = 100;
   return c;
 }
@@ -129,6 +130,112 @@ TEST(EndToEnd, ReportCountsWhatWasTrained) {
   EXPECT_EQ(static_cast<std::size_t>(t.model.signatures.rows()), sum);
   EXPECT_GT(t.report.kmeans.iterations, 1);
   EXPECT_NEAR(t.model.threshold, chi_squared_quantile(49, 0.999), 1e-9);
+}
+
+
+// ---- the default method: shape features, linear classifier, neighbour rejection ------------
+
+struct TrainedDefault {
+  test::ShapeSet train_set;
+  std::vector<std::string> objects;  ///< three "objects" per shape, as `dataset shapes` names them
+  Model model;
+  TrainReport report;
+};
+
+const TrainedDefault& trained_default() {
+  static const TrainedDefault t = [] {
+    TrainedDefault out;
+    out.train_set = test::make_shape_set(kKnown, 60, 11);
+    for (std::size_t i = 0; i < out.train_set.clouds.size(); ++i)
+      out.objects.push_back(out.train_set.names[static_cast<std::size_t>(out.train_set.labels[i])] + "-" +
+                            std::to_string(i % 3));
+    InMemorySource source(out.train_set.clouds, out.train_set.labels, &out.objects);
+    out.model = train(source, out.train_set.names, small_config("default"), {}, &out.report);
+    return out;
+  }();
+  return t;
+}
+
+double rejection_rate(const Model& model, const test::ShapeSet& set) {
+  Classifier classifier(model);
+  int rejected = 0;
+  for (const Cloud& cloud : set.clouds) rejected += classifier.classify(cloud).rejected ? 1 : 0;
+  return double(rejected) / double(set.clouds.size());
+}
+
+TEST(EndToEndDefault, HeldOutShapesAreClassifiedAtLeast95Percent) {
+  const TrainedDefault& t = trained_default();
+  const test::ShapeSet test_set = test::make_shape_set(kKnown, 40, 999);
+  Classifier classifier(t.model);
+  int correct = 0;
+  for (std::size_t i = 0; i < test_set.clouds.size(); ++i) {
+    const Classification c = classifier.classify(test_set.clouds[i], {.reject = false});
+    correct += c.label == test_set.labels[i] ? 1 : 0;
+    // The weights of the linear classifier are probabilities.
+    double sum = 0.0;
+    for (double w : c.weights) {
+      sum += w;
+      EXPECT_GE(w, 0.0);
+    }
+    EXPECT_NEAR(sum, 1.0, 1e-9);
+    EXPECT_EQ(c.shape.size(), ShapeFeatures::kSize);
+  }
+  // Measured 159 of 160; the paper's method gives 150 of 160 on the same scans.
+  EXPECT_GE(double(correct) / double(test_set.clouds.size()), 0.95) << correct;
+}
+
+TEST(EndToEndDefault, NeverTrainedShapesAreRejectedFarMoreOftenThanKnownOnes) {
+  const TrainedDefault& t = trained_default();
+  const double known = rejection_rate(t.model, test::make_shape_set(kKnown, 20, 4242));
+  const double unknown = rejection_rate(t.model, test::make_shape_set(kUnknown, 20, 4343));
+  // Measured: known 12.5%, unknown 77.5% (the threshold accepts 80% of held-out objects' scans).
+  EXPECT_GT(unknown, 0.5);
+  EXPECT_LT(known, 0.3);
+}
+
+TEST(EndToEndDefault, ThresholdIsTheQuantileOfTheLeaveObjectOutScores) {
+  const TrainedDefault& t = trained_default();
+  std::vector<int> ids;
+  for (const std::string& o : t.objects) ids.push_back(static_cast<int>(o.back() - '0') + 10 * static_cast<int>(o[0]));
+  const std::vector<double> scores = leave_object_out_scores(t.model.signatures, t.model.labels, ids,
+                                                             static_cast<int>(kKnown.size()), t.model.config.outlier.neighbour_rank);
+  EXPECT_DOUBLE_EQ(t.model.threshold, quantile(scores, t.model.config.outlier.acceptance));
+  ASSERT_EQ(t.model.rejection_quantiles.size(), 101);
+  EXPECT_NEAR(quantile_from_table(t.model.rejection_quantiles, t.model.config.outlier.acceptance), t.model.threshold,
+              1e-6);
+  EXPECT_EQ(t.report.objects, 12u);
+  EXPECT_GT(t.report.linear.iterations, 0);
+  EXPECT_TRUE(t.report.linear.converged);
+}
+
+TEST(EndToEndDefault, ClassifyingTheSignatureAndShapeGivesTheSameAnswer) {
+  const TrainedDefault& t = trained_default();
+  Classifier classifier(t.model);
+  const test::ShapeSet set = test::make_shape_set(kKnown, 3, 77);
+  for (const Cloud& cloud : set.clouds) {
+    const Classification a = classifier.classify(cloud);
+    const Classification b = classifier.classify_signature(a.signature, true, a.shape);
+    EXPECT_EQ(a.label, b.label);
+    EXPECT_EQ(a.weights, b.weights);
+    EXPECT_EQ(a.score, b.score);
+  }
+  EXPECT_THROW(classifier.classify_signature(classifier.classify(set.clouds[0]).signature), InputError);
+}
+
+TEST(EndToEndDefault, TrainingIsDeterministicForSeedAndThreadCount) {
+  const test::ShapeSet set = test::make_shape_set({Shape::Box, Shape::Sphere, Shape::Table}, 12, 3);
+  std::vector<std::string> objects;
+  for (std::size_t i = 0; i < set.clouds.size(); ++i) objects.push_back(std::to_string(set.labels[i]) + "/" + std::to_string(i % 2));
+  InMemorySource source(set.clouds, set.labels, &objects);
+  Config config = small_config("default");
+  config.codebook.words = 20;
+  const Model one = train(source, set.names, config, with_threads(1));
+  const Model two = train(source, set.names, config, with_threads(2));
+  EXPECT_EQ(one.linear.weights, two.linear.weights);
+  EXPECT_EQ(one.linear.bias, two.linear.bias);
+  EXPECT_EQ(one.scaler.mean, two.scaler.mean);
+  EXPECT_EQ(one.rejection_quantiles, two.rejection_quantiles);
+  EXPECT_EQ(one.threshold, two.threshold);
 }
 
 }  // namespace

@@ -181,7 +181,7 @@ struct GeneratedData {
   GeneratedData() {
     write_shapes(known, {sim::Shape::Box, sim::Shape::Sphere, sim::Shape::Table}, kObjects, kScansPerObject, 11);
     write_shapes(unknown, {sim::Shape::Torus}, 2, 10, 12);
-    // K-means bounded so the test stays fast; the rest are the paper's parameters.
+    // K-means bounded so the test stays fast; the rest are the default method's parameters.
     test::write_file(config, R"({"codebook": {"max_iterations": 30}})");
   }
 };
@@ -191,8 +191,8 @@ const GeneratedData& data() {
   return d;
 }
 
-Config fast_config() {
-  Config c;
+Config fast_config(const std::string& preset = "default") {
+  Config c = preset_config(preset);
   c.codebook.max_iterations = 30;
   return c;
 }
@@ -260,23 +260,17 @@ TEST(Evaluate, RejectionCurvePointsAreTheListedPAndTheConfigs) {
   EXPECT_TRUE(std::is_sorted(other.begin(), other.end()));
 }
 
-TEST(Evaluate, RejectionCurveMatchesTheTableAtTheConfigsPAndRejectsLessAsPRises) {
-  const io::Dataset known = io::list_dataset(data().known.string());
-  const io::Dataset unknown = io::list_dataset(data().unknown.string());
-  eval::EvalOptions options;
-  options.rounds = 1;
-  options.timed_scans = 5;
-  const Config config = fast_config();
-  const eval::EvalResult r = eval::evaluate(known, &unknown, config, options);
-  ASSERT_EQ(r.rejection_curve.size(), 10u);
+// The curve of either rejection test: the point at the config's value repeats the table, and a
+// higher threshold rejects a subset of what a lower one rejected.
+void check_rejection_curve(const eval::EvalResult& r, const Config& config, std::size_t points) {
+  ASSERT_EQ(r.rejection_curve.size(), points);
   std::size_t own = 0;
   for (std::size_t i = 0; i < r.rejection_curve.size(); ++i) {
     const eval::RejectionPoint& point = r.rejection_curve[i];
-    EXPECT_DOUBLE_EQ(point.threshold, chi_squared_quantile(config.codebook.words - 1, point.p));
     ASSERT_EQ(point.confusion.total(), r.confusion.total());
     for (std::size_t row = 0; row < r.confusion.rows(); ++row)
-      EXPECT_EQ(point.confusion.failed(row), r.confusion.failed(row)) << "p does not change which scans fail";
-    if (point.p == config.outlier.p) {
+      EXPECT_EQ(point.confusion.failed(row), r.confusion.failed(row)) << "the threshold does not change which scans fail";
+    if (point.p == eval::rejection_parameter(config)) {
       ++own;
       for (std::size_t row = 0; row < r.confusion.rows(); ++row)
         for (std::size_t c = 0; c < r.confusion.columns(); ++c)
@@ -284,16 +278,66 @@ TEST(Evaluate, RejectionCurveMatchesTheTableAtTheConfigsPAndRejectsLessAsPRises)
     }
     if (i == 0) continue;
     const eval::RejectionPoint& before = r.rejection_curve[i - 1];
-    EXPECT_GT(point.threshold, before.threshold);
-    // A higher threshold rejects a subset of what a lower one rejected.
+    EXPECT_GT(point.p, before.p);
+    EXPECT_GE(point.threshold, before.threshold);
     EXPECT_LE(point.summary.known_rejection, before.summary.known_rejection);
     EXPECT_LE(point.summary.unknown_rejection, before.summary.unknown_rejection);
     EXPECT_GE(point.summary.overall_accuracy, before.summary.overall_accuracy);
   }
   EXPECT_EQ(own, 1u);
-  // The ends differ: the test's rejections depend on p at all.
+  // The ends differ: the test's rejections depend on the parameter at all.
   EXPECT_GT(r.rejection_curve.front().summary.known_rejection + r.rejection_curve.front().summary.unknown_rejection,
             r.rejection_curve.back().summary.known_rejection + r.rejection_curve.back().summary.unknown_rejection);
+}
+
+TEST(Evaluate, RejectionCurveMatchesTheTableAtTheConfigsPAndRejectsLessAsPRises) {
+  const io::Dataset known = io::list_dataset(data().known.string());
+  const io::Dataset unknown = io::list_dataset(data().unknown.string());
+  eval::EvalOptions options;
+  options.rounds = 1;
+  options.timed_scans = 5;
+  const Config config = fast_config("paper");
+  const eval::EvalResult r = eval::evaluate(known, &unknown, config, options);
+  for (const eval::RejectionPoint& point : r.rejection_curve)
+    EXPECT_DOUBLE_EQ(point.threshold, chi_squared_quantile(config.codebook.words - 1, point.p));
+  check_rejection_curve(r, config, 10);
+}
+
+TEST(Evaluate, NeighbourRejectionCurveReadsEachRoundsThresholdsOffItsModel) {
+  const io::Dataset known = io::list_dataset(data().known.string());
+  const io::Dataset unknown = io::list_dataset(data().unknown.string());
+  eval::EvalOptions options;
+  options.rounds = 2;
+  options.protocol = eval::Protocol::Object;
+  options.timed_scans = 5;
+  const Config config = fast_config("default");
+  const eval::EvalResult r = eval::evaluate(known, &unknown, config, options);
+  EXPECT_EQ(eval::rejection_curve_acceptance(0.8),
+            (std::vector<double>{0.5, 0.6, 0.7, 0.75, 0.8, 0.85, 0.9, 0.95, 0.99}));
+  EXPECT_EQ(eval::rejection_curve_acceptance(0.82).size(), 10u);
+  check_rejection_curve(r, config, 9);
+  // With rejection on, the known classes' accuracy counts only the scans right and accepted.
+  const eval::ConfusionSummary& s = r.summary;
+  EXPECT_LE(s.overall_accuracy, 1.0 - s.known_rejection + 1e-12);
+  EXPECT_GE(s.unknown_refusal, s.unknown_rejection);
+}
+
+TEST(Evaluate, OneAgainstTheRestCountsEveryOtherAnswerAsRight) {
+  eval::ConfusionMatrix m({"a", "b", "c"}, {"u"}, true);
+  for (int i = 0; i < 8; ++i) m.add(0, 0);  // a: 8 right, 1 called b, 1 rejected
+  m.add(0, 1), m.add(0, eval::kRejected);
+  for (int i = 0; i < 6; ++i) m.add(1, 1);  // b: 6 right, 2 called a, 1 failed
+  m.add(1, 0), m.add(1, 0), m.add(1, eval::kFailed);
+  m.add(2, 2), m.add(2, 0);                 // c: 1 right, 1 called a
+  m.add(3, eval::kRejected), m.add(3, 0), m.add(3, eval::kFailed);  // unknown rows do not count
+  const eval::ConfusionSummary s = eval::summarise(m);
+  ASSERT_EQ(s.one_vs_rest_accuracy.size(), 3u);
+  // a against the rest: 8 a called a, 9 - 2 b not called a, 2 - 1 c not called a; of 21.
+  EXPECT_DOUBLE_EQ(s.one_vs_rest_accuracy[0], (8.0 + 7.0 + 1.0) / 21.0);
+  // b: 6 b called b; 10 - 1 a and 2 c not called b.
+  EXPECT_DOUBLE_EQ(s.one_vs_rest_accuracy[1], (6.0 + 9.0 + 2.0) / 21.0);
+  EXPECT_DOUBLE_EQ(s.unknown_rejection, 1.0 / 3.0);
+  EXPECT_DOUBLE_EQ(s.unknown_refusal, 2.0 / 3.0);
 }
 
 TEST(Evaluate, CommandWritesJsonAndAReportChromiumRenders) {
@@ -346,23 +390,26 @@ TEST(Evaluate, CommandWritesJsonAndAReportChromiumRenders) {
   }
   EXPECT_EQ(torus, 2u);
   EXPECT_EQ(object_scans, sum);
-  // The rejection curve: every point has its matrix and summary; the config's p is marked and
-  // repeats the total.
-  EXPECT_NE(run.out.find("at other values of outlier.p"), std::string::npos) << run.out;
+  // The rejection curve: every point has its matrix and summary; the config's acceptance is
+  // marked and repeats the total.
+  EXPECT_NE(run.out.find("at other values of outlier.acceptance"), std::string::npos) << run.out;
+  EXPECT_EQ(run.out.find("human against everything else"), std::string::npos) << "no human class: not printed";
   const auto& curve = j.at("rejection_curve");
-  ASSERT_EQ(curve.size(), 10u);
+  ASSERT_EQ(curve.size(), 9u);
   std::size_t marked = 0;
   for (const auto& point : curve) {
     EXPECT_EQ(point.at("confusion").at("classifications").get<std::size_t>(), sum);
+    EXPECT_EQ(point.at("parameter"), "acceptance");
     if (!point.at("config_p").get<bool>()) continue;
     ++marked;
-    EXPECT_EQ(point.at("p"), 0.999);
+    EXPECT_EQ(point.at("p"), 0.8);
     EXPECT_EQ(point.at("summary"), total.at("summary"));
   }
   EXPECT_EQ(marked, 1u);
+  EXPECT_EQ(total.at("summary").at("one_vs_rest_accuracy").size(), 3u);
   const std::string html = test::read_file(html_path);
-  EXPECT_NE(html.find("Rejection at other values of p"), std::string::npos);
-  EXPECT_NE(html.find("<tr style='font-weight:bold'><td>0.999</td>"), std::string::npos) << "the config's p in bold";
+  EXPECT_NE(html.find("Rejection at other values of acceptance"), std::string::npos);
+  EXPECT_NE(html.find("<tr style='font-weight:bold'><td>0.8</td>"), std::string::npos) << "the config's value in bold";
 
   const test::CommandResult render = test::run_command(std::string(IRONBAG_SOURCE_DIR) + "/scripts/check_report.sh " +
                                                        html_path.string() + " " + png_path.string());

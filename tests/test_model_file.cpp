@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "ironbag/bag/shape.hpp"
 #include "ironbag/core/error.hpp"
 #include "ironbag/core/version.hpp"
 #include "ironbag/classify/model_file.hpp"
@@ -120,10 +121,12 @@ VectorXf random_vector(std::mt19937& rng, Eigen::Index n) { return random_matrix
 
 constexpr int kClasses = 3, kWords = 4, kWhitened = 5, kSignatures = 9;
 
-/// 3 classes, IRON descriptor 2*1*3 = 6 values, 5 whitened dims, 4 words, 9 signatures.
-Model small_model(unsigned seed) {
+/// 3 classes, IRON descriptor 2*1*3 = 6 values, 5 whitened dims, 4 words, 9 signatures; with
+/// the default method's linear classifier and rejection table, or (preset "paper") without.
+Model small_model(unsigned seed, const std::string& preset = "default") {
   std::mt19937 rng(seed);
   Model m;
+  m.config = preset_config(preset);
   m.config.iron.distance_bins = 1;
   m.config.iron.angle_bins = 3;
   m.config.codebook.words = kWords;
@@ -138,6 +141,14 @@ Model small_model(unsigned seed) {
   for (int c = 0; c < kClasses; ++c)
     m.gaussians.push_back({random_vector(rng, kWords), random_matrix(rng, kWords, kWords)});
   m.threshold = 16.266236196238129 + seed;  // ~ chi-squared(3) at 0.999
+  if (m.config.uses_linear()) {
+    const Eigen::Index f = kWords + ShapeFeatures::kSize;
+    m.scaler.mean = random_vector(rng, f);
+    m.scaler.scale = random_vector(rng, f);
+    m.linear.weights = random_matrix(rng, kClasses, f);
+    m.linear.bias = random_vector(rng, kClasses);
+  }
+  if (m.config.uses_neighbour_rejection()) m.rejection_quantiles = random_vector(rng, 101);
   return m;
 }
 
@@ -162,6 +173,11 @@ void expect_same_model(const Model& a, const Model& b) {
     expect_bit_equal(a.gaussians[c].mean, b.gaussians[c].mean, "gaussian mean " + std::to_string(c));
     expect_bit_equal(a.gaussians[c].inverse_cov, b.gaussians[c].inverse_cov, "gaussian inverse " + std::to_string(c));
   }
+  expect_bit_equal(a.scaler.mean, b.scaler.mean, "features.mean");
+  expect_bit_equal(a.scaler.scale, b.scaler.scale, "features.scale");
+  expect_bit_equal(a.linear.weights, b.linear.weights, "linear.weights");
+  expect_bit_equal(a.linear.bias, b.linear.bias, "linear.bias");
+  expect_bit_equal(a.rejection_quantiles, b.rejection_quantiles, "rejection.quantiles");
 }
 
 /// The ModelFileError message of loading `path`, or a test failure.
@@ -219,10 +235,10 @@ TEST(ModelFile, LayoutIsSelfDescribing) {
   EXPECT_EQ(get_le<std::uint32_t>(bytes, bytes.size() - kCrcBytes),
             reference_crc32(bytes.substr(0, bytes.size() - kCrcBytes)));
   const Parts p = split(bytes);
-  EXPECT_EQ(p.version, 1u);
+  EXPECT_EQ(p.version, 2u);
   const json& h = p.header;
   EXPECT_EQ(h["format"], "ironbag-model");
-  EXPECT_EQ(h["version"], 1);
+  EXPECT_EQ(h["version"], 2);
   EXPECT_EQ(h["library_version"], ironbag::version());
   EXPECT_TRUE(std::regex_match(h["created"].get<std::string>(), std::regex(R"(\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ)")))
       << h["created"];
@@ -243,7 +259,12 @@ TEST(ModelFile, LayoutIsSelfDescribing) {
                                                    "gaussian.1.mean",
                                                    "gaussian.1.inverse_cov",
                                                    "gaussian.2.mean",
-                                                   "gaussian.2.inverse_cov"};
+                                                   "gaussian.2.inverse_cov",
+                                                   "features.mean",
+                                                   "features.scale",
+                                                   "linear.weights",
+                                                   "linear.bias",
+                                                   "rejection.quantiles"};
   std::vector<std::string> names;
   std::uint64_t end = 0;
   for (const json& s : h["sections"]) {
@@ -268,6 +289,7 @@ TEST(ModelFile, LayoutIsSelfDescribing) {
   };
   expect_bit_equal(read_floats("codebook"), model.codebook, "codebook");
   expect_bit_equal(read_floats("gaussian.2.inverse_cov"), model.gaussians[2].inverse_cov, "gaussian.2.inverse_cov");
+  expect_bit_equal(read_floats("linear.weights"), model.linear.weights, "linear.weights");
   const json& labels = section_entry(h, "labels");
   for (int i = 0; i < kSignatures; ++i)
     EXPECT_EQ(static_cast<int>(get_le<std::uint32_t>(p.data, labels["offset"].get<std::size_t>() + 4 * i)),
@@ -340,10 +362,10 @@ TEST(ModelFile, FutureVersionAsksForAnUpgrade) {
   const fs::path path = dir / "model.ibm";
   save_model(small_model(5), path.string());
   std::string bytes = test::read_file(path);
-  put_le<std::uint32_t>(bytes, 8, 2);
+  put_le<std::uint32_t>(bytes, 8, 3);
   reseal(bytes);
   EXPECT_TRUE(contains(load_error_of(dir, bytes),
-                       "model format version 2 is newer than this ironbag supports (1); upgrade ironbag"));
+                       "model format version 3 is newer than this ironbag supports (2); upgrade ironbag"));
   put_le<std::uint32_t>(bytes, 8, 0);
   reseal(bytes);
   EXPECT_TRUE(contains(load_error_of(dir, bytes), "unknown model format version 0"));
@@ -408,7 +430,7 @@ TEST(ModelFile, ResealedButInconsistentFilesAreRejected) {
       {"header not JSON", "invalid header JSON", [](Parts& p) { p.header_text = "{\"format\": "; }},
       {"header an array", "not a JSON object", [](Parts& p) { p.header_text = "[1]"; }},
       {"wrong format name", "'format'", [](Parts& p) { p.header["format"] = "other"; }},
-      {"header version differs", "'version'", [](Parts& p) { p.header["version"] = 2; }},
+      {"header version differs", "'version'", [](Parts& p) { p.header["version"] = 1; }},
       {"threshold missing", "'threshold' is missing", [](Parts& p) { p.header.erase("threshold"); }},
       {"threshold a string", "'threshold' must be a number", [](Parts& p) { p.header["threshold"] = "16"; }},
       {"config invalid", "ndt.cell_size_m must be > 0",
@@ -434,13 +456,13 @@ TEST(ModelFile, ResealedButInconsistentFilesAreRejected) {
        [](Parts& p) { section_entry(p.header, "codebook")["rows"] = 5; }},
       {"rows and bytes grown together", "truncated",
        [](Parts& p) {
-         json& s = section_entry(p.header, "gaussian.2.inverse_cov");
-         s["rows"] = 8;
-         s["bytes"] = 8 * 4 * 4;
+         json& s = p.header["sections"].back();  // rejection.quantiles, 101 x 1
+         s["rows"] = 1000;
+         s["bytes"] = 1000 * 4;
        }},
       {"huge section", "truncated",
        [](Parts& p) {
-         json& s = section_entry(p.header, "gaussian.2.inverse_cov");
+         json& s = p.header["sections"].back();
          s["rows"] = std::uint64_t{1} << 28;
          s["cols"] = std::uint64_t{1} << 30;
          s["bytes"] = std::uint64_t{1} << 60;
@@ -479,6 +501,16 @@ TEST(ModelFile, ResealedButInconsistentFilesAreRejected) {
          const std::size_t offset = section_entry(p.header, "labels")["offset"];
          put_le<std::uint32_t>(p.data, offset, 0xFFFFFFFFu);
        }},
+      {"linear classifier missing", "section 'linear.weights' is missing",
+       [](Parts& p) { section_entry(p.header, "linear.weights")["name"] = "linear.w"; }},
+      {"linear weights of another size", "one row of weights and one bias per class",
+       [](Parts& p) {
+         json& s = section_entry(p.header, "linear.weights");
+         s["rows"] = 1;
+         s["cols"] = 3 * s["cols"].get<int>();
+       }},
+      {"config without the linear classifier", "unexpected section 'features.mean'",
+       [](Parts& p) { p.header["config"]["classifier"]["method"] = "knn"; }},
       {"NaN in the code book", "NaN",
        [](Parts& p) {
          const std::size_t offset = section_entry(p.header, "codebook")["offset"];
@@ -611,6 +643,44 @@ TEST(ModelFile, TargetThatCannotBeReplacedGivesIoError) {
     EXPECT_EQ(e.path(), orphan.string());
     EXPECT_TRUE(contains(e.what(), "No such file or directory")) << e.what();
   }
+}
+
+
+TEST(ModelFile, PaperMethodModelsHaveNoSectionsOfTheDefaultMethod) {
+  TempDir dir;
+  const Model model = small_model(7, "paper");
+  const fs::path path = dir / "model.ibm";
+  save_model(model, path.string());
+  const Parts p = split(test::read_file(path));
+  EXPECT_EQ(p.header["sections"].size(), 11u);  // whitening, code book, signatures, labels, 3 x 2 Gaussians
+  expect_same_model(load_model(path.string()), model);
+}
+
+TEST(ModelFile, VersionOneFilesLoadAsThePapersMethod) {
+  // A version-1 file knows nothing of the classifier, shape and outlier.method fields: it was
+  // trained with the paper's method and must load so, not with today's defaults.
+  TempDir dir;
+  const Model model = small_model(8, "paper");
+  const fs::path path = dir / "model.ibm";
+  save_model(model, path.string());
+  Parts p = split(test::read_file(path));
+  p.version = 1;
+  p.header["version"] = 1;
+  json& config = p.header["config"];
+  config.erase("shape"), config.erase("classifier");
+  for (const char* key : {"method", "neighbour_rank", "acceptance"}) config["outlier"].erase(key);
+  const fs::path old_path = dir / "v1.ibm";
+  test::write_file(old_path, assemble(p));
+  const Model old = load_model(old_path.string());
+  EXPECT_EQ(old.config.classifier.method, "knn");
+  EXPECT_EQ(old.config.outlier.method, "chi_squared");
+  EXPECT_FALSE(old.config.shape.enabled);
+  expect_same_model(old, model);
+  // The same file claiming version 2 takes today's defaults for the missing fields, and then
+  // lacks the sections they need.
+  p.version = 2;
+  p.header["version"] = 2;
+  EXPECT_TRUE(contains(load_error_of(dir, assemble(p)), "section 'features.mean' is missing"));
 }
 
 }  // namespace

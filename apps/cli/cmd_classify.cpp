@@ -1,4 +1,5 @@
 // ironbag classify --model MODEL FILE... [--json] [--no-reject] [--remove-floor]
+// `weights` are the kNN weights (classifier.method "knn") or the class probabilities ("linear").
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -22,7 +23,10 @@ void print_text(const std::string& path, const Model& model, const Classificatio
   std::printf("%s\t%s\t", path.c_str(), label_name(model, c).c_str());
   for (std::size_t k = 0; k < c.weights.size(); ++k)
     std::printf("%s%s=%.4f", k ? "," : "", model.class_names[k].c_str(), c.weights[k]);
-  std::printf("\td2=%.3f\tthreshold=%.3f%s\n", c.d2, c.threshold, c.rejected ? "\trejected" : "");
+  if (model.config.uses_neighbour_rejection())
+    std::printf("\tneighbour=%.4f\tthreshold=%.4f%s\n", c.score, c.threshold, c.rejected ? "\trejected" : "");
+  else
+    std::printf("\td2=%.3f\tthreshold=%.3f%s\n", c.d2, c.threshold, c.rejected ? "\trejected" : "");
 }
 
 void print_json(const std::string& path, const Model& model, const Classification& c) {
@@ -34,6 +38,8 @@ void print_json(const std::string& path, const Model& model, const Classificatio
   for (std::size_t k = 0; k < c.weights.size(); ++k) w[model.class_names[k]] = c.weights[k];
   j["weights"] = w;
   j["d2"] = c.d2;
+  // The paper's test compares d2 with the threshold; the neighbour test its own score.
+  if (model.config.uses_neighbour_rejection()) j["score"] = c.score;
   j["threshold"] = c.threshold;
   j["rejected"] = c.rejected;
   j["cells"] = c.cells;

@@ -1,5 +1,5 @@
 // ironbag eval --data DIR [--unknown DIR2] [--protocol random|object] [--rounds 10]
-//   [--train-fraction 0.7] [--seed S] [--json OUT.json] [--report OUT.html] [--config FILE]
+//   [--train-fraction 0.7] [--seed S] [--json OUT.json] [--report OUT.html] [--preset default|paper] [--config FILE]
 //   [--threads N] [--timed-scans N] [--quiet]
 // The paper's evaluation (VI-D, Tables I and II) and the object hold-out (whole objects left out of training).
 #include <algorithm>
@@ -58,9 +58,11 @@ void print_round(const eval::RoundResult& r, int rounds) {
   std::printf("; mean accuracy %s", pct(r.summary.mean_accuracy).c_str());
   if (r.unknown_scans) std::printf(", unknowns rejected %s, knowns rejected %s", pct(r.summary.unknown_rejection).c_str(),
                                    pct(r.summary.known_rejection).c_str());
-  std::printf("\n  training %.2f s: descriptors %.2f, whitening %.2f, k-means %.2f (%d iterations%s), signatures %.2f, outliers %.2f\n",
+  std::printf("\n  training %.2f s: descriptors %.2f, whitening %.2f, k-means %.2f (%d iterations%s), signatures %.2f, "
+              "classifier %.2f, outliers %.2f\n",
               t.seconds_total, t.seconds_descriptors, t.seconds_whitening, t.seconds_kmeans, t.kmeans.iterations,
-              t.kmeans.converged ? ", converged" : ", limit", t.seconds_signatures, t.seconds_outliers);
+              t.kmeans.converged ? ", converged" : ", limit", t.seconds_signatures, t.seconds_classifier,
+              t.seconds_outliers);
   std::printf("  classification ms per stage:");
   print_stage_times(r.timing);
 }
@@ -86,33 +88,48 @@ void print_worst_objects(const eval::EvalResult& r) {
   }
 }
 
-// Table II's trade-off: the same classifications at other values of outlier.p.
+// Table II's trade-off: the same classifications at other values of outlier.p (chi-squared)
+// or outlier.acceptance (neighbour).
 void print_rejection_curve(const eval::EvalResult& r) {
-  std::printf("the same classifications at other values of outlier.p (* = the config's):\n");
-  std::printf("  %-14s %9s %12s %16s %18s\n", "p", "threshold", "known mean", "knowns rejected", "unknowns rejected");
+  const bool neighbour = r.config.uses_neighbour_rejection();
+  const char* name = neighbour ? "acceptance" : "p";
+  const double own = neighbour ? r.config.outlier.acceptance : r.config.outlier.p;
+  std::printf("the same classifications at other values of outlier.%s (* = the config's%s):\n", name,
+              neighbour ? "; threshold: mean over the rounds" : "");
+  std::printf("  %-14s %9s %12s %16s %18s\n", name, "threshold", "known mean", "knowns rejected", "unknowns rejected");
   for (const eval::RejectionPoint& point : r.rejection_curve) {
     char p[32];
-    std::snprintf(p, sizeof p, "%.10g%s", point.p, point.p == r.config.outlier.p ? " *" : "");
-    std::printf("  %-14s %9.2f %12s %16s %18s\n", p, point.threshold, pct(point.summary.mean_accuracy).c_str(),
+    std::snprintf(p, sizeof p, "%.10g%s", point.p, point.p == own ? " *" : "");
+    std::printf("  %-14s %9.4g %12s %16s %18s\n", p, point.threshold, pct(point.summary.mean_accuracy).c_str(),
                 pct(point.summary.known_rejection).c_str(), pct(point.summary.unknown_rejection).c_str());
   }
+}
+
+// Per-class and mean accuracy, and human against everything else when there is a human class.
+void print_accuracy(const eval::ConfusionSummary& s, const std::vector<std::string>& classes, const char* note) {
+  std::printf("\nper-class accuracy:");
+  for (std::size_t c = 0; c < s.class_accuracy.size(); ++c)
+    std::printf(" %s %s", classes[c].c_str(), pct(s.class_accuracy[c]).c_str());
+  std::printf("\nmean accuracy %s (overall %s)%s\n", pct(s.mean_accuracy).c_str(), pct(s.overall_accuracy).c_str(), note);
+  for (std::size_t c = 0; c < classes.size(); ++c)
+    if (classes[c] == "human")
+      std::printf("human against everything else (known scans): %s\n", pct(s.one_vs_rest_accuracy[c]).c_str());
 }
 
 void print_result(const eval::EvalResult& r) {
   std::printf("\n%s protocol, %zu rounds, rejection %s: confusion matrix of all rounds, row %% (count)\n",
               eval::to_string(r.options.protocol), r.rounds.size(), r.rejection ? "on" : "off");
   print_matrix(r.confusion);
-  std::printf("\nper-class accuracy:");
-  for (std::size_t c = 0; c < r.summary.class_accuracy.size(); ++c)
-    std::printf(" %s %s", r.known.classes[c].c_str(), pct(r.summary.class_accuracy[c]).c_str());
-  std::printf("\nmean accuracy %s (overall %s)\n", pct(r.summary.mean_accuracy).c_str(),
-              pct(r.summary.overall_accuracy).c_str());
+  print_accuracy(r.summary, r.known.classes, r.rejection ? ", right and accepted" : "");
   if (r.rejection) {
     std::printf("rejection rate of unknowns %s (", pct(r.summary.unknown_rejection).c_str());
     for (std::size_t c = 0; c < r.summary.unknown_class_rejection.size(); ++c)
       std::printf("%s%s %s", c ? ", " : "", r.unknown.classes[c].c_str(), pct(r.summary.unknown_class_rejection[c]).c_str());
-    std::printf("), of knowns %s\n", pct(r.summary.known_rejection).c_str());
+    std::printf("), of knowns %s; unknowns given no known label (no descriptor counted too) %s\n",
+                pct(r.summary.known_rejection).c_str(), pct(r.summary.unknown_refusal).c_str());
     print_rejection_curve(r);
+    std::printf("\nthe same known scans without rejection (closed set, the same models):");
+    print_accuracy(r.closed_set_summary, r.known.classes, "");
   }
   if (r.summary.failed) std::printf("%zu scans gave no descriptor (counted as failed, i.e. wrong)\n", r.summary.failed);
   print_worst_objects(r);
@@ -145,7 +162,7 @@ eval::EvalProgressFn eval_progress(bool quiet) {
 
 void add_eval(CLI::App& app) {
   struct Options {
-    std::string data, unknown, protocol = "random", json, report, config;
+    std::string data, unknown, protocol = "random", json, report, config, preset = "default";
     eval::EvalOptions eval;
     bool quiet = false;
   };
@@ -164,13 +181,14 @@ void add_eval(CLI::App& app) {
   auto* seed = cmd->add_option("--seed", opt->eval.seed, "Seed of the splits and of training (overrides the config's)");
   cmd->add_option("--json", opt->json, "Write every figure as JSON to this file");
   cmd->add_option("--report", opt->report, "Write a self-contained HTML report to this file");
-  cmd->add_option("--config", opt->config, "JSON file overriding the paper's parameters")->check(CLI::ExistingFile);
+  add_preset_option(*cmd, opt->preset);
+  cmd->add_option("--config", opt->config, "JSON file overriding the preset's parameters")->check(CLI::ExistingFile);
   cmd->add_option("--threads", opt->eval.threads, "Threads (0 = all cores)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--timed-scans", opt->eval.timed_scans,
                   "Test scans per round timed per stage on one thread (0 = all, then all run on one thread)");
   cmd->add_flag("--quiet", opt->quiet, "No progress output");
   cmd->callback([opt, seed] {
-    Config config = load_config(opt->config);
+    Config config = load_config(opt->config, opt->preset);
     if (seed->count() > 0) config.seed = opt->eval.seed;
     else opt->eval.seed = config.seed;
     opt->eval.protocol = eval::protocol_from_string(opt->protocol);

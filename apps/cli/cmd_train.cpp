@@ -1,4 +1,4 @@
-// ironbag train --data DIR --out MODEL [--config FILE.json] [--threads N] [--seed S]
+// ironbag train --data DIR --out MODEL [--preset default|paper] [--config FILE.json] [--threads N] [--seed S]
 #include <cstdio>
 
 #include "commands.hpp"
@@ -9,7 +9,7 @@ namespace ironbag::cli {
 
 void add_train(CLI::App& app) {
   struct Options {
-    std::string data, out, config;
+    std::string data, out, config, preset = "default";
     int threads = 0;
     std::uint64_t seed = 0;
     bool seed_given = false, quiet = false;
@@ -18,12 +18,13 @@ void add_train(CLI::App& app) {
   auto* cmd = app.add_subcommand("train", "Train a model on a data set DIR/<class>/[<object>/]<scan>.<ext>");
   cmd->add_option("--data", opt->data, "Data set folder")->required()->check(CLI::ExistingDirectory);
   cmd->add_option("--out", opt->out, "Model file to write")->required();
-  cmd->add_option("--config", opt->config, "JSON file overriding the paper's parameters")->check(CLI::ExistingFile);
+  add_preset_option(*cmd, opt->preset);
+  cmd->add_option("--config", opt->config, "JSON file overriding the preset's parameters")->check(CLI::ExistingFile);
   cmd->add_option("--threads", opt->threads, "Threads (0 = all cores)")->check(CLI::NonNegativeNumber);
   auto* seed = cmd->add_option("--seed", opt->seed, "Random seed (overrides the config's)");
   cmd->add_flag("--quiet", opt->quiet, "No progress output");
   cmd->callback([opt, seed] {
-    Config config = load_config(opt->config);
+    Config config = load_config(opt->config, opt->preset);
     if (seed->count() > 0) config.seed = opt->seed;
     const io::Dataset dataset = io::list_dataset(opt->data);
     if (!opt->quiet)

@@ -22,9 +22,19 @@ std::string read_text_file(const std::string& path) {
   return text.str();
 }
 
-Config load_config(const std::string& path) {
-  if (path.empty()) return Config{};
-  return config_from_json(read_text_file(path), path);
+Config load_config(const std::string& path, const std::string& preset) {
+  const Config base = preset_config(preset);
+  if (path.empty()) return base;
+  return config_from_json(read_text_file(path), path, base);
+}
+
+void add_preset_option(CLI::App& cmd, std::string& preset) {
+  cmd.add_option("--preset", preset,
+                 "Parameters to start from: default (shape features, linear classifier, rejection calibrated on "
+                 "held-out training objects) or paper (the paper's exact method: kNN on the signatures, "
+                 "chi-squared test); --config overrides single fields")
+      ->capture_default_str()
+      ->check(CLI::IsMember(preset_names()));
 }
 
 bool natural_less(const std::string& a, const std::string& b) {
@@ -74,6 +84,9 @@ std::function<void(const TrainProgress&)> progress_printer(bool quiet) {
       case TrainStage::Signatures:
         std::fprintf(stderr, "%ssignatures: %zu done\n", tty ? "\n" : "", p.done);
         break;
+      case TrainStage::Classifier:
+        if (p.done == p.total) std::fprintf(stderr, "linear classifier: done\n");
+        break;
       case TrainStage::Outliers: std::fprintf(stderr, "outlier model: done\n"); break;
       case TrainStage::Read: break;
     }
@@ -89,9 +102,13 @@ void print_train_summary(const TrainReport& r, const std::vector<std::string>& c
   std::printf("descriptors: %zu (whitened to %d dimensions)\n", r.descriptors, r.whitened_dim);
   std::printf("k-means: %d iterations on %lld descriptors, %s\n", r.kmeans.iterations, r.kmeans.samples,
               r.kmeans.converged ? "converged" : "stopped at the iteration limit");
-  std::printf("time: descriptors %.2f s, whitening %.2f s, k-means %.2f s, signatures %.2f s, outliers %.2f s, total %.2f s\n",
-              r.seconds_descriptors, r.seconds_whitening, r.seconds_kmeans, r.seconds_signatures, r.seconds_outliers,
-              r.seconds_total);
+  if (r.linear.iterations > 0)
+    std::printf("linear classifier: %d L-BFGS iterations, %s, loss %.4f\n", r.linear.iterations,
+                r.linear.converged ? "converged" : "stopped at the iteration limit", r.linear.loss);
+  std::printf("time: descriptors %.2f s, whitening %.2f s, k-means %.2f s, signatures %.2f s, classifier %.2f s, "
+              "outliers %.2f s, total %.2f s\n",
+              r.seconds_descriptors, r.seconds_whitening, r.seconds_kmeans, r.seconds_signatures, r.seconds_classifier,
+              r.seconds_outliers, r.seconds_total);
   for (std::size_t i = 0; i < std::min<std::size_t>(5, r.skipped_names.size()); ++i)
     std::fprintf(stderr, "warning: no descriptor in %s (skipped)\n", r.skipped_names[i].c_str());
   if (r.skipped_names.size() > 5) std::fprintf(stderr, "warning: ... and %zu more skipped\n", r.skipped_names.size() - 5);

@@ -11,8 +11,11 @@
 
 namespace ironbag::cli {
 
-/// The paper's defaults, overridden by the JSON file at `path` when it is not empty.
-Config load_config(const std::string& path);
+/// The preset's values (preset_config: "default" or "paper"), overridden by the JSON file at
+/// `path` when it is not empty (a "preset" key in the file overrides `preset`).
+Config load_config(const std::string& path, const std::string& preset = "default");
+/// The --preset option of train and eval, bound to `preset`.
+void add_preset_option(CLI::App& cmd, std::string& preset);
 
 /// The whole text of `path`; IoError when it cannot be read.
 std::string read_text_file(const std::string& path);

@@ -2,7 +2,9 @@
 
 #include <chrono>
 
+#include "ironbag/bag/shape.hpp"
 #include "ironbag/bag/standardise.hpp"
+#include "ironbag/classify/features.hpp"
 #include "ironbag/classify/knn.hpp"
 #include "ironbag/core/error.hpp"
 
@@ -38,7 +40,8 @@ const char* to_string(Stage stage) {
     case Stage::Standardise: return "standardise";
     case Stage::Whiten: return "whiten";
     case Stage::Signature: return "signature";
-    case Stage::Knn: return "knn";
+    case Stage::Shape: return "shape";
+    case Stage::Classifier: return "classifier";
     case Stage::Outlier: return "outlier_check";
     case Stage::Count: break;
   }
@@ -47,10 +50,16 @@ const char* to_string(Stage stage) {
 
 Classifier::Classifier(const Model& model, IndexKind index)
     : model_(model),
-      index_(make_index(model.signatures, index)),
+      index_(model.config.uses_linear() ? nullptr : make_index(model.signatures, index)),
       ndt_(model.config.ndt),
       iron_(model.config.iron),
-      encoder_(model.whitening, model.codebook, model.config.signature) {}
+      shape_(model.config.shape),
+      encoder_(model.whitening, model.codebook, model.config.signature) {
+  if (model.config.uses_neighbour_rejection())
+    novelty_ = NeighbourDistance(model.signatures, model.labels, static_cast<int>(model.class_names.size()));
+}
+
+bool Classifier::uses_shape() const { return model_.config.uses_linear() && model_.config.shape.enabled; }
 
 // NDT map, IRON, standardise, whiten + signature (paper V-A..V-E) into result; times each stage
 // when `timed`. Throws InputError when the cloud gives no descriptor.
@@ -61,7 +70,8 @@ void Classifier::encode_cloud(std::span<const Point> cloud, bool timed, Classifi
   encode_map(map_, cloud.size(), timed, result);
 }
 
-// IRON, standardise, whiten + signature (paper V-B..V-E) of a map.
+// IRON, standardise, whiten + signature (paper V-B..V-E) of a map, and its shape features
+// (docs/method.md §10) when the model uses them.
 void Classifier::encode_map(const NdtMap& map, std::size_t points, bool timed, Classification& result) {
   StageClock clock(timed, result);
   iron_.compute(map, descriptors_);
@@ -79,12 +89,17 @@ void Classifier::encode_map(const NdtMap& map, std::size_t points, bool timed, C
   result.signature.resize(encoder_.words());
   encoder_.encode(descriptors_.values, result.signature);
   clock.mark(Stage::Signature);
+  if (uses_shape()) {
+    result.shape.resize(ShapeFeatures::kSize);
+    shape_.compute(map, descriptors_.rows(), result.shape);
+  }
+  clock.mark(Stage::Shape);
 }
 
 Classification Classifier::classify(std::span<const Point> cloud, const ClassifyOptions& options) {
   Classification result;
   encode_cloud(cloud, options.timed, result);
-  decide(result.signature, options.reject, result);
+  decide(options.reject, result);
   return result;
 }
 
@@ -96,30 +111,49 @@ Classification Classifier::classify(const NdtMap& map, const ClassifyOptions& op
   std::size_t points = 0;
   for (const NdtCell& cell : map.cells) points += static_cast<std::size_t>(cell.points);
   encode_map(map, points, options.timed, result);
-  decide(result.signature, options.reject, result);
+  decide(options.reject, result);
   return result;
 }
 
-Classification Classifier::classify_signature(const Eigen::Ref<const VectorXf>& signature, bool reject) {
+Classification Classifier::classify_signature(const Eigen::Ref<const VectorXf>& signature, bool reject,
+                                              const Eigen::Ref<const VectorXf>& shape) {
   Classification result;
   result.signature = signature;
-  decide(signature, reject, result);
+  if (uses_shape()) {
+    if (shape.size() != ShapeFeatures::kSize)
+      throw InputError("this model classifies with shape features: classify_signature needs them");
+    result.shape = shape;
+  }
+  decide(reject, result);
   return result;
 }
 
-// kNN vote (paper V-F) then the outlier check (paper V-G); times both stages.
-void Classifier::decide(const Eigen::Ref<const VectorXf>& signature, bool reject, Classification& result) {
+// kNN vote (paper V-F) or the linear classifier, then the outlier check (paper V-G, or the
+// neighbour distance of classify/novelty.hpp); times both stages.
+void Classifier::decide(bool reject, Classification& result) {
+  const VectorXf& signature = result.signature;
   const auto t0 = Clock::now();
-  index_->query(signature, model_.config.knn.neighbours + 1, neighbours_);
-  result.weights.assign(model_.class_names.size(), 0.0);
-  result.nearest_class = weighted_vote(neighbours_, model_.labels, model_.config.knn, result.weights);
+  if (model_.config.uses_linear()) {
+    features_.resize(linear_feature_count(model_.config));
+    assemble_features(signature, result.shape, model_.config, features_);
+    features_ = (features_ - model_.scaler.mean).cwiseProduct(model_.scaler.scale);
+    result.nearest_class = linear_predict(model_.linear, features_, result.weights);
+  } else {
+    index_->query(signature, model_.config.knn.neighbours + 1, neighbours_);
+    result.weights.assign(model_.class_names.size(), 0.0);
+    result.nearest_class = weighted_vote(neighbours_, model_.labels, model_.config.knn, result.weights);
+  }
   const auto t1 = Clock::now();
   result.d2 = mahalanobis_sq(model_.gaussians[static_cast<std::size_t>(result.nearest_class)], signature);
+  result.score = model_.config.uses_neighbour_rejection()
+                     ? novelty_.distance(signature, result.nearest_class, model_.config.outlier.neighbour_rank,
+                                         novelty_scratch_)
+                     : result.d2;
   result.threshold = model_.threshold;
-  result.rejected = reject && result.d2 > result.threshold;
+  result.rejected = reject && result.score > result.threshold;
   result.label = result.rejected ? -1 : result.nearest_class;
   const auto t2 = Clock::now();
-  result.seconds[static_cast<std::size_t>(Stage::Knn)] = std::chrono::duration<double>(t1 - t0).count();
+  result.seconds[static_cast<std::size_t>(Stage::Classifier)] = std::chrono::duration<double>(t1 - t0).count();
   result.seconds[static_cast<std::size_t>(Stage::Outlier)] = std::chrono::duration<double>(t2 - t1).count();
 }
 

@@ -1,6 +1,6 @@
 #pragma once
-// Classification of one cloud: NDT map -> IRON -> standardise -> whiten -> signature -> kNN ->
-// outlier check. A Classifier keeps every buffer between calls, so its hot path does not
+// Classification of one cloud: NDT map -> IRON -> standardise -> whiten -> signature (-> shape
+// features) -> kNN vote or linear classifier -> outlier check. A Classifier keeps every buffer between calls, so its hot path does not
 // allocate per point.
 //
 // Threading contract: a Classifier is not thread-safe (its buffers change on every call); give
@@ -14,27 +14,36 @@
 #include <string>
 #include <vector>
 
+#include "ironbag/bag/shape.hpp"
 #include "ironbag/bag/signature.hpp"
 #include "ironbag/classify/model.hpp"
 #include "ironbag/classify/neighbour_index.hpp"
+#include "ironbag/classify/novelty.hpp"
 #include "ironbag/iron/descriptor.hpp"
 #include "ironbag/ndt/ndt_map.hpp"
 
 namespace ironbag {
 
-enum class Stage { Ndt, Descriptors, Standardise, Whiten, Signature, Knn, Outlier, Count };
+/// Classifier: the kNN vote (paper) or the linear classifier (Config::classifier).
+enum class Stage { Ndt, Descriptors, Standardise, Whiten, Signature, Shape, Classifier, Outlier, Count };
 const char* to_string(Stage stage);
 
 struct Classification {
   int label = -1;             ///< class index, or -1 (unknown) when rejected
-  int nearest_class = -1;     ///< the kNN winner, before rejection
-  bool rejected = false;      ///< d2 > threshold (only when rejection is on)
-  std::vector<double> weights;///< kNN weight per class (indexed like Model::class_names)
-  double d2 = 0.0;            ///< squared Mahalanobis distance to nearest_class
+  int nearest_class = -1;     ///< the classifier's answer, before rejection
+  bool rejected = false;      ///< score > threshold (only when rejection is on)
+  /// Per class (indexed like Model::class_names): the kNN weight ("knn") or the probability
+  /// ("linear").
+  std::vector<double> weights;
+  double d2 = 0.0;            ///< squared Mahalanobis distance to nearest_class's Gaussian (paper V-G)
+  /// The statistic the rejection test compares with `threshold`: d2 ("chi_squared") or the
+  /// neighbour distance ("neighbour", classify/novelty.hpp).
+  double score = 0.0;
   double threshold = 0.0;     ///< the model's rejection threshold
   int cells = 0;              ///< NDT cells of the cloud
   int descriptors = 0;        ///< descriptors used for the signature
   VectorXf signature;         ///< the cloud's signature (K values, sum 1)
+  VectorXf shape;             ///< the shape features (bag/shape.hpp), when the model uses them
   std::array<double, static_cast<int>(Stage::Count)> seconds{};  ///< per-stage time (when timed)
 };
 
@@ -53,8 +62,11 @@ class Classifier {
   /// The same from an NDT map built elsewhere with the model's NDT config (a cluster of a
   /// frame's map, docs/method.md §9); its time goes to the descriptor and later stages.
   Classification classify(const NdtMap& map, const ClassifyOptions& options = {});
-  /// Classifies a signature computed elsewhere (no timing of the earlier stages).
-  Classification classify_signature(const Eigen::Ref<const VectorXf>& signature, bool reject = true);
+  /// Classifies a signature computed elsewhere (no timing of the earlier stages). A model with
+  /// shape features needs them too: `shape` (ShapeFeatures::kSize values); otherwise it is
+  /// ignored.
+  Classification classify_signature(const Eigen::Ref<const VectorXf>& signature, bool reject = true,
+                                    const Eigen::Ref<const VectorXf>& shape = VectorXf());
   /// The signature of a cloud (NDT, IRON, standardise, whiten, signature); throws like classify.
   VectorXf signature(std::span<const Point> cloud);
   const Model& model() const { return model_; }
@@ -62,11 +74,16 @@ class Classifier {
  private:
   void encode_cloud(std::span<const Point> cloud, bool timed, Classification& result);
   void encode_map(const NdtMap& map, std::size_t points, bool timed, Classification& result);
-  void decide(const Eigen::Ref<const VectorXf>& signature, bool reject, Classification& result);
+  bool uses_shape() const;
+  void decide(bool reject, Classification& result);
   const Model& model_;
-  std::unique_ptr<NeighbourIndex> index_;
+  std::unique_ptr<NeighbourIndex> index_;  ///< "knn" only
+  NeighbourDistance novelty_;              ///< outlier.method "neighbour" only
+  std::vector<float> novelty_scratch_;
+  VectorXf features_;
   NdtBuilder ndt_;
   IronExtractor iron_;
+  ShapeExtractor shape_;
   SignatureEncoder encoder_;
   NdtMap map_;
   Descriptors descriptors_;

@@ -5,6 +5,8 @@
 #include <set>
 #include <string>
 
+#include "ironbag/classify/features.hpp"
+
 namespace ironbag {
 namespace {
 
@@ -49,6 +51,15 @@ std::string check_shapes(const Model& m) {
   for (const ClassGaussian& g : m.gaussians)
     if (g.mean.size() != words || g.inverse_cov.rows() != words || g.inverse_cov.cols() != words)
       return "every class gaussian must have a mean of one value per word and a words x words inverse";
+  if (m.config.uses_linear()) {
+    const Eigen::Index f = linear_feature_count(m.config);
+    if (m.scaler.mean.size() != f || m.scaler.scale.size() != f)
+      return "the feature scaler must have " + std::to_string(f) + " values (config.codebook.words + shape features)";
+    if (m.linear.weights.rows() != classes || m.linear.weights.cols() != f || m.linear.bias.size() != classes)
+      return "the linear classifier must have one row of weights and one bias per class";
+  }
+  if (m.config.uses_neighbour_rejection() && m.rejection_quantiles.size() < 2)
+    return "the neighbour rejection needs its quantile table";
   return {};
 }
 
@@ -61,6 +72,8 @@ std::string check_values(const Model& m) {
   bool finite = m.whitening.mean.allFinite() && m.whitening.transform.allFinite() && m.codebook.allFinite() &&
                 m.signatures.allFinite();
   for (const ClassGaussian& g : m.gaussians) finite = finite && g.mean.allFinite() && g.inverse_cov.allFinite();
+  finite = finite && m.scaler.mean.allFinite() && m.scaler.scale.allFinite() && m.linear.weights.allFinite() &&
+           m.linear.bias.allFinite() && m.rejection_quantiles.allFinite();
   if (!finite) return "a matrix holds a NaN or an infinity";
   return {};
 }

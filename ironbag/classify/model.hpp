@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "ironbag/bag/whitening.hpp"
+#include "ironbag/classify/linear.hpp"
 #include "ironbag/classify/outlier.hpp"
 #include "ironbag/core/config.hpp"
 #include "ironbag/core/types.hpp"
@@ -24,7 +25,17 @@ struct Model {
   RowMatrixf signatures;                ///< N x K training signatures
   std::vector<int> labels;              ///< N class indices
   std::vector<ClassGaussian> gaussians; ///< one per class
-  double threshold = 0.0;               ///< chi-squared(K-1) quantile at config.outlier.p
+  /// The rejection threshold: the chi-squared(K-1) quantile at config.outlier.p
+  /// ("chi_squared"), or the neighbour distance that accepts config.outlier.acceptance of the
+  /// held-out training objects' scans ("neighbour").
+  double threshold = 0.0;
+  // classifier.method "linear" (classify/linear.hpp); empty otherwise.
+  FeatureScaler scaler;                 ///< K Hellinger values, then ShapeFeatures::kSize (if on)
+  LinearModel linear;
+  /// outlier.method "neighbour": the quantiles at 0, 0.01, ..., 1 of the training scans'
+  /// leave-object-out scores (classify/novelty.hpp), so that eval can read the threshold at
+  /// other acceptance values off the model. Empty otherwise.
+  VectorXf rejection_quantiles;
 };
 
 /// Empty when the parts of `model` fit together (dimensions, labels, one Gaussian per class,

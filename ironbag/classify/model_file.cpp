@@ -89,6 +89,14 @@ void for_each_section(M& model, Visitor& visit) {
     visit(prefix + ".mean", model.gaussians[c].mean);
     visit(prefix + ".inverse_cov", model.gaussians[c].inverse_cov);
   }
+  // Version 2: present when the config uses them (the config is read before the sections).
+  if (model.config.uses_linear()) {
+    visit("features.mean", model.scaler.mean);
+    visit("features.scale", model.scaler.scale);
+    visit("linear.weights", model.linear.weights);
+    visit("linear.bias", model.linear.bias);
+  }
+  if (model.config.uses_neighbour_rejection()) visit("rejection.quantiles", model.rejection_quantiles);
 }
 
 /// Appends each matrix as little-endian rows and records its section.
@@ -233,7 +241,7 @@ void check_start(std::string_view start, std::uint64_t file_size, const std::str
     throw ModelFileError(path, "model format version " + std::to_string(version) +
                                    " is newer than this ironbag supports (" + std::to_string(kModelFormatVersion) +
                                    "); upgrade ironbag");
-  if (version != static_cast<std::uint32_t>(kModelFormatVersion))
+  if (version < static_cast<std::uint32_t>(kOldestModelFormatVersion))
     throw ModelFileError(path, "unknown model format version " + std::to_string(version));
 }
 
@@ -349,19 +357,22 @@ json parse_header(std::string_view bytes, std::uint64_t header_length, const std
   return header;
 }
 
-void check_identity(const HeaderReader& h) {
+void check_identity(const HeaderReader& h, std::uint32_t version) {
   if (h.text(h.root(), "format") != kFormatName) h.fail("'format' must be \"" + std::string(kFormatName) + "\"");
-  if (h.count(h.root(), "version") != static_cast<std::uint64_t>(kModelFormatVersion))
+  if (h.count(h.root(), "version") != version)
     h.fail("'version' differs from the format version of the preamble");
   h.text(h.root(), "library_version");
   h.text(h.root(), "created");
 }
 
-Config read_config(const HeaderReader& h) {
+Config read_config(const HeaderReader& h, std::uint32_t version) {
   const json& node = h.member(h.root(), "config");
   if (!node.is_object()) h.fail("'config' must be an object");
   try {
-    Config config = config_from_json(node.dump(), "invalid config in the header");
+    // Version 1 knew only the paper's method: the fields it lacks take the paper preset's
+    // values (kNN, chi-squared, no shape features), not today's defaults.
+    const Config base = version < 2 ? preset_config("paper") : Config{};
+    Config config = config_from_json(node.dump(), "invalid config in the header", base);
     // Writers before whitening.epsilon existed whitened exactly (epsilon 0); a missing key
     // must not take today's default, or the model would misreport how it was trained.
     const auto whitening = node.find("whitening");
@@ -437,9 +448,10 @@ void check_declared_dims(const HeaderReader& h, const Model& m) {
 Model decode_model(std::string_view bytes, std::uint64_t header_length, const std::string& path) {
   const json header = parse_header(bytes, header_length, path);
   const HeaderReader h(header, path);
-  check_identity(h);
+  const auto version = read_le<std::uint32_t>(bytes, kVersionOffset);
+  check_identity(h, version);
   Model model;
-  model.config = read_config(h);
+  model.config = read_config(h, version);
   model.class_names = read_classes(h);
   model.threshold = h.number(header, "threshold");
   const std::uint64_t data_offset = kHeaderOffset + header_length;

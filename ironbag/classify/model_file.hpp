@@ -10,7 +10,12 @@
 
 namespace ironbag {
 
-inline constexpr int kModelFormatVersion = 1;
+/// The version written. Version 2 added the linear classifier's and the neighbour rejection's
+/// sections and the config's shape, classifier and outlier.method fields; version 1 files load
+/// as the paper's method they were trained with (docs/model-format.md).
+inline constexpr int kModelFormatVersion = 2;
+/// The oldest version read.
+inline constexpr int kOldestModelFormatVersion = 1;
 
 /// Writes `model` to `path` atomically. Throws InputError for an inconsistent model (naming the
 /// problem), ConfigError for an invalid config, IoError when the file cannot be written.

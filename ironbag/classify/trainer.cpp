@@ -3,10 +3,15 @@
 #include <tbb/enumerable_thread_specific.h>
 
 #include <algorithm>
+#include <cmath>
+#include <map>
 #include <numeric>
 
+#include "ironbag/bag/shape.hpp"
 #include "ironbag/bag/signature.hpp"
 #include "ironbag/bag/standardise.hpp"
+#include "ironbag/classify/features.hpp"
+#include "ironbag/classify/novelty.hpp"
 #include "ironbag/core/error.hpp"
 #include "ironbag/core/parallel.hpp"
 #include "ironbag/iron/descriptor.hpp"
@@ -19,6 +24,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 constexpr std::size_t kCloudsPerChunk = 256;  // progress is reported after every chunk
 constexpr std::size_t kCloudsPerBlock = 4;     // clouds per parallel task
+constexpr int kRejectionQuantiles = 101;       // Model::rejection_quantiles: 0, 0.01, ..., 1
 
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
@@ -30,16 +36,20 @@ void notify(const TrainOptions& options, TrainStage stage, std::size_t done, std
 struct DescriptorWorker {
   NdtBuilder ndt;
   IronExtractor iron;
+  ShapeExtractor shape;
   NdtMap map;
   Descriptors descriptors;
-  DescriptorWorker(const Config& c) : ndt(c.ndt), iron(c.iron) {}
+  DescriptorWorker(const Config& c) : ndt(c.ndt), iron(c.iron), shape(c.shape) {}
 };
 
-// Stage 1 (docs/method.md §1-3): read, NDT map, IRON, standardise; one matrix per cloud.
+// Stage 1 (docs/method.md §1-3): read, NDT map, IRON, standardise; one matrix per cloud; and the
+// shape features of each map (bag/shape.hpp) into the rows of `shapes` when they are used.
 std::vector<RowMatrixf> compute_descriptors(const TrainingSource& source, const Config& config,
-                                            const TrainOptions& options) {
+                                            const TrainOptions& options, RowMatrixf& shapes) {
   const std::size_t n = source.size();
   std::vector<RowMatrixf> per_cloud(n);
+  const bool with_shape = config.uses_linear() && config.shape.enabled;
+  shapes.resize(with_shape ? static_cast<Eigen::Index>(n) : 0, ShapeFeatures::kSize);
   tbb::enumerable_thread_specific<DescriptorWorker> workers([&] { return DescriptorWorker(config); });
   for (std::size_t chunk = 0; chunk < n; chunk += kCloudsPerChunk) {
     const std::size_t end = std::min(n, chunk + kCloudsPerChunk);
@@ -55,6 +65,8 @@ std::vector<RowMatrixf> compute_descriptors(const TrainingSource& source, const 
         }
         standardise_rows(w.descriptors.values);
         per_cloud[i] = w.descriptors.values;
+        if (with_shape)
+          w.shape.compute(w.map, w.descriptors.rows(), shapes.row(static_cast<Eigen::Index>(i)).transpose());
       }
     });
     notify(options, TrainStage::Descriptors, end, n);
@@ -71,14 +83,17 @@ const char* to_string(TrainStage stage) {
     case TrainStage::Whitening: return "whitening";
     case TrainStage::KMeans: return "kmeans";
     case TrainStage::Signatures: return "signatures";
+    case TrainStage::Classifier: return "classifier";
     case TrainStage::Outliers: return "outliers";
   }
   return "?";
 }
 
-InMemorySource::InMemorySource(const std::vector<Cloud>& clouds, const std::vector<int>& labels)
-    : clouds_(clouds), labels_(labels) {
+InMemorySource::InMemorySource(const std::vector<Cloud>& clouds, const std::vector<int>& labels,
+                               const std::vector<std::string>* objects)
+    : clouds_(clouds), labels_(labels), objects_(objects) {
   if (clouds.size() != labels.size()) throw InputError("clouds and labels differ in number");
+  if (objects && objects->size() != clouds.size()) throw InputError("clouds and objects differ in number");
 }
 
 Model train(const TrainingSource& source, const std::vector<std::string>& class_names, const Config& config,
@@ -100,7 +115,8 @@ Model train(const TrainingSource& source, const std::vector<std::string>& class_
   with_threads(options.threads, [&] {
     // 1. Descriptors per cloud (parallel over clouds, written by index).
     auto t = Clock::now();
-    std::vector<RowMatrixf> per_cloud = compute_descriptors(source, config, options);
+    RowMatrixf shapes;
+    std::vector<RowMatrixf> per_cloud = compute_descriptors(source, config, options, shapes);
     std::vector<std::size_t> used;  // clouds with at least one descriptor
     for (std::size_t i = 0; i < per_cloud.size(); ++i) {
       if (per_cloud[i].rows() > 0) used.push_back(i);
@@ -173,10 +189,46 @@ Model train(const TrainingSource& source, const std::vector<std::string>& class_
     report.seconds_signatures = seconds_since(t);
     notify(options, TrainStage::Signatures, used.size(), used.size());
 
-    // 5. Class Gaussians and the chi-squared threshold (paper V-G).
+    // 5. The linear classifier on the Hellinger signature and the shape features.
+    if (config.uses_linear()) {
+      t = Clock::now();
+      notify(options, TrainStage::Classifier, 0, 1);
+      RowMatrixf features(static_cast<Eigen::Index>(used.size()), linear_feature_count(config));
+      for (std::size_t u = 0; u < used.size(); ++u) {
+        const auto row = static_cast<Eigen::Index>(u);
+        const VectorXf shape = shapes.rows() > 0 ? VectorXf(shapes.row(static_cast<Eigen::Index>(used[u])).transpose())
+                                                 : VectorXf();
+        assemble_features(model.signatures.row(row).transpose(), shape, config, features.row(row).transpose());
+      }
+      model.scaler = fit_feature_scaler(features);
+      apply_feature_scaler(model.scaler, features);
+      model.linear = fit_logistic(features, model.labels, classes, config.classifier, &report.linear);
+      report.seconds_classifier = seconds_since(t);
+      notify(options, TrainStage::Classifier, 1, 1);
+    }
+
+    // 6. Class Gaussians (paper V-G) and the rejection threshold: the chi-squared quantile, or
+    // the leave-object-out calibration of the neighbour distance (classify/novelty.hpp).
     t = Clock::now();
+    std::map<std::string, int> object_ids;
+    std::vector<int> objects(used.size());
+    for (std::size_t u = 0; u < used.size(); ++u) {
+      const std::string name = source.object(used[u]);
+      objects[u] = name.empty() ? -1 - static_cast<int>(u)  // its own object
+                                : object_ids.emplace(name, static_cast<int>(object_ids.size())).first->second;
+    }
+    report.objects = object_ids.size() + static_cast<std::size_t>(std::count_if(objects.begin(), objects.end(), [](int o) { return o < 0; }));
     model.gaussians = fit_class_gaussians(model.signatures, model.labels, classes, config.outlier);
-    model.threshold = rejection_threshold(config.codebook.words, config.outlier.p);
+    if (config.uses_neighbour_rejection()) {
+      const std::vector<double> scores =
+          leave_object_out_scores(model.signatures, model.labels, objects, classes, config.outlier.neighbour_rank);
+      if (std::none_of(scores.begin(), scores.end(), [](double v) { return std::isfinite(v); }))
+        throw InputError("the neighbour rejection needs at least two objects in some class (or no object names)");
+      model.rejection_quantiles = quantile_table(scores, kRejectionQuantiles);
+      model.threshold = quantile(scores, config.outlier.acceptance);
+    } else {
+      model.threshold = rejection_threshold(config.codebook.words, config.outlier.p);
+    }
     report.seconds_outliers = seconds_since(t);
     notify(options, TrainStage::Outliers, 1, 1);
   });

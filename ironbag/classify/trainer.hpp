@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "ironbag/bag/codebook.hpp"
+#include "ironbag/classify/linear.hpp"
 #include "ironbag/classify/model.hpp"
 
 namespace ironbag {
@@ -21,22 +22,30 @@ class TrainingSource {
   virtual Cloud cloud(std::size_t i) const = 0;
   /// Name of sample i for error messages (a path, say).
   virtual std::string name(std::size_t i) const { return "sample " + std::to_string(i); }
+  /// The physical object sample i shows (scans of one object share it). The "neighbour"
+  /// rejection calibrates on held-out objects (classify/novelty.hpp); empty (the default) makes
+  /// every sample its own object, which calibrates on held-out scans instead and so expects
+  /// new objects to look like the training ones.
+  virtual std::string object(std::size_t) const { return {}; }
 };
 
-/// A source over clouds held in memory.
+/// A source over clouds held in memory; `objects` (one name per cloud) is optional.
 class InMemorySource : public TrainingSource {
  public:
-  InMemorySource(const std::vector<Cloud>& clouds, const std::vector<int>& labels);
+  InMemorySource(const std::vector<Cloud>& clouds, const std::vector<int>& labels,
+                 const std::vector<std::string>* objects = nullptr);
   std::size_t size() const override { return clouds_.size(); }
   int label(std::size_t i) const override { return labels_[i]; }
   Cloud cloud(std::size_t i) const override { return clouds_[i]; }
+  std::string object(std::size_t i) const override { return objects_ ? (*objects_)[i] : std::string(); }
 
  private:
   const std::vector<Cloud>& clouds_;
   const std::vector<int>& labels_;
+  const std::vector<std::string>* objects_;
 };
 
-enum class TrainStage { Read, Descriptors, Whitening, KMeans, Signatures, Outliers };
+enum class TrainStage { Read, Descriptors, Whitening, KMeans, Signatures, Classifier, Outliers };
 const char* to_string(TrainStage stage);
 
 /// A progress event: stage, work done so far and total (for KMeans: iteration and max).
@@ -59,10 +68,13 @@ struct TrainReport {
   std::vector<std::size_t> clouds_per_class;
   int whitened_dim = 0;
   KMeansReport kmeans;
-  /// Wall time per stage in seconds: descriptors (read + NDT + IRON), whitening, kmeans,
-  /// signatures, outliers; and the total.
+  LinearFitReport linear;             ///< classifier.method "linear" only
+  std::size_t objects = 0;            ///< distinct objects among the used clouds
+  /// Wall time per stage in seconds: descriptors (read + NDT + IRON + shape), whitening, kmeans,
+  /// signatures, classifier (the linear fit), outliers (Gaussians and the rejection threshold);
+  /// and the total.
   double seconds_descriptors = 0, seconds_whitening = 0, seconds_kmeans = 0, seconds_signatures = 0,
-         seconds_outliers = 0, seconds_total = 0;
+         seconds_classifier = 0, seconds_outliers = 0, seconds_total = 0;
 };
 
 /// Trains a model on every cloud of `source`. `class_names[label]` names each label. Throws

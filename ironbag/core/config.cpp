@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <initializer_list>
 #include <set>
 #include <string_view>
 
@@ -22,6 +23,8 @@ constexpr long long kMinPointsForPlane = 3;
 constexpr long long kMinWords = 2;
 /// Indentation of config_to_json, for people who edit the file.
 constexpr int kJsonIndent = 2;
+/// The top-level key that names a preset (preset_config) to start from.
+constexpr const char* kPresetKey = "preset";
 
 // ---- range checks of validate(): messages read "<field> must be <rule> (got <value>)" -------
 
@@ -103,6 +106,22 @@ void validate_iron(const IronConfig& c) {
   require_unit_interval("iron.min_linearity_ratio", c.min_linearity_ratio, End::Closed, End::Closed);
 }
 
+void require_one_of(std::string_view field, const std::string& value, std::initializer_list<const char*> allowed) {
+  std::string rule = "one of";
+  for (const char* a : allowed) {
+    if (value == a) return;
+    rule += std::string(" \"") + a + "\"";
+  }
+  fail(field, rule, "\"" + value + "\"");
+}
+
+void validate_classifier(const ClassifierConfig& c) {
+  require_one_of("classifier.method", c.method, {"knn", "linear"});
+  require_non_negative("classifier.l2", c.l2);
+  require_at_least("classifier.max_iterations", c.max_iterations, 1);
+  require_unit_interval("classifier.tolerance", c.tolerance, End::Open, End::Open);
+}
+
 void validate_codebook(const CodebookConfig& c) {
   require_at_least("codebook.words", c.words, kMinWords);
   require_at_least("codebook.seed_factor", c.seed_factor, 1);
@@ -139,8 +158,17 @@ void for_each_field(C& c, F&& f) {
   f("codebook", "tolerance", c.codebook.tolerance);
   f("codebook", "max_descriptors", c.codebook.max_descriptors);
   f("signature", "gamma", c.signature.gamma);
+  f("shape", "enabled", c.shape.enabled);
+  f("shape", "max_pair_cells", c.shape.max_pair_cells);
+  f("classifier", "method", c.classifier.method);
+  f("classifier", "l2", c.classifier.l2);
+  f("classifier", "max_iterations", c.classifier.max_iterations);
+  f("classifier", "tolerance", c.classifier.tolerance);
   f("knn", "neighbours", c.knn.neighbours);
   f("knn", "gamma", c.knn.gamma);
+  f("outlier", "method", c.outlier.method);
+  f("outlier", "neighbour_rank", c.outlier.neighbour_rank);
+  f("outlier", "acceptance", c.outlier.acceptance);
   f("outlier", "p", c.outlier.p);
   f("outlier", "relative_eigenvalue_floor", c.outlier.relative_eigenvalue_floor);
   f("outlier", "shrinkage", c.outlier.shrinkage);
@@ -184,7 +212,7 @@ void check_keys(const json& root, const std::string& origin) {
         const std::string key = qualified(name, item.key());
         if (known.qualified.count(key) == 0) throw ConfigError(origin + ": unknown key '" + key + "'");
       }
-    } else if (known.qualified.count(name) == 0) {
+    } else if (known.qualified.count(name) == 0 && name != kPresetKey) {
       throw ConfigError(origin + ": unknown key '" + name + "'");
     }
   }
@@ -217,6 +245,16 @@ void read_value(const json& node, const std::string& origin, const std::string& 
 
 void read_value(const json& node, const std::string& origin, const std::string& name, long long& out) {
   out = read_integer(node, origin, name, std::numeric_limits<long long>::min(), std::numeric_limits<long long>::max());
+}
+
+void read_value(const json& node, const std::string& origin, const std::string& name, bool& out) {
+  if (!node.is_boolean()) wrong_type(origin, name, "true or false", node);
+  out = node.get<bool>();
+}
+
+void read_value(const json& node, const std::string& origin, const std::string& name, std::string& out) {
+  if (!node.is_string()) wrong_type(origin, name, "a string", node);
+  out = node.get<std::string>();
 }
 
 void read_value(const json& node, const std::string& origin, const std::string& name, std::uint64_t& out) {
@@ -258,8 +296,13 @@ void Config::validate() const {
   require_non_negative("whitening.epsilon", whitening.epsilon);
   validate_codebook(codebook);
   require_positive("signature.gamma", signature.gamma);
+  require_at_least("shape.max_pair_cells", shape.max_pair_cells, 2);
+  validate_classifier(classifier);
   require_at_least("knn.neighbours", knn.neighbours, 1);
   require_positive("knn.gamma", knn.gamma);
+  require_one_of("outlier.method", outlier.method, {"chi_squared", "neighbour"});
+  require_at_least("outlier.neighbour_rank", outlier.neighbour_rank, 1);
+  require_unit_interval("outlier.acceptance", outlier.acceptance, End::Open, End::Closed);
   require_unit_interval("outlier.p", outlier.p, End::Open, End::Open);
   require_unit_interval("outlier.relative_eigenvalue_floor", outlier.relative_eigenvalue_floor, End::Open, End::Open);
   // shrinkage: -1 (Ledoit-Wolf) or a fixed intensity in [0, 1].
@@ -270,10 +313,33 @@ void Config::validate() const {
   // seed: every 64-bit value is a valid seed.
 }
 
-Config config_from_json(const std::string& json_text, const std::string& origin) {
+Config preset_config(const std::string& name) {
+  Config c;
+  if (name == "default") return c;
+  if (name != "paper") throw ConfigError("unknown preset \"" + name + "\" (default or paper)");
+  c.shape.enabled = false;
+  c.classifier.method = "knn";
+  c.outlier.method = "chi_squared";
+  return c;
+}
+
+const std::vector<std::string>& preset_names() {
+  static const std::vector<std::string> names{"default", "paper"};
+  return names;
+}
+
+Config config_from_json(const std::string& json_text, const std::string& origin, const Config& base) {
   const json root = parse_document(json_text, origin);
   check_keys(root, origin);
-  Config config;
+  Config config = base;
+  if (const auto it = root.find(kPresetKey); it != root.end()) {
+    if (!it->is_string()) wrong_type(origin, kPresetKey, "a string", *it);
+    try {
+      config = preset_config(it->get<std::string>());
+    } catch (const ConfigError& e) {
+      throw ConfigError(origin + ": " + e.what());
+    }
+  }
   for_each_field(config, [&](const char* section, const char* key, auto& field) {
     if (const json* node = find_field(root, section, key)) read_value(*node, origin, qualified(section, key), field);
   });

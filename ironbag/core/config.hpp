@@ -1,9 +1,15 @@
 #pragma once
-// Every parameter of IRON-BAG in one place, with the paper's values (section VI-A) as defaults.
-// The config travels inside the trained model, so classification always uses the values the
-// model was trained with.
+// Every parameter of IRON-BAG in one place. The config travels inside the trained model, so
+// classification always uses the values the model was trained with.
+// Two presets (preset_config): "paper" is the paper's exact method with its values (section
+// VI-A): the weighted kNN on the signatures and the chi-squared outlier test. "default", the
+// values a Config starts with, adds the shape features, a linear classifier and a rejection
+// test calibrated on held-out training objects, which recognise objects never trained far
+// better (docs/evaluation.md "Objects never seen in training: the default method"). Every
+// stage up to the signature is the paper's in both.
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace ironbag {
 
@@ -63,6 +69,29 @@ struct SignatureConfig {
   double gamma = 0.01;  ///< gamma_sig; paper: 0.01
 };
 
+/// Global shape of the map (bag/shape.hpp): the size and spread that the bag of words throws
+/// away. Used by the linear classifier.
+struct ShapeConfig {
+  bool enabled = true;       ///< paper: no (it classifies the signature alone)
+  int max_pair_cells = 256;  ///< the pair histograms use at most this many cells: bounds their cost
+};
+
+/// The classifier on a scan's features.
+struct ClassifierConfig {
+  /// "knn": the paper's weighted kNN on the signatures (paper V-F, docs/method.md §7, KnnConfig).
+  /// "linear": logistic regression on the Hellinger map of the signature and the shape
+  /// features (classify/linear.hpp), which generalises to new objects of a class where the
+  /// kNN answers with the training frames most like the query.
+  std::string method = "linear";
+  /// L2 penalty of "linear" on the standardised features, per training scan (the loss is a
+  /// mean over the scans, so it need not change with their number; walk frames of one object
+  /// are near copies, and a penalty per scan would otherwise shrink as they multiply). 1e-3
+  /// was chosen by object-level cross-validation on the quick set (docs/evaluation.md).
+  double l2 = 1e-3;
+  int max_iterations = 1000;  ///< L-BFGS iterations at most
+  double tolerance = 1e-5;    ///< converged when every gradient entry is below this fraction of its start
+};
+
 /// Weighted nearest neighbours (docs/method.md §7).
 struct KnnConfig {
   int neighbours = 17;   ///< K_neigh; paper: 17
@@ -71,6 +100,20 @@ struct KnnConfig {
 
 /// Outlier rejection (docs/method.md §8).
 struct OutlierConfig {
+  /// "chi_squared": the paper's test (V-G): the class Gaussian of the training signatures and
+  /// the chi-squared(K-1) quantile at p. "neighbour": the Hellinger distance to the
+  /// neighbour_rank-th nearest training signature of the predicted class against a threshold
+  /// calibrated leave object out (classify/novelty.hpp): the test then expects new objects of a
+  /// known class, where the paper's Gaussians, fitted to the training frames, reject most.
+  std::string method = "neighbour";
+  /// k of "neighbour": the score is a local density, not one odd training frame. Small, since
+  /// a class of few training scans must still have a near neighbourhood: 5 and 20 reject
+  /// alike on the quick set, 20 of a class of 40 scans reaches across the class.
+  int neighbour_rank = 5;
+  /// "neighbour": the share of held-out training objects' scans the threshold accepts (the
+  /// quantile of their leave-object-out scores). A trade-off the user chooses: eval prints the
+  /// result at other values from the same classifications.
+  double acceptance = 0.8;
   double p = 0.999;                          ///< chi-squared quantile; paper: 0.999
   double relative_eigenvalue_floor = 1e-9;   ///< pseudo-inverse cut for the class covariance
   /// Shrinkage of each class covariance toward a multiple of the identity (on the sum-zero
@@ -87,17 +130,31 @@ struct Config {
   WhiteningConfig whitening;
   CodebookConfig codebook;
   SignatureConfig signature;
+  ShapeConfig shape;
+  ClassifierConfig classifier;
   KnnConfig knn;
   OutlierConfig outlier;
   std::uint64_t seed = 1;  ///< every random draw of training derives from this
 
   /// Throws ConfigError naming the first field out of range.
   void validate() const;
+  bool uses_linear() const { return classifier.method == "linear"; }
+  bool uses_neighbour_rejection() const { return outlier.method == "neighbour"; }
 };
 
-/// Config <-> JSON text. Fields missing from the JSON keep their defaults; an unknown key or
-/// a value of the wrong type throws ConfigError naming it (`origin` is put in the message).
-Config config_from_json(const std::string& json_text, const std::string& origin = "config");
+/// "default" (= Config{}) or "paper" (the paper's exact method: kNN, chi-squared, no shape
+/// features; the results of this library before the default changed, bit for bit). Throws
+/// ConfigError for another name.
+Config preset_config(const std::string& name);
+/// The names preset_config knows.
+const std::vector<std::string>& preset_names();
+
+/// Config <-> JSON text. Fields missing from the JSON keep the values of `base` (or of the
+/// preset the JSON names with a top-level "preset": "paper" key, which is read first); an
+/// unknown key or a value of the wrong type throws ConfigError naming it (`origin` is put in
+/// the message). config_to_json writes every field and no preset.
+Config config_from_json(const std::string& json_text, const std::string& origin = "config",
+                        const Config& base = Config{});
 std::string config_to_json(const Config& config);
 
 }  // namespace ironbag

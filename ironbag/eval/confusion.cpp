@@ -94,6 +94,15 @@ ConfusionSummary summarise(const ConfusionMatrix& m) {
   s.overall_accuracy = ratio(correct, s.known_scans);
   s.known_rejection = ratio(known_rejected, s.known_scans);
   s.unknown_rejection = ratio(unknown_rejected, s.unknown_scans);
+  std::size_t unknown_failed = 0;
+  for (std::size_t r = m.known_classes(); r < m.rows(); ++r) unknown_failed += m.failed(r);
+  s.unknown_refusal = ratio(unknown_rejected + unknown_failed, s.unknown_scans);
+  for (std::size_t c = 0; c < m.known_classes(); ++c) {
+    std::size_t right = 0;
+    for (std::size_t r = 0; r < m.known_classes(); ++r)
+      right += r == c ? m.count(r, c) : m.row_total(r) - m.count(r, c);
+    s.one_vs_rest_accuracy.push_back(ratio(right, s.known_scans));
+  }
   return s;
 }
 

@@ -62,6 +62,12 @@ struct ConfusionSummary {
   std::vector<double> unknown_class_rejection;  ///< per unknown class: rejected / row total
   double unknown_rejection = 0;        ///< rejected unknown scans / all unknown scans
   double known_rejection = 0;          ///< rejected known scans / all known scans
+  /// Unknown scans given no known label: rejected, or failed (no descriptor, so no answer).
+  double unknown_refusal = 0;
+  /// Per known class c, the accuracy of "c or not c" over the known scans: scans of c called c
+  /// plus scans of other classes not called c (rejected or failed ones count as "not c"), over
+  /// all known scans. For human: how well people are told from everything else.
+  std::vector<double> one_vs_rest_accuracy;
   std::size_t known_scans = 0, unknown_scans = 0, failed = 0;
 };
 

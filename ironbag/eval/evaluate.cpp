@@ -10,6 +10,7 @@
 #include <set>
 #include <thread>
 
+#include "ironbag/classify/novelty.hpp"
 #include "ironbag/classify/outlier.hpp"
 #include "ironbag/core/error.hpp"
 #include "ironbag/core/parallel.hpp"
@@ -36,7 +37,7 @@ struct TestItem {
 struct Outcome {
   int predicted = kFailed;
   int nearest = -1;
-  double d2 = 0.0;  ///< to the nearest class's Gaussian (with rejection on)
+  double score = 0.0;  ///< the rejection test's statistic (with rejection on)
 };
 
 Outcome classify_item(Classifier& classifier, const TestItem& item, bool reject, Classification* timed) {
@@ -48,7 +49,7 @@ Outcome classify_item(Classifier& classifier, const TestItem& item, bool reject,
     return {};  // no descriptor: counted as failed
   }
   if (timed) *timed = c;
-  return {c.label >= 0 ? c.label : kRejected, c.nearest_class, c.d2};
+  return {c.label >= 0 ? c.label : kRejected, c.nearest_class, c.score};
 }
 
 std::vector<TestItem> test_items(const io::Dataset& known, const Split& split, const io::Dataset* unknown) {
@@ -176,15 +177,20 @@ void tally_objects(const std::vector<TestItem>& items, const std::vector<Outcome
 }
 
 // Adds one round's outcomes to every point of the rejection curve, each decided at its own
-// threshold (failed scans stay failed).
-void tally_curve(const std::vector<TestItem>& items, const std::vector<Outcome>& outcomes,
+// threshold (failed scans stay failed). "neighbour": the thresholds are this round's model's,
+// summed into point.threshold (evaluate() divides by the rounds).
+void tally_curve(const Model& model, const std::vector<TestItem>& items, const std::vector<Outcome>& outcomes,
                  std::vector<RejectionPoint>& curve) {
-  for (RejectionPoint& point : curve)
+  const bool per_round = model.config.uses_neighbour_rejection();
+  for (RejectionPoint& point : curve) {
+    const double threshold = per_round ? rejection_threshold_at(model, point.p) : point.threshold;
+    if (per_round) point.threshold += threshold;
     for (std::size_t i = 0; i < items.size(); ++i) {
       const Outcome& o = outcomes[i];
-      const int predicted = o.predicted == kFailed ? kFailed : (o.d2 > point.threshold ? kRejected : o.nearest);
+      const int predicted = o.predicted == kFailed ? kFailed : (o.score > threshold ? kRejected : o.nearest);
       point.confusion.add(items[i].true_row, predicted);
     }
+  }
 }
 
 RoundResult run_round(const io::Dataset& known, const io::Dataset* unknown, const Config& config,
@@ -215,7 +221,14 @@ RoundResult run_round(const io::Dataset& known, const io::Dataset* unknown, cons
   for (std::size_t i = 0; i < items.size(); ++i) r.confusion.add(items[i].true_row, outcomes[i].predicted);
   r.summary = summarise(r.confusion);
   tally_objects(items, outcomes, static_cast<int>(known.classes.size()), r.confusion.columns(), objects);
-  tally_curve(items, outcomes, curve);
+  tally_curve(model, items, outcomes, curve);
+  if (reject) {
+    const int k = static_cast<int>(known.classes.size());
+    r.closed_set = ConfusionMatrix(known.classes, {}, false);
+    for (std::size_t i = 0; i < items.size(); ++i)
+      if (items[i].true_row < k)
+        r.closed_set.add(items[i].true_row, outcomes[i].predicted == kFailed ? kFailed : outcomes[i].nearest);
+  }
   if (examples)
     *examples = pick_examples(items, outcomes, r.confusion.rows(), static_cast<int>(known.classes.size()),
                               options.examples_per_row, config.ndt);
@@ -240,6 +253,30 @@ std::vector<double> rejection_curve_p(double config_p) {
   }
   if (!listed) ps.insert(std::upper_bound(ps.begin(), ps.end(), config_p), config_p);
   return ps;
+}
+
+std::vector<double> rejection_curve_acceptance(double config_acceptance) {
+  std::vector<double> values{0.5, 0.6, 0.7, 0.75, 0.8, 0.85, 0.9, 0.95, 0.99};
+  bool listed = false;
+  for (double& v : values)
+    if (std::abs(v - config_acceptance) <= 1e-12) v = config_acceptance, listed = true;
+  if (!listed) values.insert(std::upper_bound(values.begin(), values.end(), config_acceptance), config_acceptance);
+  return values;
+}
+
+double rejection_threshold_at(const Model& model, double value) {
+  const OutlierConfig& o = model.config.outlier;
+  if (!model.config.uses_neighbour_rejection())
+    return value == o.p ? model.threshold : rejection_threshold(model.config.codebook.words, value);
+  return value == o.acceptance ? model.threshold : quantile_from_table(model.rejection_quantiles, value);
+}
+
+const char* rejection_parameter_name(const Config& config) {
+  return config.uses_neighbour_rejection() ? "acceptance" : "p";
+}
+
+double rejection_parameter(const Config& config) {
+  return config.uses_neighbour_rejection() ? config.outlier.acceptance : config.outlier.p;
 }
 
 MachineInfo machine_info(int threads_used) {
@@ -275,21 +312,29 @@ EvalResult evaluate(const io::Dataset& known, const io::Dataset* unknown, const 
   result.confusion = ConfusionMatrix(known.classes, unknown ? unknown->classes : std::vector<std::string>{},
                                      result.rejection);
   std::map<std::pair<int, std::string>, ObjectResult> objects;
-  if (result.rejection)
-    for (double p : rejection_curve_p(config.outlier.p))
-      result.rejection_curve.push_back({p, rejection_threshold(config.codebook.words, p),
+  if (result.rejection) result.closed_set = ConfusionMatrix(known.classes, {}, false);
+  if (result.rejection) {
+    const bool neighbour = config.uses_neighbour_rejection();
+    for (double p : neighbour ? rejection_curve_acceptance(config.outlier.acceptance) : rejection_curve_p(config.outlier.p))
+      result.rejection_curve.push_back({p, neighbour ? 0.0 : rejection_threshold(config.codebook.words, p),
                                         ConfusionMatrix(known.classes, unknown->classes, true), {}});
+  }
   for (int round = 0; round < options.rounds; ++round) {
     RoundResult r = run_round(known, unknown, config, options, round, progress,
                               round == 0 ? &result.examples : nullptr, objects, result.rejection_curve);
     result.confusion.merge(r.confusion);
+    if (result.rejection) result.closed_set.merge(r.closed_set);
     std::array<double, kStages> sums{};
     for (std::size_t s = 0; s < kStages; ++s) sums[s] = r.timing.mean_seconds[s] * static_cast<double>(r.timing.samples);
     result.timing = add_timing(result.timing, r.timing.samples, sums);
     result.rounds.push_back(std::move(r));
   }
   result.summary = summarise(result.confusion);
-  for (RejectionPoint& point : result.rejection_curve) point.summary = summarise(point.confusion);
+  if (result.rejection) result.closed_set_summary = summarise(result.closed_set);
+  for (RejectionPoint& point : result.rejection_curve) {
+    point.summary = summarise(point.confusion);
+    if (config.uses_neighbour_rejection()) point.threshold /= static_cast<double>(options.rounds);
+  }
   for (auto& [key, o] : objects) result.objects.push_back(std::move(o));
   result.seconds_total = seconds_since(t0);
   return result;

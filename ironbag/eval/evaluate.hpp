@@ -52,6 +52,7 @@ struct StageTimes {
 
 struct RoundResult {
   int round = 0;
+  ConfusionMatrix closed_set;  ///< see EvalResult::closed_set
   std::size_t train_scans = 0, test_scans = 0, unknown_scans = 0;
   std::size_t train_objects = 0, test_objects = 0;
   TrainReport training;
@@ -94,18 +95,31 @@ struct ObjectResult {
   double accuracy() const { return scans ? static_cast<double>(right) / static_cast<double>(scans) : 0.0; }
 };
 
-/// Table II at another value of outlier.p, from the same classifications (the
-/// trade-off between rejecting unknowns and keeping knowns). The kNN label does not depend on
-/// p, so a scan is rejected at p exactly when its d^2 exceeds the chi-squared quantile at p.
+/// Table II at another value of the rejection's parameter, from the same classifications (the
+/// trade-off between rejecting unknowns and keeping knowns). The label before rejection does
+/// not depend on it, so a scan is rejected exactly when its score exceeds the threshold there.
+/// outlier.method "chi_squared": the parameter is outlier.p and the threshold the chi-squared
+/// quantile at p. "neighbour": the parameter is outlier.acceptance and each round's threshold is
+/// read off its model's leave-object-out quantiles (Model::rejection_quantiles).
 struct RejectionPoint {
-  double p = 0;
-  double threshold = 0;      ///< rejection_threshold(codebook.words, p), as training computes it
+  double p = 0;              ///< outlier.p or outlier.acceptance
+  double threshold = 0;      ///< the threshold (the mean over the rounds for "neighbour")
   ConfusionMatrix confusion;  ///< summed over the rounds
   ConfusionSummary summary;
 };
 
 /// The values of p of EvalResult::rejection_curve: 0.9, 0.99, ..., 1 - 1e-10, and the config's.
 std::vector<double> rejection_curve_p(double config_p);
+/// The values of outlier.acceptance of the curve ("neighbour"): 0.5, 0.6, 0.7, 0.75, 0.8,
+/// 0.85, 0.9, 0.95, 0.99, and the config's.
+std::vector<double> rejection_curve_acceptance(double config_acceptance);
+/// The rejection threshold of `model` at parameter value `value` (see RejectionPoint): its own
+/// threshold at the config's value.
+double rejection_threshold_at(const Model& model, double value);
+/// The parameter the rejection curve varies: "p" (chi_squared) or "acceptance" (neighbour),
+/// and the config's value of it.
+const char* rejection_parameter_name(const Config& config);
+double rejection_parameter(const Config& config);
 
 struct EvalResult {
   Config config;
@@ -122,6 +136,11 @@ struct EvalResult {
   /// With rejection on: the summed Table II at every p of rejection_curve_p(config.outlier.p),
   /// in increasing p (the row at the config's p equals `confusion`). Empty without rejection.
   std::vector<RejectionPoint> rejection_curve;
+  /// With rejection on: the known test scans' classifications without it (each scan's class
+  /// before the rejection test, summed over the rounds), so one run gives the closed-set figures
+  /// of the same models too. Empty without rejection (`confusion` is the closed set then).
+  ConfusionMatrix closed_set;
+  ConfusionSummary closed_set_summary;
   double seconds_total = 0;
 };
 

@@ -234,14 +234,18 @@ void examples_section(std::ostringstream& o, const EvalResult& r) {
 
 void rejection_section(std::ostringstream& o, const EvalResult& r) {
   if (r.rejection_curve.empty()) return;
-  o << "<h2>Rejection at other values of p</h2><p>The same classifications, each rejected when its d&sup2; "
-       "exceeds the chi-squared quantile at p (bold: the config's p, the table above).</p>"
-       "<table><tr><th>p</th><th>threshold</th><th>known mean accuracy</th><th>knowns rejected</th>"
-       "<th>unknowns rejected</th></tr>";
+  const std::string name = rejection_parameter_name(r.config);
+  o << "<h2>Rejection at other values of " << name << "</h2><p>The same classifications, each rejected when "
+    << (r.config.uses_neighbour_rejection()
+            ? "its neighbour distance exceeds the threshold that accepts this share of the held-out training "
+              "objects' scans (the threshold shown is the mean over the rounds)"
+            : "its d&sup2; exceeds the chi-squared quantile at p")
+    << " (bold: the config's " << name << ", the table above).</p><table><tr><th>" << name
+    << "</th><th>threshold</th><th>known mean accuracy</th><th>knowns rejected</th><th>unknowns rejected</th></tr>";
   for (const RejectionPoint& point : r.rejection_curve) {
-    const bool own = point.p == r.config.outlier.p;
+    const bool own = point.p == rejection_parameter(r.config);
     o << "<tr" << (own ? " style='font-weight:bold'" : "") << "><td>" << fmt("%.10g", point.p) << "</td><td>"
-      << fmt("%.2f", point.threshold) << "</td><td>" << pct(point.summary.mean_accuracy) << "</td><td>"
+      << fmt("%.4g", point.threshold) << "</td><td>" << pct(point.summary.mean_accuracy) << "</td><td>"
       << pct(point.summary.known_rejection) << "</td><td>" << pct(point.summary.unknown_rejection) << "</td></tr>";
   }
   o << "</table>";

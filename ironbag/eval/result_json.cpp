@@ -42,6 +42,8 @@ json summary_json(const ConfusionSummary& s) {
           {"unknown_class_rejection", numbers(s.unknown_class_rejection)},
           {"unknown_rejection", number(s.unknown_rejection)},
           {"known_rejection", number(s.known_rejection)},
+          {"unknown_refusal", number(s.unknown_refusal)},
+          {"one_vs_rest_accuracy", numbers(s.one_vs_rest_accuracy)},
           {"known_scans", s.known_scans},
           {"unknown_scans", s.unknown_scans},
           {"failed", s.failed}};
@@ -126,11 +128,14 @@ std::string to_json(const EvalResult& result) {
   json curve = json::array();
   for (const RejectionPoint& point : result.rejection_curve)
     curve.push_back({{"p", point.p},
+                     {"parameter", rejection_parameter_name(result.config)},
                      {"threshold", point.threshold},
-                     {"config_p", point.p == result.config.outlier.p},
+                     {"config_p", point.p == rejection_parameter(result.config)},
                      {"confusion", confusion_json(point.confusion)},
                      {"summary", summary_json(point.summary)}});
   j["rejection_curve"] = curve;
+  if (result.rejection)
+    j["closed_set"] = {{"confusion", confusion_json(result.closed_set)}, {"summary", summary_json(result.closed_set_summary)}};
   j["seconds_total"] = result.seconds_total;
   return j.dump(kIndent);
 }

@@ -39,6 +39,7 @@ class DatasetSource : public TrainingSource {
   int label(std::size_t i) const override { return dataset_.scans[scans_[i]].class_index; }
   Cloud cloud(std::size_t i) const override;
   std::string name(std::size_t i) const override { return dataset_.scans[scans_[i]].path; }
+  std::string object(std::size_t i) const override { return dataset_.scans[scans_[i]].object; }
 
  private:
   const Dataset& dataset_;

@@ -130,13 +130,16 @@ class Classification:
     def nearest_index(self) -> int: ...
     @property
     def weights(self) -> dict[str, float]:
-        """kNN weight of every class."""
+        """kNN weight or linear-classifier probability of every class."""
     @property
     def d2(self) -> float:
         """Squared Mahalanobis distance to ``nearest_class``."""
     @property
     def threshold(self) -> float:
         """The model's rejection threshold."""
+    @property
+    def score(self) -> float:
+        """What the rejection compares with ``threshold`` (d2, or the neighbour distance)."""
     @property
     def rejected(self) -> bool: ...
     @property

@@ -171,22 +171,28 @@ outlier test (docs/method.md §7-8). Compare with ``ironbag classify --json``: t
           "int: index of ``label`` in ``Model.class_names``, -1 when unknown.")
       .def_property_readonly(
           "nearest_class", [](const Result& r) { return r.name(r.c.nearest_class); },
-          "str: the kNN winner, before rejection.")
+          "str: the classifier's answer (kNN winner or most probable class), before rejection.")
       .def_property_readonly(
           "nearest_index", [](const Result& r) { return r.c.nearest_class; },
           "int: index of ``nearest_class`` in ``Model.class_names``.")
       .def_property_readonly(
           "weights", &Result::weights,
-          "dict: the kNN weight of every class (name -> float); the largest wins (docs/method.md §7).")
+          "dict: per class (name -> float), the largest wins: the kNN weight (docs/method.md §7) or the linear "
+          "classifier's probability (docs/method.md §10).")
       .def_property_readonly(
           "d2", [](const Result& r) { return r.c.d2; },
           "float: squared Mahalanobis distance of the signature to ``nearest_class`` (docs/method.md §8).")
       .def_property_readonly(
           "threshold", [](const Result& r) { return r.c.threshold; },
-          "float: the model's rejection threshold (chi-squared quantile at ``outlier.p``).")
+          "float: the model's rejection threshold (chi-squared quantile at ``outlier.p``, or the neighbour "
+          "distance calibrated on held-out training objects, docs/method.md §10).")
+      .def_property_readonly(
+          "score", [](const Result& r) { return r.c.score; },
+          "float: what the rejection compares with ``threshold``: ``d2`` (outlier.method chi_squared) or the "
+          "distance to the k-th nearest training signature of ``nearest_class`` (neighbour).")
       .def_property_readonly(
           "rejected", [](const Result& r) { return r.c.rejected; },
-          "bool: ``d2 > threshold`` with rejection on (then ``label`` is None).")
+          "bool: ``score > threshold`` with rejection on (then ``label`` is None).")
       .def_property_readonly(
           "cells", [](const Result& r) { return r.c.cells; }, "int: NDT cells of the cloud.")
       .def_property_readonly(
@@ -207,6 +213,7 @@ outlier test (docs/method.md §7-8). Compare with ``ironbag classify --json``: t
             d["nearest_class"] = r.name(r.c.nearest_class);
             d["weights"] = r.weights();
             d["d2"] = r.c.d2;
+            d["score"] = r.c.score;
             d["threshold"] = r.c.threshold;
             d["rejected"] = r.c.rejected;
             d["cells"] = r.c.cells;
@@ -219,7 +226,8 @@ Returns
 -------
 dict
     ``label`` (the class or ``"unknown"``, as the command prints it), ``nearest_class``,
-    ``weights``, ``d2``, ``threshold``, ``rejected``, ``cells``, ``descriptors``.
+    ``weights``, ``d2``, ``score`` (printed by the command for the neighbour rejection only),
+    ``threshold``, ``rejected``, ``cells``, ``descriptors``.
 )doc")
       .def("__repr__", [](const Result& r) {
         return "<ironbag.Classification " + (r.c.label < 0 ? std::string("unknown") : (*r.names)[static_cast<std::size_t>(r.c.label)]) +

@@ -61,6 +61,6 @@ def test_rejection_labels_unknown_as_none(model, data):
     rejected = [r for r in results if r.rejected]
     assert rejected, "some unknown shapes are rejected"
     for r in rejected:
-        assert r.label is None and r.label_index == -1 and r.d2 > r.threshold
+        assert r.label is None and r.label_index == -1 and r.score > r.threshold
         assert r.nearest_class in model.class_names and r.to_dict()["label"] == "unknown"
         assert "unknown" in repr(r)

@@ -1,0 +1,141 @@
+#include "ironbag/bag/shape.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+#include "ironbag/core/error.hpp"
+#include "ironbag/core/simd.hpp"
+
+namespace ironbag {
+
+namespace {
+
+constexpr int kSpread = 0, kLogSpread = 3, kExtent = 6, kLogExtent = 9, kLogCells = 12, kPairs = 13,
+              kRelative = kPairs + static_cast<int>(ShapeFeatures::kPairEdgesM.size()),
+              kRadial = kRelative + ShapeFeatures::kRelativeBins,
+              kDescribed = kRadial + static_cast<int>(ShapeFeatures::kRadialEdgesM.size());
+static_assert(kDescribed + 1 == ShapeFeatures::kSize);
+
+// Bin of a distance among ascending edges starting at 0: the number of edges after the first
+// that it reaches (the last bin is open).
+template <std::size_t N>
+int edge_bin(double d, const std::array<double, N>& edges) {
+  int bin = 0;
+  for (std::size_t e = 1; e < N; ++e) bin += d >= edges[e] ? 1 : 0;
+  return bin;
+}
+
+// How many of values[0, n) are >= limit (n < 2^32; a loop the compiler vectorises).
+IRONBAG_HOT_LOOP std::size_t count_at_least(const float* values, std::size_t n, float limit) {
+  std::uint32_t count = 0;
+  for (std::size_t i = 0; i < n; ++i) count += values[i] >= limit ? 1u : 0u;
+  return count;
+}
+
+// Squared distances of every pair i < j of the m points (x, y, z) into sq, row by row; returns
+// the largest. Exact whatever the instruction set: element-wise arithmetic and a maximum.
+IRONBAG_HOT_LOOP float pair_distances(const float* x, const float* y, const float* z, std::size_t m, float* sq) {
+  float max_sq = 0.0f;
+  for (std::size_t i = 0; i < m; ++i) {
+    const float xi = x[i], yi = y[i], zi = z[i];
+    const std::size_t len = m - i - 1;
+    const float *xj = x + i + 1, *yj = y + i + 1, *zj = z + i + 1;
+    for (std::size_t j = 0; j < len; ++j) {
+      const float dx = xj[j] - xi, dy = yj[j] - yi, dz = zj[j] - zi;
+      sq[j] = dx * dx + dy * dy + dz * dz;
+    }
+    for (std::size_t j = 0; j < len; ++j) max_sq = std::max(max_sq, sq[j]);
+    sq += len;
+  }
+  return max_sq;
+}
+
+}  // namespace
+
+void ShapeExtractor::compute(const NdtMap& map, int descriptors, Eigen::Ref<VectorXf> out) {
+  if (out.size() != ShapeFeatures::kSize) throw InputError("shape features: the output needs ShapeFeatures::kSize values");
+  out.setZero();
+  const std::size_t n = map.cells.size();
+  if (n < 2) return;
+  Eigen::Vector3d mu = Eigen::Vector3d::Zero();
+  for (const NdtCell& c : map.cells) mu += c.mean;
+  mu /= static_cast<double>(n);
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const NdtCell& c : map.cells) {
+    const Eigen::Vector3d d = c.mean - mu;
+    cov += d * d.transpose();
+  }
+  cov /= static_cast<double>(n);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);  // ascending eigenvalues
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = Eigen::Vector3d::Constant(-INFINITY);
+  std::array<double, ShapeFeatures::kRadialEdgesM.size()> radial{};
+  for (const NdtCell& c : map.cells) {
+    const Eigen::Vector3d d = c.mean - mu;
+    const Eigen::Vector3d q = eig.eigenvectors().transpose() * d;
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+    radial[static_cast<std::size_t>(edge_bin(d.norm(), ShapeFeatures::kRadialEdgesM))] += 1.0;
+  }
+  for (int k = 0; k < 3; ++k) {
+    const int axis = 2 - k;  // largest first
+    const double spread = std::sqrt(std::max(0.0, eig.eigenvalues()(axis)));
+    const double extent = hi(axis) - lo(axis) + map.cell_size_m;
+    out(kSpread + k) = static_cast<float>(spread);
+    out(kLogSpread + k) = static_cast<float>(std::log(spread + ShapeFeatures::kLogFloorM));
+    out(kExtent + k) = static_cast<float>(extent);
+    out(kLogExtent + k) = static_cast<float>(std::log(extent));
+  }
+  out(kLogCells) = static_cast<float>(std::log(static_cast<double>(n)));
+  for (std::size_t b = 0; b < radial.size(); ++b)
+    out(kRadial + static_cast<int>(b)) = static_cast<float>(radial[b] / static_cast<double>(n));
+  out(kDescribed) = static_cast<float>(static_cast<double>(descriptors) / static_cast<double>(n));
+
+  // Pair distances over an evenly strided subset of the cells (relative to mu: float keeps
+  // the precision of metres at any distance from the sensor).
+  const std::size_t cap = static_cast<std::size_t>(std::max(2, config_.max_pair_cells));
+  const std::size_t stride = (n + cap - 1) / cap;
+  x_.clear(), y_.clear(), z_.clear();
+  for (std::size_t i = 0; i < n; i += stride) {
+    const Eigen::Vector3d d = map.cells[i].mean - mu;
+    x_.push_back(static_cast<float>(d.x())), y_.push_back(static_cast<float>(d.y())), z_.push_back(static_cast<float>(d.z()));
+  }
+  pair_histograms(out);
+}
+
+void ShapeExtractor::pair_histograms(Eigen::Ref<VectorXf> out) {
+  const std::size_t m = x_.size();
+  const std::size_t pairs = m * (m - 1) / 2;
+  if (pairs == 0) return;
+  sq_.resize(pairs);
+  const float max_sq = pair_distances(x_.data(), y_.data(), z_.data(), m, sq_.data());
+  // A bin's share is the count at or above its lower edge less the count at or above the next.
+  const double total = static_cast<double>(pairs);
+  const auto& edges = ShapeFeatures::kPairEdgesM;
+  std::size_t above = pairs;  // every distance is >= the first edge, 0
+  for (std::size_t b = 0; b < edges.size(); ++b) {
+    const std::size_t next =
+        b + 1 < edges.size() ? count_at_least(sq_.data(), pairs, static_cast<float>(edges[b + 1] * edges[b + 1])) : 0;
+    out(kPairs + static_cast<int>(b)) = static_cast<float>(static_cast<double>(above - next) / total);
+    above = next;
+  }
+  if (!(max_sq > 0.0f)) return;
+  above = pairs;
+  for (int b = 0; b < ShapeFeatures::kRelativeBins; ++b) {
+    const double edge = static_cast<double>(b + 1) / ShapeFeatures::kRelativeBins;
+    const std::size_t next = b + 1 < ShapeFeatures::kRelativeBins
+                                 ? count_at_least(sq_.data(), pairs, static_cast<float>(edge * edge) * max_sq)
+                                 : 0;
+    out(kRelative + b) = static_cast<float>(static_cast<double>(above - next) / total);
+    above = next;
+  }
+}
+
+VectorXf shape_features(const NdtMap& map, int descriptors, const ShapeConfig& config) {
+  VectorXf out(ShapeFeatures::kSize);
+  ShapeExtractor(config).compute(map, descriptors, out);
+  return out;
+}
+
+}  // namespace ironbag

@@ -1,0 +1,58 @@
+#pragma once
+// Global shape of one NDT map: what the bag of words throws away (docs/evaluation.md "Objects
+// never seen in training"). A signature is a histogram of local surface structure and says
+// nothing about how large the object is or how its surface is spread out; a person and a chair
+// back share many local patches but not their height. These features restore that, from the
+// cell means alone, and like IRON they are invariant to rotation and translation of the cloud:
+// no sensor pose, floor or up direction is used, so plain clouds of any frame work.
+//
+// The vector (ShapeFeatures::kSize values), with m_i the means of the map's n cells, mu their
+// mean, l1 >= l2 >= l3 the eigenvalues of their covariance and e1..e3 its eigenvectors:
+//   [0, 3)   sqrt(l1), sqrt(l2), sqrt(l3): spread along the principal axes [m]
+//   [3, 6)   log of those + kLogFloorM (a flat or thin object keeps a finite value)
+//   [6, 9)   extents along e1..e3: max - min of (m_i - mu) . e_k, plus the cell size [m]
+//   [9, 12)  log of the extents
+//   [12]     log n
+//   [13, 24) D2 distribution: pairwise distances |m_i - m_j| in bins with edges
+//            kPairEdgesM (the last bin is open), as fractions of the pairs
+//   [24, 34) the same distances divided by the largest one, ten equal bins (size-free shape)
+//   [34, 42) distances |m_i - mu| in bins with edges kRadialEdgesM (the last bin open)
+//   [42]     descriptors / n: the share of cells IRON describes (flat, well sampled surfaces)
+// The pair histograms use at most `max_pair_cells` cells, every ceil(n / max) -th one, so
+// their cost is bounded (a VGA scan holds a few hundred cells; the pairs of 256 take ~30 us).
+#include <array>
+#include <vector>
+
+#include "ironbag/core/config.hpp"
+#include "ironbag/core/types.hpp"
+#include "ironbag/ndt/ndt_map.hpp"
+
+namespace ironbag {
+
+struct ShapeFeatures {
+  static constexpr int kSize = 43;
+  static constexpr double kLogFloorM = 0.01;
+  static constexpr std::array<double, 11> kPairEdgesM{0.0, 0.1, 0.2, 0.3, 0.45, 0.6, 0.8, 1.0, 1.3, 1.7, 2.2};
+  static constexpr int kRelativeBins = 10;
+  static constexpr std::array<double, 8> kRadialEdgesM{0.0, 0.1, 0.2, 0.3, 0.45, 0.6, 0.8, 1.1};
+};
+
+/// Computes shape features; keeps its buffers between calls. One instance per thread.
+class ShapeExtractor {
+ public:
+  explicit ShapeExtractor(ShapeConfig config = {}) : config_(config) {}
+  /// The shape features of `map` (which gave `descriptors` IRON descriptors) into `out`
+  /// (ShapeFeatures::kSize values). A map with fewer than two cells gives all zeros.
+  void compute(const NdtMap& map, int descriptors, Eigen::Ref<VectorXf> out);
+
+ private:
+  void pair_histograms(Eigen::Ref<VectorXf> out);
+  ShapeConfig config_;
+  std::vector<float> x_, y_, z_;  // the strided cells' means, relative to their mean
+  std::vector<float> sq_;         // every pair's squared distance
+};
+
+/// One call of ShapeExtractor::compute.
+VectorXf shape_features(const NdtMap& map, int descriptors, const ShapeConfig& config);
+
+}  // namespace ironbag

@@ -1,0 +1,201 @@
+// The parts of the default method on their own, against hand-derived values: the shape features
+// (bag/shape.hpp), the linear classifier (classify/linear.hpp) and the neighbour rejection
+// (classify/novelty.hpp).
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "ironbag/bag/shape.hpp"
+#include "ironbag/classify/features.hpp"
+#include "ironbag/classify/linear.hpp"
+#include "ironbag/classify/novelty.hpp"
+#include "ironbag/core/error.hpp"
+
+namespace ironbag {
+namespace {
+
+NdtMap map_of(const std::vector<Eigen::Vector3d>& means, double cell = 0.05) {
+  NdtMap map;
+  map.cell_size_m = cell;
+  for (const Eigen::Vector3d& m : means) {
+    NdtCell c;
+    c.mean = m;
+    c.covariance.setZero();
+    c.index.setZero();
+    c.points = 10;
+    map.cells.push_back(c);
+  }
+  return map;
+}
+
+// The corners of a 1 m x 0.5 m rectangle (in the order the cells were met).
+const std::vector<Eigen::Vector3d> kRectangle{{0, 0, 0}, {1, 0, 0}, {0, 0.5, 0}, {1, 0.5, 0}};
+
+TEST(Shape, FeaturesOfARectanglesCornersAreTheHandDerivedOnes) {
+  const VectorXf f = shape_features(map_of(kRectangle), 3, ShapeConfig{});
+  ASSERT_EQ(f.size(), ShapeFeatures::kSize);
+  // Covariance of the corners: diag(0.25, 0.0625, 0), so the spreads are 0.5, 0.25, 0.
+  EXPECT_NEAR(f(0), 0.5, 1e-6);
+  EXPECT_NEAR(f(1), 0.25, 1e-6);
+  EXPECT_NEAR(f(2), 0.0, 1e-6);
+  EXPECT_NEAR(f(3), std::log(0.51), 1e-6);
+  EXPECT_NEAR(f(5), std::log(0.01), 1e-5);  // the floor keeps a flat object finite
+  // Extents along the axes, plus one cell.
+  EXPECT_NEAR(f(6), 1.05, 1e-6);
+  EXPECT_NEAR(f(7), 0.55, 1e-6);
+  EXPECT_NEAR(f(8), 0.05, 1e-6);
+  EXPECT_NEAR(f(9), std::log(1.05), 1e-6);
+  EXPECT_NEAR(f(12), std::log(4.0), 1e-6);
+  // Pairs: 0.5 (twice), 1 (twice), sqrt(1.25) (twice): bins [0.45, 0.6) and [1.0, 1.3).
+  for (int b = 0; b < 11; ++b) EXPECT_NEAR(f(13 + b), b == 4 ? 2.0 / 6 : b == 7 ? 4.0 / 6 : 0.0, 1e-6) << b;
+  // Relative to the largest, sqrt(1.25): 0.447, 0.894, 1 in the tenths 4, 8 and 9 (closed).
+  for (int b = 0; b < 10; ++b) EXPECT_NEAR(f(24 + b), (b == 4 || b == 8 || b == 9) ? 2.0 / 6 : 0.0, 1e-6) << b;
+  // Every corner is sqrt(0.3125) = 0.559 from the centre: bin [0.45, 0.6).
+  for (int b = 0; b < 8; ++b) EXPECT_NEAR(f(34 + b), b == 4 ? 1.0 : 0.0, 1e-6) << b;
+  EXPECT_NEAR(f(42), 0.75, 1e-6);  // 3 descriptors of 4 cells
+}
+
+TEST(Shape, FeaturesDoNotDependOnTheFrame) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-0.6, 0.6);
+  std::vector<Eigen::Vector3d> cloud;
+  for (int i = 0; i < 300; ++i) cloud.push_back({u(rng), 0.4 * u(rng), 1.5 * u(rng)});
+  const Eigen::Matrix3d r = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  std::vector<Eigen::Vector3d> moved;
+  for (const auto& p : cloud) moved.push_back(r * p + Eigen::Vector3d(3.0, -1.0, 2.5));
+  const VectorXf a = shape_features(map_of(cloud), 250, ShapeConfig{});
+  const VectorXf b = shape_features(map_of(moved), 250, ShapeConfig{});
+  // 256 cells of 300 are paired (every second one): the same ones in both frames.
+  for (int i = 0; i < ShapeFeatures::kSize; ++i) EXPECT_NEAR(a(i), b(i), 2e-4) << i;
+}
+
+TEST(Shape, PairsUseEveryKthCellAndTinyMapsGiveZeros) {
+  ShapeConfig two;
+  two.max_pair_cells = 2;  // 4 cells, stride 2: cells 0 and 2, 0.5 apart
+  const VectorXf f = shape_features(map_of(kRectangle), 0, two);
+  for (int b = 0; b < 11; ++b) EXPECT_NEAR(f(13 + b), b == 4 ? 1.0 : 0.0, 1e-6) << b;
+  EXPECT_NEAR(f(24 + 9), 1.0, 1e-6);  // its only distance is the largest
+  EXPECT_EQ(shape_features(map_of({{1, 2, 3}}), 1, ShapeConfig{}), VectorXf::Zero(ShapeFeatures::kSize));
+}
+
+TEST(Features, AreTheHellingerSignatureThenTheShape) {
+  Config config;
+  config.codebook.words = 3;
+  const VectorXf sig = (VectorXf(3) << 0.25f, 0.0f, 0.75f).finished();
+  const VectorXf shape = VectorXf::LinSpaced(ShapeFeatures::kSize, 1.0f, 2.0f);
+  VectorXf out(linear_feature_count(config));
+  assemble_features(sig, shape, config, out);
+  EXPECT_EQ(out(0), 0.5f);
+  EXPECT_EQ(out(1), 0.0f);
+  EXPECT_FLOAT_EQ(out(2), std::sqrt(0.75f));
+  EXPECT_EQ(out.tail(ShapeFeatures::kSize), shape);
+  config.shape.enabled = false;
+  EXPECT_EQ(linear_feature_count(config), 3);
+}
+
+TEST(Linear, ScalerStandardisesEveryColumn) {
+  RowMatrixf x(2, 2);
+  x << 1, 5, 3, 5;
+  const FeatureScaler s = fit_feature_scaler(x);
+  EXPECT_FLOAT_EQ(s.mean(0), 2.0f);
+  EXPECT_FLOAT_EQ(s.scale(0), 1.0f);  // standard deviation 1
+  EXPECT_FLOAT_EQ(s.scale(1), 1.0f);  // constant: left as it is
+  apply_feature_scaler(s, x);
+  EXPECT_FLOAT_EQ(x(0, 0), -1.0f);
+  EXPECT_FLOAT_EQ(x(1, 0), 1.0f);
+  EXPECT_FLOAT_EQ(x(1, 1), 0.0f);
+}
+
+TEST(Linear, SymmetricTwoClassProblemMatchesItsClosedForm) {
+  // x = -1 is class 0 and x = +1 class 1. By symmetry b = 0 and W = (-w, w); the objective's
+  // gradient in w is sigma(2w) - 1 + l2 w, zero at the w solved for by bisection here.
+  RowMatrixf x(2, 1);
+  x << -1, 1;
+  ClassifierConfig config;
+  config.l2 = 0.1;
+  config.tolerance = 1e-9;
+  LinearFitReport report;
+  const LinearModel m = fit_logistic(x, {0, 1}, 2, config, &report);
+  EXPECT_TRUE(report.converged);
+  double lo = 0.0, hi = 100.0;
+  for (int i = 0; i < 200; ++i) {
+    const double w = 0.5 * (lo + hi);
+    (1.0 / (1.0 + std::exp(-2.0 * w)) - 1.0 + config.l2 * w < 0.0 ? lo : hi) = w;
+  }
+  EXPECT_NEAR(m.weights(1, 0), lo, 1e-5);
+  EXPECT_NEAR(m.weights(0, 0), -lo, 1e-5);
+  EXPECT_NEAR(m.bias(0) - m.bias(1), 0.0, 1e-5);
+  std::vector<double> p;
+  EXPECT_EQ(linear_predict(m, (VectorXf(1) << 0.3f).finished(), p), 1);
+  EXPECT_NEAR(p[0] + p[1], 1.0, 1e-12);
+}
+
+TEST(Linear, FitIsAStationaryPointAndSeparatesSeparableClasses) {
+  std::mt19937 rng(3);
+  std::normal_distribution<float> n(0.0f, 1.0f);
+  const int per = 40, classes = 3;
+  RowMatrixf x(per * classes, 4);
+  std::vector<int> y;
+  for (int c = 0; c < classes; ++c)
+    for (int i = 0; i < per; ++i) {
+      for (int j = 0; j < 4; ++j) x(c * per + i, j) = n(rng) + (j == c ? 6.0f : 0.0f);
+      y.push_back(c);
+    }
+  ClassifierConfig config;
+  config.tolerance = 1e-8;
+  const LinearModel m = fit_logistic(x, y, classes, config);
+  // Gradient of the objective at the fit, computed here on its own: (P - Y)^T X / N + l2 W.
+  Eigen::MatrixXd grad = config.l2 * m.weights.cast<double>();
+  int right = 0;
+  std::vector<double> p;
+  for (Eigen::Index i = 0; i < x.rows(); ++i) {
+    right += linear_predict(m, x.row(i).transpose(), p) == y[static_cast<std::size_t>(i)] ? 1 : 0;
+    for (int c = 0; c < classes; ++c)
+      grad.row(c) += (p[static_cast<std::size_t>(c)] - (y[static_cast<std::size_t>(i)] == c ? 1.0 : 0.0)) *
+                     x.row(i).cast<double>() / static_cast<double>(x.rows());
+  }
+  EXPECT_LT(grad.cwiseAbs().maxCoeff(), 1e-4);
+  EXPECT_EQ(right, per * classes);
+  EXPECT_THROW(fit_logistic(x, std::vector<int>(3, 0), classes, config), InputError);
+  EXPECT_THROW(fit_logistic(x, std::vector<int>(static_cast<std::size_t>(x.rows()), 5), classes, config), InputError);
+}
+
+TEST(Novelty, QuantilesInterpolateLikeNumpy) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_DOUBLE_EQ(quantile({4, 1, nan, 3, 2}, 0.5), 2.5);
+  EXPECT_DOUBLE_EQ(quantile({4, 1, 3, 2}, 0.0), 1.0);
+  EXPECT_DOUBLE_EQ(quantile({4, 1, 3, 2}, 1.0), 4.0);
+  EXPECT_DOUBLE_EQ(quantile({4, 1, 3, 2}, 0.8), 3.4);
+  EXPECT_THROW(quantile({nan}, 0.5), InputError);
+  const VectorXf table = quantile_table({0, 10}, 11);
+  EXPECT_FLOAT_EQ(table(3), 3.0f);
+  EXPECT_NEAR(quantile_from_table(table, 0.35), 3.5, 1e-6);
+}
+
+TEST(Novelty, LeaveObjectOutScoresAndDistancesAreHellinger) {
+  // Class 0: object 0 twice at (1, 0), object 1 at (0.25, 0.75); class 1: one object.
+  RowMatrixf s(5, 2);
+  s << 1, 0, 1, 0, 0.25, 0.75, 0.5, 0.5, 0.5, 0.5;
+  const std::vector<int> labels{0, 0, 0, 1, 1}, objects{0, 0, 1, 2, 2};
+  // |sqrt(1, 0) - sqrt(0.25, 0.75)| = |(1, 0) - (0.5, 0.866)| = 1.
+  const std::vector<double> scores = leave_object_out_scores(s, labels, objects, 2, 1);
+  EXPECT_NEAR(scores[0], 1.0, 1e-6);
+  EXPECT_NEAR(scores[1], 1.0, 1e-6);
+  EXPECT_NEAR(scores[2], 1.0, 1e-6);
+  EXPECT_TRUE(std::isnan(scores[3]));  // no other object of its class
+  const NeighbourDistance d(s, labels, 2);
+  std::vector<float> scratch;
+  const VectorXf q = s.row(0).transpose();
+  EXPECT_NEAR(d.distance(q, 0, 1, scratch), 0.0, 1e-7);
+  EXPECT_NEAR(d.distance(q, 0, 2, scratch), 0.0, 1e-7);
+  EXPECT_NEAR(d.distance(q, 0, 3, scratch), 1.0, 1e-6);
+  EXPECT_NEAR(d.distance(q, 0, 10, scratch), 1.0, 1e-6);  // clamped to the class's three
+  // sqrt(1, 0) - sqrt(0.5, 0.5): (0.293, -0.707), length sqrt(2 - sqrt 2) = 0.765.
+  EXPECT_NEAR(d.distance(q, 1, 1, scratch), std::sqrt(2.0 - std::sqrt(2.0)), 1e-6);
+}
+
+}  // namespace
+}  // namespace ironbag

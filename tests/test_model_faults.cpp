@@ -36,6 +36,7 @@ Model model_of(int signatures, int words, unsigned seed) {
     return m;
   };
   Model m;
+  m.config = preset_config("paper");  // the paper's sections only (docs/model-format.md)
   m.config.iron.distance_bins = 1;
   m.config.iron.angle_bins = 2;
   m.config.codebook.words = words;

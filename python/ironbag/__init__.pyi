@@ -151,6 +151,9 @@ class Classification:
     @property
     def signature(self) -> npt.NDArray[np.float32]:
         """(K,) the cloud's signature (read-only)."""
+    @property
+    def shape(self) -> npt.NDArray[np.float32]:
+        """(43,) the cloud's shape features (read-only; empty without them)."""
     def to_dict(self) -> dict[str, Any]:
         """The ``classify --json`` fields; ``label`` is ``"unknown"`` when rejected."""
 
@@ -196,8 +199,10 @@ class Model:
         self, clouds: Iterable[Points], reject: bool = True, threads: int = 0
     ) -> list[Classification]:
         """Classifies many clouds in parallel; the results of :meth:`classify` on each."""
-    def classify_signature(self, signature: npt.ArrayLike, reject: bool = True) -> Classification:
-        """The kNN vote and the outlier test of a (K,) signature."""
+    def classify_signature(
+        self, signature: npt.ArrayLike, reject: bool = True, shape: Optional[npt.ArrayLike] = None
+    ) -> Classification:
+        """The classifier and the outlier test of a (K,) signature (and its shape features)."""
     def signature(self, points: Points) -> npt.NDArray[np.float32]:
         """The (K,) signature of a cloud."""
     def encode(self, descriptors: npt.ArrayLike) -> npt.NDArray[np.float32]:

@@ -9,9 +9,11 @@
 #include <chrono>
 #include <exception>
 #include <filesystem>
+#include <optional>
 
 #include "bindings.hpp"
 #include "config.hpp"
+#include "ironbag/bag/shape.hpp"
 #include "ironbag/core/error.hpp"
 #include "ironbag/core/parallel.hpp"
 #include "ironbag/classify/model_file.hpp"
@@ -205,6 +207,14 @@ outlier test (docs/method.md §7-8). Compare with ``ironbag classify --json``: t
             return read_only(py::array_t<float>({s.size()}, {py::ssize_t{sizeof(float)}}, s.data(), self));
           },
           "numpy.ndarray: (K,) float32, the cloud's signature (sums to 1), a read-only view.")
+      .def_property_readonly(
+          "shape",
+          [](const py::object& self) {
+            const VectorXf& s = self.cast<const Result&>().c.shape;
+            return read_only(py::array_t<float>({s.size()}, {py::ssize_t{sizeof(float)}}, s.data(), self));
+          },
+          "numpy.ndarray: (43,) float32, the cloud's shape features (docs/method.md §10), a read-only view; "
+          "empty for a model without them.")
       .def(
           "to_dict",
           [](const Result& r) {
@@ -403,17 +413,20 @@ InputError
       .def(
           "classify_signature",
           [](ModelHandle& h, const py::array_t<float, py::array::c_style | py::array::forcecast>& signature,
-             bool reject) {
+             bool reject, const std::optional<py::array_t<float, py::array::c_style | py::array::forcecast>>& shape) {
             if (signature.ndim() != 1 || signature.shape(0) != h.model().codebook.rows())
               throw py::value_error("signature must be a (" + std::to_string(h.model().codebook.rows()) +
                                     ",) float32 array");
+            if (shape && (shape->ndim() != 1 || shape->shape(0) != ShapeFeatures::kSize))
+              throw py::value_error("shape must be a (" + std::to_string(ShapeFeatures::kSize) + ",) float32 array");
             const Eigen::Map<const VectorXf> s(signature.data(), signature.shape(0));
+            const VectorXf f = shape ? VectorXf(Eigen::Map<const VectorXf>(shape->data(), shape->shape(0))) : VectorXf();
             py::gil_scoped_release release;
-            return Result{h.worker().classifier.classify_signature(s, reject), h.class_names()};
+            return Result{h.worker().classifier.classify_signature(s, reject, f), h.class_names()};
           },
-          py::arg("signature"), py::arg("reject") = true,
-          R"doc(Classifies a signature (from :meth:`signature` or :meth:`encode`): the kNN vote and the outlier
-test alone (docs/method.md §7-8).
+          py::arg("signature"), py::arg("reject") = true, py::arg("shape") = py::none(),
+          R"doc(Classifies a signature (from :meth:`signature` or :meth:`encode`): the classifier and the
+outlier test alone (docs/method.md §7-8, or §10 for the default method).
 
 Parameters
 ----------
@@ -421,6 +434,9 @@ signature : numpy.ndarray
     (K,) array, K = ``words``; converted to float32.
 reject : bool, optional
     Outlier rejection on (default).
+shape : numpy.ndarray, optional
+    (43,) shape features (``Classification.shape`` of a classified cloud); needed by a model
+    with shape features (the default method, docs/method.md §10), ignored otherwise.
 
 Returns
 -------

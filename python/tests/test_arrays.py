@@ -171,7 +171,7 @@ def test_the_stages_alone_give_the_classifiers_signature(model, cloud):
     np.testing.assert_array_equal(signature, model.signature(cloud))
     result = model.classify(cloud)
     np.testing.assert_array_equal(result.signature, signature)
-    alone = model.classify_signature(signature)
+    alone = model.classify_signature(signature, shape=result.shape)
     assert (alone.weights, alone.d2, alone.label) == (result.weights, result.d2, result.label)
     assert alone.cells == 0 and result.cells == len(ndt) and result.descriptors == len(cells)
 

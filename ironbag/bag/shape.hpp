@@ -1,6 +1,5 @@
 #pragma once
-// Global shape of one NDT map: what the bag of words throws away (docs/evaluation.md "Objects
-// never seen in training"). A signature is a histogram of local surface structure and says
+// Global shape of one NDT map: what the bag of words throws away (docs/method.md §10). A signature is a histogram of local surface structure and says
 // nothing about how large the object is or how its surface is spread out; a person and a chair
 // back share many local patches but not their height. These features restore that, from the
 // cell means alone, and like IRON they are invariant to rotation and translation of the cloud:
@@ -19,7 +18,7 @@
 //   [34, 42) distances |m_i - mu| in bins with edges kRadialEdgesM (the last bin open)
 //   [42]     descriptors / n: the share of cells IRON describes (flat, well sampled surfaces)
 // The pair histograms use at most `max_pair_cells` cells, every ceil(n / max) -th one, so
-// their cost is bounded (a VGA scan holds a few hundred cells; the pairs of 256 take ~30 us).
+// their cost is bounded (a VGA scan holds a few hundred cells).
 #include <array>
 #include <vector>
 

@@ -1,6 +1,6 @@
 #pragma once
 // Rejection by the distance to the training scans of the predicted class (outlier.method
-// "neighbour", docs/evaluation.md "Rejecting what was never trained").
+// "neighbour", docs/method.md §10).
 //   score(s, c) = the Hellinger distance |sqrt(s) - sqrt(t)| from signature s to its k-th
 //                 nearest training signature t of class c (k = outlier.neighbour_rank).
 // A scan is rejected when its score exceeds one threshold, which training calibrates leave

@@ -5,7 +5,7 @@
 // VI-A): the weighted kNN on the signatures and the chi-squared outlier test. "default", the
 // values a Config starts with, adds the shape features, a linear classifier and a rejection
 // test calibrated on held-out training objects, which recognise objects never trained far
-// better (docs/evaluation.md "Objects never seen in training: the default method"). Every
+// better (docs/method.md §10). Every
 // stage up to the signature is the paper's in both.
 #include <cstdint>
 #include <string>

@@ -1,6 +1,7 @@
 #pragma once
-// Global shape of one NDT map: what the bag of words throws away (docs/method.md §10). A signature is a histogram of local surface structure and says
-// nothing about how large the object is or how its surface is spread out; a person and a chair
+// Global shape of one NDT map: what the bag of words throws away (docs/method.md §10). A
+// signature is a histogram of local surface structure and says nothing about how large the
+// object is or how its surface is spread out; a person and a chair
 // back share many local patches but not their height. These features restore that, from the
 // cell means alone, and like IRON they are invariant to rotation and translation of the cloud:
 // no sensor pose, floor or up direction is used, so plain clouds of any frame work.

@@ -131,13 +131,16 @@ class Classification:
     def nearest_index(self) -> int: ...
     @property
     def weights(self) -> dict[str, float]:
-        """kNN weight of every class."""
+        """kNN weight or linear-classifier probability of every class."""
     @property
     def d2(self) -> float:
         """Squared Mahalanobis distance to ``nearest_class``."""
     @property
     def threshold(self) -> float:
         """The model's rejection threshold."""
+    @property
+    def score(self) -> float:
+        """What the rejection compares with ``threshold`` (d2, or the neighbour distance)."""
     @property
     def rejected(self) -> bool: ...
     @property
@@ -149,6 +152,9 @@ class Classification:
     @property
     def signature(self) -> npt.NDArray[np.float32]:
         """(K,) the cloud's signature (read-only)."""
+    @property
+    def shape(self) -> npt.NDArray[np.float32]:
+        """(43,) the cloud's shape features (read-only; empty without them)."""
     def to_dict(self) -> dict[str, Any]:
         """The ``classify --json`` fields; ``label`` is ``"unknown"`` when rejected."""
 
@@ -194,8 +200,10 @@ class Model:
         self, clouds: Iterable[Points], reject: bool = True, threads: int = 0
     ) -> list[Classification]:
         """Classifies many clouds in parallel; the results of :meth:`classify` on each."""
-    def classify_signature(self, signature: npt.ArrayLike, reject: bool = True) -> Classification:
-        """The kNN vote and the outlier test of a (K,) signature."""
+    def classify_signature(
+        self, signature: npt.ArrayLike, reject: bool = True, shape: Optional[npt.ArrayLike] = None
+    ) -> Classification:
+        """The classifier and the outlier test of a (K,) signature (and its shape features)."""
     def signature(self, points: Points) -> npt.NDArray[np.float32]:
         """The (K,) signature of a cloud."""
     def encode(self, descriptors: npt.ArrayLike) -> npt.NDArray[np.float32]:

@@ -9,10 +9,12 @@
 #include <chrono>
 #include <exception>
 #include <filesystem>
+#include <optional>
 
 #include "bindings.hpp"
 #include "classification.hpp"
 #include "config.hpp"
+#include "ironbag/bag/shape.hpp"
 #include "ironbag/core/error.hpp"
 #include "ironbag/core/parallel.hpp"
 #include "ironbag/classify/model_file.hpp"
@@ -160,22 +162,28 @@ outlier test (docs/method.md §7-8). Compare with ``ironbag classify --json``: t
           "int: index of ``label`` in ``Model.class_names``, -1 when unknown.")
       .def_property_readonly(
           "nearest_class", [](const Result& r) { return r.name(r.c.nearest_class); },
-          "str: the kNN winner, before rejection.")
+          "str: the classifier's answer (kNN winner or most probable class), before rejection.")
       .def_property_readonly(
           "nearest_index", [](const Result& r) { return r.c.nearest_class; },
           "int: index of ``nearest_class`` in ``Model.class_names``.")
       .def_property_readonly(
           "weights", &Result::weights,
-          "dict: the kNN weight of every class (name -> float); the largest wins (docs/method.md §7).")
+          "dict: per class (name -> float), the largest wins: the kNN weight (docs/method.md §7) or the linear "
+          "classifier's probability (docs/method.md §10).")
       .def_property_readonly(
           "d2", [](const Result& r) { return r.c.d2; },
           "float: squared Mahalanobis distance of the signature to ``nearest_class`` (docs/method.md §8).")
       .def_property_readonly(
           "threshold", [](const Result& r) { return r.c.threshold; },
-          "float: the model's rejection threshold (chi-squared quantile at ``outlier.p``).")
+          "float: the model's rejection threshold (chi-squared quantile at ``outlier.p``, or the neighbour "
+          "distance calibrated on held-out training objects, docs/method.md §10).")
+      .def_property_readonly(
+          "score", [](const Result& r) { return r.c.score; },
+          "float: what the rejection compares with ``threshold``: ``d2`` (outlier.method chi_squared) or the "
+          "distance to the k-th nearest training signature of ``nearest_class`` (neighbour).")
       .def_property_readonly(
           "rejected", [](const Result& r) { return r.c.rejected; },
-          "bool: ``d2 > threshold`` with rejection on (then ``label`` is None).")
+          "bool: ``score > threshold`` with rejection on (then ``label`` is None).")
       .def_property_readonly(
           "cells", [](const Result& r) { return r.c.cells; }, "int: NDT cells of the cloud.")
       .def_property_readonly(
@@ -188,6 +196,14 @@ outlier test (docs/method.md §7-8). Compare with ``ironbag classify --json``: t
             return read_only(py::array_t<float>({s.size()}, {py::ssize_t{sizeof(float)}}, s.data(), self));
           },
           "numpy.ndarray: (K,) float32, the cloud's signature (sums to 1), a read-only view.")
+      .def_property_readonly(
+          "shape",
+          [](const py::object& self) {
+            const VectorXf& s = self.cast<const Result&>().c.shape;
+            return read_only(py::array_t<float>({s.size()}, {py::ssize_t{sizeof(float)}}, s.data(), self));
+          },
+          "numpy.ndarray: (43,) float32, the cloud's shape features (docs/method.md §10), a read-only view; "
+          "empty for a model without them.")
       .def(
           "to_dict",
           [](const Result& r) {
@@ -196,6 +212,7 @@ outlier test (docs/method.md §7-8). Compare with ``ironbag classify --json``: t
             d["nearest_class"] = r.name(r.c.nearest_class);
             d["weights"] = r.weights();
             d["d2"] = r.c.d2;
+            d["score"] = r.c.score;
             d["threshold"] = r.c.threshold;
             d["rejected"] = r.c.rejected;
             d["cells"] = r.c.cells;
@@ -208,7 +225,8 @@ Returns
 -------
 dict
     ``label`` (the class or ``"unknown"``, as the command prints it), ``nearest_class``,
-    ``weights``, ``d2``, ``threshold``, ``rejected``, ``cells``, ``descriptors``.
+    ``weights``, ``d2``, ``score`` (printed by the command for the neighbour rejection only),
+    ``threshold``, ``rejected``, ``cells``, ``descriptors``.
 )doc")
       .def("__repr__", [](const Result& r) {
         return "<ironbag.Classification " + (r.c.label < 0 ? std::string("unknown") : (*r.names)[static_cast<std::size_t>(r.c.label)]) +
@@ -384,17 +402,20 @@ InputError
       .def(
           "classify_signature",
           [](ModelHandle& h, const py::array_t<float, py::array::c_style | py::array::forcecast>& signature,
-             bool reject) {
+             bool reject, const std::optional<py::array_t<float, py::array::c_style | py::array::forcecast>>& shape) {
             if (signature.ndim() != 1 || signature.shape(0) != h.model().codebook.rows())
               throw py::value_error("signature must be a (" + std::to_string(h.model().codebook.rows()) +
                                     ",) float32 array");
+            if (shape && (shape->ndim() != 1 || shape->shape(0) != ShapeFeatures::kSize))
+              throw py::value_error("shape must be a (" + std::to_string(ShapeFeatures::kSize) + ",) float32 array");
             const Eigen::Map<const VectorXf> s(signature.data(), signature.shape(0));
+            const VectorXf f = shape ? VectorXf(Eigen::Map<const VectorXf>(shape->data(), shape->shape(0))) : VectorXf();
             py::gil_scoped_release release;
-            return Result{h.worker().classifier.classify_signature(s, reject), h.class_names()};
+            return Result{h.worker().classifier.classify_signature(s, reject, f), h.class_names()};
           },
-          py::arg("signature"), py::arg("reject") = true,
-          R"doc(Classifies a signature (from :meth:`signature` or :meth:`encode`): the kNN vote and the outlier
-test alone (docs/method.md §7-8).
+          py::arg("signature"), py::arg("reject") = true, py::arg("shape") = py::none(),
+          R"doc(Classifies a signature (from :meth:`signature` or :meth:`encode`): the classifier and the
+outlier test alone (docs/method.md §7-8, or §10 for the default method).
 
 Parameters
 ----------
@@ -402,6 +423,9 @@ signature : numpy.ndarray
     (K,) array, K = ``words``; converted to float32.
 reject : bool, optional
     Outlier rejection on (default).
+shape : numpy.ndarray, optional
+    (43,) shape features (``Classification.shape`` of a classified cloud); needed by a model
+    with shape features (the default method, docs/method.md §10), ignored otherwise.
 
 Returns
 -------

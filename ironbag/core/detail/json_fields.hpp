@@ -63,6 +63,12 @@ inline void read_value(const nlohmann::json& node, const std::string& origin, co
   out = node.get<bool>();
 }
 
+inline void read_value(const nlohmann::json& node, const std::string& origin, const std::string& name,
+                       std::string& out) {
+  if (!node.is_string()) wrong_type(origin, name, "a string", node);
+  out = node.get<std::string>();
+}
+
 /// The document of `text`, which must be a JSON object.
 inline nlohmann::json parse_object(const std::string& text, const std::string& origin, std::string_view what) {
   nlohmann::json root;

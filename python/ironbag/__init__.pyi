@@ -249,10 +249,10 @@ class SceneObject:
         """Index of ``label`` in ``Model.class_names``; -1 when unknown."""
     @property
     def nearest_class(self) -> Optional[str]:
-        """The kNN winner before rejection; None without a descriptor."""
+        """The best class before rejection; None without a descriptor."""
     @property
     def weights(self) -> dict[str, float]:
-        """kNN weight of every class."""
+        """kNN weight or linear-classifier probability of every class."""
     @property
     def d2(self) -> float:
         """Squared Mahalanobis distance to ``nearest_class``."""

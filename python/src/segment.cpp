@@ -216,7 +216,7 @@ cells, classified from its own cells (docs/method.md §9). The fields of an obje
           },
           "str or None: the kNN winner, before rejection (None when the object gave no descriptor).")
       .def_property_readonly("weights", [](const ObjectResult& o) { return o.classification.weights(); },
-                             "dict: the kNN weight of every class (name -> float; empty without a descriptor).")
+                             "dict: the kNN weight or linear-classifier probability of every class (name -> float; empty without a descriptor).")
       .def_property_readonly("d2", [](const ObjectResult& o) { return o.classification.c.d2; },
                              "float: squared Mahalanobis distance of its signature to ``nearest_class`` "
                              "(docs/method.md §8).")

@@ -156,6 +156,7 @@ template <class A, class B>
 void expect_bit_equal(const A& a, const B& b, const std::string& what) {
   ASSERT_EQ(a.rows(), b.rows()) << what;
   ASSERT_EQ(a.cols(), b.cols()) << what;
+  if (a.size() == 0) return;  // an empty matrix may have no storage: memcmp of null is undefined
   EXPECT_EQ(std::memcmp(a.data(), b.data(), sizeof(float) * static_cast<std::size_t>(a.size())), 0) << what;
 }
 

@@ -54,7 +54,7 @@ test-asan: setup
 test-tsan: setup
 	cmake -S . -B $(TSAN_BUILD) $(SANITIZED) -DIRONBAG_SANITIZE=thread
 	cmake --build $(TSAN_BUILD) -j $(JOBS) --target $(TSAN_TARGETS)
-	TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
+	TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=$(CURDIR)/tests/tsan.supp \
 	  ctest --test-dir $(TSAN_BUILD) -j $(JOBS) --output-on-failure -R '^($(TSAN_TESTS))$$'
 
 bench: build

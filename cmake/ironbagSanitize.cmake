@@ -33,4 +33,11 @@ elseif(IRONBAG_SANITIZE)
   endif()
   add_compile_options(-fsanitize=${IRONBAG_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=${IRONBAG_SANITIZE})
+  if(IRONBAG_SANITIZE STREQUAL "thread")
+    # The ifunc resolvers of IRONBAG_HOT_LOOP's target_clones run while the dynamic loader
+    # relocates the program, before ThreadSanitizer's runtime is set up, and crash in its
+    # instrumentation: the TSan build runs the baseline loops (core/simd.hpp), which the other
+    # builds check give the same results.
+    add_compile_definitions(IRONBAG_NO_DISPATCH)
+  endif()
 endif()

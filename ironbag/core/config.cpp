@@ -223,19 +223,11 @@ Config config_from_json(const std::string& json_text, const std::string& origin,
   Config config = base;
   if (const auto it = root.find(kPresetKey); it != root.end()) {  // the preset first, then the fields over it
     if (!it->is_string()) detail::wrong_type(origin, kPresetKey, "a string", *it);
-    try {
-      config = preset_config(it->get<std::string>());
-    } catch (const ConfigError& e) {
-      throw ConfigError(origin + ": " + e.what());
-    }
+    detail::with_origin(origin, [&] { config = preset_config(it->get<std::string>()); });
     root.erase(it);
   }
   detail::read_fields(root, origin, config, [](auto& c, auto&& f) { for_each_field(c, f); });
-  try {
-    config.validate();
-  } catch (const ConfigError& e) {
-    throw ConfigError(origin + ": " + e.what());
-  }
+  detail::with_origin(origin, [&] { config.validate(); });
   return config;
 }
 

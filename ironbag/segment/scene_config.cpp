@@ -102,11 +102,7 @@ SceneConfig scene_config_from_json(const std::string& json_text, const std::stri
     root.erase(it);
   }
   detail::read_fields(root, origin, config, [](auto& c, auto&& f) { for_each_field(c, f); });
-  try {
-    config.validate();
-  } catch (const ConfigError& e) {
-    throw ConfigError(origin + ": " + e.what());
-  }
+  detail::with_origin(origin, [&] { config.validate(); });
   return config;
 }
 

@@ -69,6 +69,17 @@ inline void read_value(const nlohmann::json& node, const std::string& origin, co
   out = node.get<std::string>();
 }
 
+/// Runs f(); a ConfigError it throws comes back with `origin` (the file or argument that held
+/// the settings) in front of its message.
+template <class F>
+void with_origin(const std::string& origin, F&& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    throw ConfigError(origin + ": " + e.what());
+  }
+}
+
 /// The document of `text`, which must be a JSON object.
 inline nlohmann::json parse_object(const std::string& text, const std::string& origin, std::string_view what) {
   nlohmann::json root;

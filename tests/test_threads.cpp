@@ -6,8 +6,10 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
+#include <cstdint>
 #include <cstring>
 #include <memory>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -143,10 +145,17 @@ TEST(Threads, TrainingGivesTheSameModelOnOneAndOnTwoThreads) {
   one.threads = 1;
   const Model alone = train(InMemorySource(training_set().clouds, training_set().labels), training_set().names,
                             small_config(), one);
+  // The files may differ only in the header's creation time and in the checksum over it.
+  const auto without_time = [](std::string file) {
+    const std::string key = "\"created\": \"";
+    const std::size_t at = file.find(key);
+    EXPECT_NE(at, std::string::npos);
+    if (at != std::string::npos) file.replace(at + key.size(), sizeof "YYYY-MM-DDTHH:MM:SSZ" - 1, "(time)");
+    return file.substr(0, file.size() - sizeof(std::uint32_t));
+  };
   const std::string a = save_model_to_memory(alone), b = save_model_to_memory(shared_model());
-  // The header's creation time may differ by a second; everything after the header may not.
   EXPECT_EQ(a.size(), b.size());
-  EXPECT_EQ(a.substr(a.size() / 2), b.substr(b.size() / 2));
+  EXPECT_EQ(without_time(a), without_time(b));
   EXPECT_EQ(alone.signatures, shared_model().signatures);
   EXPECT_EQ(alone.codebook, shared_model().codebook);
 }

@@ -5,7 +5,8 @@
 # More (docs/reliability.md):
 #   make test-normal   the normal suite only (build/)
 #   make test-asan     the suite under ASan + UBSan (build-asan/)
-#   make test-tsan     the threaded tests under ThreadSanitizer (build-tsan/; not part of `make test`)
+#   make test-tsan     the threaded tests under ThreadSanitizer (build-tsan/, against a oneTBB built
+#                      with TSan into build-tsan/tbb/ by scripts/tsan-tbb.sh; not part of `make test`)
 #   scripts/fuzz.sh TARGET SECONDS   fuzz one parser (build-fuzz/, Clang)
 BUILD ?= build
 ASAN_BUILD ?= build-asan
@@ -21,6 +22,10 @@ SANITIZED = -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="
 # sets; the TSan build builds only these.
 TSAN_TARGETS = test_threads test_classify test_end_to_end test_segment test_model_file test_sim_dataset
 TSAN_TESTS = $(subst $(eval) ,|,$(strip $(TSAN_TARGETS)))
+# Debian's libtbb is not built with TSan, which then cannot see TBB's synchronisation: the TSan
+# build links a oneTBB of Debian's version built with TSan (scripts/tsan-tbb.sh, once per build
+# folder; its imported target's RPATH makes the test programs load it).
+TSAN_TBB = $(abspath $(TSAN_BUILD))/tbb
 
 .PHONY: setup configure build demo test test-normal test-asan test-tsan bench clean
 
@@ -51,8 +56,11 @@ test-asan: setup
 	UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ctest --test-dir $(ASAN_BUILD) -j $(JOBS) --output-on-failure
 
-test-tsan: setup
-	cmake -S . -B $(TSAN_BUILD) $(SANITIZED) -DIRONBAG_SANITIZE=thread
+$(TSAN_TBB)/tsan-tbb.stamp: | setup
+	JOBS=$(JOBS) bash scripts/tsan-tbb.sh $(TSAN_TBB)
+
+test-tsan: setup $(TSAN_TBB)/tsan-tbb.stamp
+	cmake -S . -B $(TSAN_BUILD) $(SANITIZED) -DIRONBAG_SANITIZE=thread -DTBB_DIR=$(TSAN_TBB)/lib/cmake/TBB
 	cmake --build $(TSAN_BUILD) -j $(JOBS) --target $(TSAN_TARGETS)
 	TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=$(CURDIR)/tests/tsan.supp \
 	  ctest --test-dir $(TSAN_BUILD) -j $(JOBS) --output-on-failure -R '^($(TSAN_TESTS))$$'

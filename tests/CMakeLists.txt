@@ -23,9 +23,12 @@ foreach(src IN LISTS IRONBAG_TESTS)
   add_test(NAME ${name} COMMAND ${name} --gtest_brief=1)
   set_tests_properties(${name} PROPERTIES TIMEOUT 900)
 endforeach()
-# The programs that run the command need it built.
-add_dependencies(test_cli ironbag_cli)
-add_dependencies(test_sim_scene_dataset ironbag_cli)
+# The programs that run the command (test::cli_path) need it built, also when only they are
+# built (make test-tsan builds its test programs only).
+foreach(name IN ITEMS test_cli test_eval test_model_faults test_paper_preset test_sim_dataset
+                      test_sim_end_to_end test_sim_scene_dataset test_sim_walk)
+  add_dependencies(${name} ironbag_cli)
+endforeach()
 
 # The sanitizer builds (IRONBAG_SANITIZE, docs/reliability.md) leave out the instruction-set
 # variant libraries and the install test: they check results and packaging, not memory or

@@ -5,6 +5,7 @@ set -euo pipefail
 
 PACKAGES=(
   build-essential cmake pkg-config
+  curl xz-utils  # scripts/tsan-tbb.sh (make test-tsan) downloads and unpacks oneTBB's source
   clang libclang-rt-14-dev
   libeigen3-dev libnanoflann-dev libtbb-dev libboost-math-dev
   libcli11-dev nlohmann-json3-dev libpng-dev zlib1g-dev liblzf-dev

@@ -8,6 +8,8 @@
 # oneTBB's own option TBB_SANITIZE=thread; without its tests and without tbbmalloc (ironbag
 # does not use it). Debian's patches are not applied: they fix other architectures, the tests
 # and warnings that TBB_STRICT=OFF leaves warnings.
+# GCC warns (-Wtsan) that TSan does not model the atomic_thread_fence of TBB's wait and notify
+# code: it can only miss synchronisation there, so report a race that is none, never hide one.
 # Environment: JOBS (parallel compile jobs, default: the number of cores); CMake's own
 # CMAKE_CXX_COMPILER_LAUNCHER (e.g. ccache) applies.
 # DEST/tsan-tbb.stamp is written last: a DEST without it holds no complete build.
@@ -50,7 +52,7 @@ else
 fi
 actual=$(sha256sum "$WORK/$TARBALL" | cut -d' ' -f1)
 [ "$actual" = "$SHA256" ] ||
-  fail "$TARBALL: SHA-256 is $actual, expected $SHA256 (onetbb_${DEBIAN_VERSION}.dsc); not building it"
+  fail "$WORK/$TARBALL: SHA-256 is $actual, expected $SHA256 (onetbb_${DEBIAN_VERSION}.dsc); not building it"
 say "$TARBALL: SHA-256 matches onetbb_${DEBIAN_VERSION}.dsc"
 
 tar -xJf "$WORK/$TARBALL" -C "$WORK"

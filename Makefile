@@ -19,12 +19,14 @@ JOBS ?= $(shell nproc)
 SANITIZED = -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
             -DIRONBAG_BUILD_BENCH=OFF -DIRONBAG_BUILD_PYTHON=OFF
 # The tests that run threads: training (TBB), classification with a shared model, scenes, data
-# sets; the TSan build builds only these.
+# sets; the TSan build builds only these (and the command test_sim_dataset runs). Not part of
+# `make test`: oneTBB's build, the TSan build and the run take about 24 minutes on 2 cores.
 TSAN_TARGETS = test_threads test_classify test_end_to_end test_segment test_model_file test_sim_dataset
 TSAN_TESTS = $(subst $(eval) ,|,$(strip $(TSAN_TARGETS)))
 # Debian's libtbb is not built with TSan, which then cannot see TBB's synchronisation: the TSan
 # build links a oneTBB of Debian's version built with TSan (scripts/tsan-tbb.sh, once per build
-# folder; its imported target's RPATH makes the test programs load it).
+# folder; its imported target's RUNPATH makes the programs load it). tests/tsan.supp covers the
+# libraries that stay uninstrumented (glibc's tzset, assimp, Embree).
 TSAN_TBB = $(abspath $(TSAN_BUILD))/tbb
 
 .PHONY: setup configure build demo test test-normal test-asan test-tsan bench clean

@@ -20,7 +20,7 @@ SANITIZED = -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="
             -DIRONBAG_BUILD_BENCH=OFF -DIRONBAG_BUILD_PYTHON=OFF
 # The tests that run threads: training (TBB), classification with a shared model, scenes, data
 # sets; the TSan build builds only these (and the command test_sim_dataset runs). Not part of
-# `make test`: oneTBB's build, the TSan build and the run take about 24 minutes on 2 cores.
+# `make test`: oneTBB's build, the TSan build and the run take about 25 minutes on 2 cores.
 TSAN_TARGETS = test_threads test_classify test_end_to_end test_segment test_model_file test_sim_dataset
 TSAN_TESTS = $(subst $(eval) ,|,$(strip $(TSAN_TARGETS)))
 # Debian's libtbb is not built with TSan, which then cannot see TBB's synchronisation: the TSan

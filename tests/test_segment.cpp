@@ -4,8 +4,11 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <random>
 #include <set>
+#include <string>
+#include <utility>
 
 #include <gtest/gtest.h>
 
@@ -14,6 +17,7 @@
 #include "ironbag/ndt/ndt_map.hpp"
 #include "ironbag/segment/dbscan.hpp"
 #include "ironbag/segment/scene.hpp"
+#include "ironbag/segment/scene_config.hpp"
 #include "ironbag/sim/shapes.hpp"
 #include "support/shapes_data.hpp"
 
@@ -376,6 +380,71 @@ TEST(ScenePipeline, WithoutFloorRemovalTheFloorIsAnObject) {
   const SceneResult& r = pipeline.process(floor_frame(false));
   EXPECT_FALSE(r.floor.has_value());
   EXPECT_EQ(r.objects.size(), 1u);  // nothing removed: the floor is one big cluster
+}
+
+TEST(ScenePipeline, AcceptanceReadsTheObjectsThresholdOffTheModelsQuantiles) {
+  const Model& model = shape_model();
+  ASSERT_TRUE(model.config.uses_neighbour_rejection());
+  ASSERT_EQ(model.rejection_quantiles.size(), 101);  // acceptance 0, 0.01, ..., 1
+  Cloud frame = floor_frame(false);
+  sim::ShapeScanOptions options;
+  options.cut_probability = 0.0;
+  place(frame, sim::scan_shape(sim::Shape::Box, 41, options), -0.6f, 2.5f);
+  place(frame, sim::scan_shape(sim::Shape::Sphere, 42, options), 0.6f, 3.0f);
+  const auto run = [&](std::optional<double> acceptance) {
+    SceneConfig config;
+    config.acceptance = acceptance;
+    ScenePipeline pipeline(model, config);
+    return std::pair{pipeline.threshold(), pipeline.process(frame).objects};
+  };
+  const auto [own, own_objects] = run(std::nullopt);
+  EXPECT_EQ(own, model.threshold);
+  ASSERT_EQ(own_objects.size(), 2u);
+  // The table's entries themselves at 0, 0.3 and 1: no interpolation.
+  for (const auto& [acceptance, entry] : {std::pair{0.0, 0}, std::pair{0.3, 30}, std::pair{1.0, 100}}) {
+    const auto [threshold, objects] = run(acceptance);
+    EXPECT_DOUBLE_EQ(threshold, model.rejection_quantiles(entry)) << acceptance;
+    ASSERT_EQ(objects.size(), own_objects.size());
+    for (std::size_t i = 0; i < objects.size(); ++i) {
+      const Classification &c = objects[i].classification, &o = own_objects[i].classification;
+      EXPECT_EQ(c.threshold, threshold);
+      EXPECT_EQ(c.score, o.score);  // the same objects, only the threshold moves
+      EXPECT_EQ(c.nearest_class, o.nearest_class);
+      EXPECT_EQ(c.rejected, c.score > threshold);
+      EXPECT_EQ(c.label, c.rejected ? -1 : c.nearest_class);
+    }
+  }
+  // The paper's chi-squared test keeps its own threshold (its model holds no quantile table).
+  const test::ShapeSet set = test::make_shape_set(kShapes, 20, 22);
+  Config paper = preset_config("paper");
+  paper.codebook.words = 8;
+  const Model chi = train(InMemorySource(set.clouds, set.labels), set.names, paper);
+  SceneConfig config;
+  config.acceptance = 0.3;
+  EXPECT_EQ(ScenePipeline(chi, config).threshold(), chi.threshold);
+}
+
+TEST(SceneConfig, JsonRoundTripAndRefusals) {
+  SceneConfig config;
+  config.acceptance = 0.25;
+  config.up = Eigen::Vector3d(0, -1, 0);
+  config.min_object_cells = 7;
+  const SceneConfig back = scene_config_from_json(scene_config_to_json(config));
+  ASSERT_TRUE(back.acceptance.has_value());
+  EXPECT_EQ(*back.acceptance, 0.25);
+  EXPECT_EQ(back.up, config.up);
+  EXPECT_EQ(back.min_object_cells, 7);
+  EXPECT_FALSE(scene_config_from_json(scene_config_to_json(SceneConfig{})).acceptance.has_value());
+  EXPECT_FALSE(scene_config_from_json(R"({"acceptance": null})").acceptance.has_value());
+  for (const char* bad : {R"({"acceptance": "high"})", R"({"acceptance": 1.5})", R"({"acceptance": -0.1})"}) {
+    try {
+      scene_config_from_json(bad, "room.json");
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("room.json"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("acceptance"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(ScenePipeline, BadConfigIsRefused) {

@@ -2,6 +2,7 @@
 // pipeline on rendered scenes against their ground truth (library: ironbag/eval/scene_eval.hpp).
 #include <cstdio>
 #include <fstream>
+#include <optional>
 
 #include "commands.hpp"
 #include "common.hpp"
@@ -16,6 +17,7 @@ struct EvalScenesOptions {
   std::string model, data, json, report, config;
   eval::SceneEvalOptions eval;
   bool no_reject = false, quiet = false;
+  std::optional<double> acceptance;
 };
 
 void write_text(const std::string& path, const std::string& text) {
@@ -73,10 +75,14 @@ void add_eval_scenes(CLI::App& app) {
   cmd->add_option("--threads", opt->eval.threads, "Frames in parallel, each on one core (0 = all cores)")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
   cmd->add_flag("--no-reject", opt->no_reject, "Turn outlier rejection off");
+  cmd->add_option("--acceptance", opt->acceptance, "Share of training objects the rejection accepts (default method "
+                                                   "models; default: the model's own, 0.8): lower rejects more")
+      ->check(CLI::Range(0.0, 1.0));
   cmd->add_flag("--quiet", opt->quiet, "No progress output");
   cmd->callback([opt] {
     SceneConfig config = opt->config.empty() ? SceneConfig{} : scene_config_from_json(read_text_file(opt->config), opt->config);
     if (opt->no_reject) config.reject = false;
+    if (opt->acceptance) config.acceptance = opt->acceptance;
     const Model model = load_model(opt->model);
     const std::vector<std::string> frames = eval::scene_frames(opt->data);
     const bool quiet = opt->quiet;

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
@@ -26,6 +27,7 @@ struct SceneOptions {
   std::vector<double> up;
   bool json = false, no_reject = false, no_floor = false;
   double max_range_m = -1.0;  // < 0: the config's
+  std::optional<double> acceptance;
 };
 
 std::string class_name(const Model& model, int label) {
@@ -158,6 +160,7 @@ void run(const SceneOptions& o) {
   if (o.no_reject) config.reject = false;
   if (o.no_floor) config.remove_floor = false;
   if (o.max_range_m >= 0.0) config.max_range_m = o.max_range_m;
+  if (o.acceptance) config.acceptance = o.acceptance;
   const Model model = load_model(o.model);
   ScenePipeline pipeline(model, config);
   const std::vector<FrameInput> frames = frames_of(o.inputs);
@@ -198,12 +201,15 @@ void add_scene(CLI::App& app) {
   cmd->add_option("--out", opt->out, "Folder for <frame>.scene.pcd (the frame with fields cluster and label) and "
                                      "<frame>.scene.png (a picture coloured by class)");
   cmd->add_option("--config", opt->config, "JSON file with the scene settings (floor, noise, dbscan, "
-                                           "min_object_cells, max_range_m, reject, seed)")->check(CLI::ExistingFile);
+                                           "min_object_cells, max_range_m, reject, acceptance, seed)")->check(CLI::ExistingFile);
   cmd->add_option("--up", opt->up, "Up direction in the camera frame (x right, y down, z forward), e.g. 0 -1 0: "
                                    "the floor's normal stays near it")->expected(3);
   cmd->add_option("--max-range", opt->max_range_m, "Drop points farther than this from the sensor [m] (0 = keep all)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--no-reject", opt->no_reject, "Turn outlier rejection off (never answer `unknown`)");
+  cmd->add_option("--acceptance", opt->acceptance, "Share of training objects the rejection accepts (default method "
+                                                   "models; default: the model's own, 0.8): lower rejects more")
+      ->check(CLI::Range(0.0, 1.0));
   cmd->add_flag("--no-floor", opt->no_floor, "Keep the floor (frames without one)");
   cmd->callback([opt] { run(*opt); });
 }

@@ -99,7 +99,7 @@ void Classifier::encode_map(const NdtMap& map, std::size_t points, bool timed, C
 Classification Classifier::classify(std::span<const Point> cloud, const ClassifyOptions& options) {
   Classification result;
   encode_cloud(cloud, options.timed, result);
-  decide(options.reject, result);
+  decide(options.reject, options.threshold, result);
   return result;
 }
 
@@ -111,7 +111,7 @@ Classification Classifier::classify(const NdtMap& map, const ClassifyOptions& op
   std::size_t points = 0;
   for (const NdtCell& cell : map.cells) points += static_cast<std::size_t>(cell.points);
   encode_map(map, points, options.timed, result);
-  decide(options.reject, result);
+  decide(options.reject, options.threshold, result);
   return result;
 }
 
@@ -124,13 +124,13 @@ Classification Classifier::classify_signature(const Eigen::Ref<const VectorXf>& 
       throw InputError("this model classifies with shape features: classify_signature needs them");
     result.shape = shape;
   }
-  decide(reject, result);
+  decide(reject, std::nullopt, result);
   return result;
 }
 
 // kNN vote (paper V-F) or the linear classifier, then the outlier check (paper V-G, or the
 // neighbour distance of classify/novelty.hpp); times both stages.
-void Classifier::decide(bool reject, Classification& result) {
+void Classifier::decide(bool reject, std::optional<double> threshold, Classification& result) {
   const VectorXf& signature = result.signature;
   const auto t0 = Clock::now();
   if (model_.config.uses_linear()) {
@@ -149,7 +149,7 @@ void Classifier::decide(bool reject, Classification& result) {
                      ? novelty_.distance(signature, result.nearest_class, model_.config.outlier.neighbour_rank,
                                          novelty_scratch_)
                      : result.d2;
-  result.threshold = model_.threshold;
+  result.threshold = threshold.value_or(model_.threshold);
   result.rejected = reject && result.score > result.threshold;
   result.label = result.rejected ? -1 : result.nearest_class;
   const auto t2 = Clock::now();

@@ -10,6 +10,7 @@
 // module's classify_many does the same with one Classifier per worker thread.
 #include <array>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -50,6 +51,9 @@ struct Classification {
 struct ClassifyOptions {
   bool reject = true;   ///< outlier rejection on
   bool timed = false;   ///< fill Classification::seconds
+  /// Compare the score with this instead of the model's threshold (a deployment's own operating
+  /// point, e.g. quantile_from_table(model.rejection_quantiles, acceptance): ScenePipeline).
+  std::optional<double> threshold = std::nullopt;
 };
 
 class Classifier {
@@ -75,7 +79,7 @@ class Classifier {
   void encode_cloud(std::span<const Point> cloud, bool timed, Classification& result);
   void encode_map(const NdtMap& map, std::size_t points, bool timed, Classification& result);
   bool uses_shape() const;
-  void decide(bool reject, Classification& result);
+  void decide(bool reject, std::optional<double> threshold, Classification& result);
   const Model& model_;
   std::unique_ptr<NeighbourIndex> index_;  ///< "knn" only
   NeighbourDistance novelty_;              ///< outlier.method "neighbour" only

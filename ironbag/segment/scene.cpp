@@ -48,7 +48,10 @@ const char* to_string(SceneStage stage) {
 double SceneResult::total_seconds() const { return std::accumulate(seconds.begin(), seconds.end(), 0.0); }
 
 ScenePipeline::ScenePipeline(const Model& model, SceneConfig config)
-    : config_((config.validate(), config)), classifier_(model), ndt_(model.config.ndt), dbscan_(config_.dbscan) {}
+    : config_((config.validate(), config)), classifier_(model), ndt_(model.config.ndt), dbscan_(config_.dbscan) {
+  if (config_.acceptance && model.config.uses_neighbour_rejection() && model.rejection_quantiles.size() >= 2)
+    threshold_ = quantile_from_table(model.rejection_quantiles, *config_.acceptance);
+}
 
 const SceneResult& ScenePipeline::process(const Cloud& frame) {
   result_.seconds.fill(0.0);
@@ -163,6 +166,7 @@ void ScenePipeline::classify_objects() {
   ClassifyOptions options;
   options.reject = config_.reject;
   options.timed = true;
+  options.threshold = threshold_;
   for (SceneObject& object : result_.objects) {
     object_map_.cell_size_m = map_.cell_size_m;
     object_map_.cells.clear();
@@ -177,7 +181,7 @@ void ScenePipeline::classify_objects() {
     } catch (const InputError&) {  // no descriptor: an object of no known class
       object.classification = Classification{};
       object.classification.cells = object.cells;
-      object.classification.threshold = model().threshold;
+      object.classification.threshold = threshold();
       object.described = false;
     }
   }

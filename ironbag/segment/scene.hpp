@@ -70,6 +70,9 @@ class ScenePipeline {
   const SceneResult& process(const Cloud& frame);
   const SceneConfig& config() const { return config_; }
   const Model& model() const { return classifier_.model(); }
+  /// The threshold the objects' scores are compared with: the model's quantile at
+  /// config().acceptance when set (neighbour rejection), otherwise the model's own threshold.
+  double threshold() const { return threshold_.value_or(model().threshold); }
 
  private:
   void prepare(const Cloud& frame);
@@ -81,6 +84,7 @@ class ScenePipeline {
 
   const SceneConfig config_;
   Classifier classifier_;
+  std::optional<double> threshold_;    // the objects' rejection threshold at config_.acceptance, if set
   NdtBuilder ndt_;
   PlaneFinder planes_;
   FloorRemoval floor_;

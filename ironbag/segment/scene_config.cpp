@@ -88,6 +88,7 @@ void SceneConfig::validate() const {
   dbscan.validate();
   require(min_object_cells >= 1, "min_object_cells must be >= 1");
   require(std::isfinite(max_range_m) && max_range_m >= 0.0, "max_range_m must be finite and >= 0");
+  if (acceptance) require(in_unit(*acceptance), "acceptance must be in [0, 1]");
 }
 
 SceneConfig scene_config_from_json(const std::string& json_text, const std::string& origin) {
@@ -101,6 +102,13 @@ SceneConfig scene_config_from_json(const std::string& json_text, const std::stri
     }
     root.erase(it);
   }
+  if (const auto it = root.find("acceptance"); it != root.end()) {  // a number or null
+    if (!it->is_null()) {
+      if (!it->is_number()) detail::wrong_type(origin, "acceptance", "a number in [0, 1] or null", *it);
+      config.acceptance = it->get<double>();
+    }
+    root.erase(it);
+  }
   detail::read_fields(root, origin, config, [](auto& c, auto&& f) { for_each_field(c, f); });
   detail::with_origin(origin, [&] { config.validate(); });
   return config;
@@ -110,6 +118,7 @@ std::string scene_config_to_json(const SceneConfig& config) {
   nlohmann::ordered_json root = detail::write_fields(config, [](auto& c, auto&& f) { for_each_field(c, f); });
   root["up"] = config.up ? nlohmann::ordered_json::array({config.up->x(), config.up->y(), config.up->z()})
                          : nlohmann::ordered_json(nullptr);
+  root["acceptance"] = config.acceptance ? nlohmann::ordered_json(*config.acceptance) : nlohmann::ordered_json(nullptr);
   return root.dump(2) + "\n";
 }
 

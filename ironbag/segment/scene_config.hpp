@@ -35,6 +35,11 @@ struct SceneConfig {
   double min_object_height_m = 0.05;
   double max_range_m = 0.0;            ///< drop points farther than this from the sensor (0 = off)
   bool reject = true;                  ///< outlier rejection of each object's class (docs/method.md §8)
+  /// With a model whose rejection is the neighbour distance (the default method, docs/method.md
+  /// §10): the share of the training objects' scores that its objects' threshold accepts, read
+  /// off the model's quantile table. Empty: the model's own outlier.acceptance. Lower values
+  /// trade recall for precision (docs/studies.md). A chi-squared model keeps its own threshold.
+  std::optional<double> acceptance;
   std::uint64_t seed = 1;              ///< the floor RANSAC's draws
   /// Throws ConfigError naming the first field out of range.
   void validate() const;
@@ -44,7 +49,8 @@ struct SceneConfig {
 /// walls.{enabled, max_walls, max_normal_angle_deg, min_inlier_fraction, min_inliers, min_width_m,
 /// min_height_m}, min_object_height_m,
 /// noise.{axial_a_m, axial_b_per_m, axial_z0_m, quantisation_k_per_m, lateral_rad}, up ([x, y, z]
-/// or null), dbscan.{eps_m, min_points}, min_object_cells, max_range_m, reject, seed. Missing keys
+/// or null), dbscan.{eps_m, min_points}, min_object_cells, max_range_m, reject, acceptance (a number or
+/// null), seed. Missing keys
 /// keep their defaults; an unknown key, a wrong type or a value out of range throws ConfigError
 /// naming it (`origin` starts the message).
 SceneConfig scene_config_from_json(const std::string& json_text, const std::string& origin = "scene config");

@@ -6,8 +6,8 @@
 # Sanitizers). This builds the very version Debian 12 ships (libtbb-dev 2021.8.0-2+deb12u1),
 # from the upstream tarball in Debian's archive, checked against the SHA-256 of its .dsc, with
 # oneTBB's own option TBB_SANITIZE=thread; without its tests and without tbbmalloc (ironbag
-# does not use it). Debian's patches are not applied: they fix other architectures, the tests
-# and warnings that TBB_STRICT=OFF leaves warnings.
+# does not use it). Debian's patches are not applied: they concern other architectures, the
+# tests, and warnings made errors (TBB_STRICT=OFF below keeps them warnings).
 # GCC warns (-Wtsan) that TSan does not model the atomic_thread_fence of TBB's wait and notify
 # code: it can only miss synchronisation there, so report a race that is none, never hide one.
 # Environment: JOBS (parallel compile jobs, default: the number of cores); CMake's own

@@ -18,9 +18,10 @@ static_assert(sizeof(Point) == 3 * sizeof(float), "a Cloud must be N x 3 packed 
 
 bool finite(const Point& p) { return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z()); }
 
-// Any layout, any of the two float types: point by point, skipping the non-finite ones.
+// Any layout, any of the two float types: point by point into `out` (sized v.size()), skipping
+// the non-finite ones unless `keep_all`.
 template <typename Real>
-void copy_strided(const PointsView& v, Cloud& out) {
+void copy_strided(const PointsView& v, Cloud& out, bool keep_all) {
   std::size_t n = 0;
   for (py::ssize_t i = 0; i < v.rows; ++i) {
     const char* row = v.data + i * v.row_stride;
@@ -30,10 +31,15 @@ void copy_strided(const PointsView& v, Cloud& out) {
       for (int c = 0; c < 3; ++c) std::memcpy(&xyz[c], p + c * v.coord_stride, sizeof(Real));
       const Point q(static_cast<float>(xyz[0]), static_cast<float>(xyz[1]), static_cast<float>(xyz[2]));
       out[n] = q;
-      n += finite(q) ? 1 : 0;
+      n += keep_all || finite(q) ? 1 : 0;
     }
   }
   out.resize(n);
+}
+
+void copy_strided(const PointsView& v, Cloud& out, bool keep_all) {
+  if (v.f64) copy_strided<double>(v, out, keep_all);
+  else copy_strided<float>(v, out, keep_all);
 }
 
 // Packed float32 points (the common case: a C-contiguous (N, 3) or (H, W, 3) array): one copy
@@ -108,8 +114,12 @@ void to_cloud(const PointsView& v, Cloud& out) {
   out.resize(n);
   if (n == 0) return;
   if (packed_float32(v) && copy_if_finite(reinterpret_cast<const float*>(v.data), out.data()->data(), 3 * n)) return;
-  if (v.f64) copy_strided<double>(v, out);
-  else copy_strided<float>(v, out);
+  copy_strided(v, out, false);
+}
+
+void to_frame(const PointsView& v, Cloud& out) {
+  out.resize(v.size());
+  copy_strided(v, out, true);
 }
 
 std::span<const Point> point_span(const PointsView& v, Cloud& scratch) {

@@ -61,6 +61,11 @@ Cloud to_cloud(const PointsView& view);
 /// the view's array and `scratch` are.
 std::span<const Point> point_span(const PointsView& view, Cloud& scratch);
 
+/// Every point of `view` in order as floats, NaN kept (a frame: the per-point results are indexed
+/// like the input, and an organized frame keeps its layout), into `out` (its storage reused).
+/// Needs no GIL.
+void to_frame(const PointsView& view, Cloud& out);
+
 /// A capsule that deletes `held` when the last array over its memory goes.
 template <typename T>
 py::capsule owner_capsule(T* held) {

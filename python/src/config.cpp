@@ -4,15 +4,17 @@
 
 namespace ironbag::python {
 
-Config config_from_py(const ConfigArg& config) {
-  if (!config) return Config{};
-  const std::string text = py::module_::import("json").attr("dumps")(*config).cast<std::string>();
-  return config_from_json(text, "config");
+std::string dict_to_json(const py::dict& dict) {
+  return py::module_::import("json").attr("dumps")(dict).cast<std::string>();
 }
 
-py::dict config_to_py(const Config& config) {
-  return py::module_::import("json").attr("loads")(config_to_json(config));
+py::dict json_to_dict(const std::string& text) { return py::module_::import("json").attr("loads")(text); }
+
+Config config_from_py(const ConfigArg& config) {
+  return config ? config_from_json(dict_to_json(*config), "config") : Config{};
 }
+
+py::dict config_to_py(const Config& config) { return json_to_dict(config_to_json(config)); }
 
 int check_threads(int threads) {
   if (threads < 0) throw py::value_error("threads must be >= 0 (0 = all cores), got " + std::to_string(threads));

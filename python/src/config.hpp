@@ -6,6 +6,7 @@
 #include <pybind11/stl.h>
 
 #include <optional>
+#include <string>
 
 #include "ironbag/core/config.hpp"
 
@@ -18,6 +19,10 @@ using ConfigArg = std::optional<py::dict>;
 Config config_from_py(const ConfigArg& config);
 /// Every field, as nested dicts.
 py::dict config_to_py(const Config& config);
+/// A dict as JSON text, and JSON text as nested dicts (Python's json module): the settings cross
+/// the boundary through the library's own JSON readers and writers.
+std::string dict_to_json(const py::dict& dict);
+py::dict json_to_dict(const std::string& text);
 /// threads >= 0 (0 = all cores), else ValueError.
 int check_threads(int threads);
 

@@ -4,7 +4,6 @@
 #include <pybind11/stl.h>
 
 #include <array>
-#include <cstring>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -14,6 +13,7 @@
 #include "arrays.hpp"
 #include "bindings.hpp"
 #include "classification.hpp"
+#include "config.hpp"
 #include "ironbag/segment/scene.hpp"
 #include "ironbag/segment/scene_config.hpp"
 #include "model_handle.hpp"
@@ -25,36 +25,10 @@ namespace {
 using SceneConfigArg = std::optional<py::dict>;
 
 SceneConfig scene_config_from_py(const SceneConfigArg& config) {
-  if (!config) return SceneConfig{};
-  const std::string text = py::module_::import("json").attr("dumps")(*config).cast<std::string>();
-  return scene_config_from_json(text, "config");
+  return config ? scene_config_from_json(dict_to_json(*config), "config") : SceneConfig{};
 }
 
-py::dict scene_config_to_py(const SceneConfig& config) {
-  return py::module_::import("json").attr("loads")(scene_config_to_json(config));
-}
-
-// Every point of `view` in order, NaN kept (the per-point results are indexed like the input, and
-// an organized frame keeps its layout), as floats into `out` (its storage reused). Needs no GIL.
-template <typename Real>
-void copy_all(const PointsView& v, Cloud& out) {
-  out.resize(v.size());
-  std::size_t n = 0;
-  for (py::ssize_t i = 0; i < v.rows; ++i) {
-    const char* row = v.data + i * v.row_stride;
-    for (py::ssize_t j = 0; j < v.cols; ++j) {
-      const char* p = row + j * v.col_stride;
-      Real xyz[3];
-      for (int c = 0; c < 3; ++c) std::memcpy(&xyz[c], p + c * v.coord_stride, sizeof(Real));
-      out[n++] = Point(static_cast<float>(xyz[0]), static_cast<float>(xyz[1]), static_cast<float>(xyz[2]));
-    }
-  }
-}
-
-void frame_cloud(const PointsView& v, Cloud& out) {
-  if (v.f64) copy_all<double>(v, out);
-  else copy_all<float>(v, out);
-}
+py::dict scene_config_to_py(const SceneConfig& config) { return json_to_dict(scene_config_to_json(config)); }
 
 py::array_t<double> vec3(const Eigen::Vector3d& v) {
   py::array_t<double> a(3);
@@ -148,7 +122,7 @@ class PyScenePipeline {
     const PointsView view = points_view(points);
     py::gil_scoped_release release;
     std::lock_guard<std::mutex> lock(mutex_);
-    frame_cloud(view, frame_);
+    to_frame(view, frame_);
     return copy_result(pipeline_.process(frame_), *model_, frame_shape(view));
   }
   const SceneConfig& config() const { return pipeline_.config(); }

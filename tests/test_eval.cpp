@@ -322,6 +322,55 @@ TEST(Evaluate, NeighbourRejectionCurveReadsEachRoundsThresholdsOffItsModel) {
   EXPECT_GE(s.unknown_refusal, s.unknown_rejection);
 }
 
+// Separate training data: the held-out objects are tested on --data's scans, the training
+// objects' scans come from the other set, so the same set given twice changes nothing, and a
+// second rendering (other scans of the same objects) trains on exactly its own scans.
+TEST(Evaluate, TrainDataTrainsOnItsScansOfTheTrainingObjectsAndTestsOnTheDataSet) {
+  const io::Dataset known = io::list_dataset(data().known.string());
+  eval::EvalOptions options;
+  options.rounds = 2;
+  options.protocol = eval::Protocol::Object;
+  options.timed_scans = 5;
+  const Config config = fast_config("default");
+  const eval::EvalResult plain = eval::evaluate(known, nullptr, config, options);
+  const eval::EvalResult same = eval::evaluate(known, nullptr, config, options, {}, &known);
+  ASSERT_EQ(plain.rounds.size(), same.rounds.size());
+  for (std::size_t r = 0; r < plain.rounds.size(); ++r)
+    for (std::size_t row = 0; row < plain.confusion.rows(); ++row)
+      for (std::size_t c = 0; c < plain.confusion.columns(); ++c)
+        EXPECT_EQ(plain.rounds[r].confusion.count(row, c), same.rounds[r].confusion.count(row, c));
+  EXPECT_EQ(same.train_data.root, known.root);
+  EXPECT_TRUE(plain.train_data.root.empty());
+
+  // Other scans of the same objects: 4 per object instead of 15.
+  const fs::path other = data().dir / "other-scans";
+  write_shapes(other, {sim::Shape::Box, sim::Shape::Sphere, sim::Shape::Table}, kObjects, 4, 99);
+  const io::Dataset train_data = io::list_dataset(other.string());
+  const eval::EvalResult r = eval::evaluate(known, nullptr, config, options, {}, &train_data);
+  for (std::size_t i = 0; i < r.rounds.size(); ++i) {
+    const auto& round = r.rounds[i];
+    EXPECT_EQ(round.train_scans, round.train_objects * 4u) << "the other set's scans of the training objects";
+    EXPECT_EQ(round.test_scans, plain.rounds[i].test_scans) << "the held-out objects' scans of the data set";
+    EXPECT_EQ(round.confusion.total(), round.test_scans);
+  }
+
+  // Refusals: not the object protocol, other classes, an object missing.
+  eval::EvalOptions random = options;
+  random.protocol = eval::Protocol::Random;
+  EXPECT_THROW(eval::evaluate(known, nullptr, config, random, {}, &train_data), InputError);
+  io::Dataset fewer = train_data;
+  std::erase_if(fewer.scans, [](const io::ScanEntry& e) { return e.object == "sphere/sphere-1"; });
+  try {
+    eval::evaluate(known, nullptr, config, options, {}, &fewer);
+    ADD_FAILURE() << "an object without training scans was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("sphere/sphere-1"), std::string::npos) << e.what();
+  }
+  io::Dataset renamed = train_data;
+  renamed.classes[0] = "crate";
+  EXPECT_THROW(eval::evaluate(known, nullptr, config, options, {}, &renamed), InputError);
+}
+
 TEST(Evaluate, OneAgainstTheRestCountsEveryOtherAnswerAsRight) {
   eval::ConfusionMatrix m({"a", "b", "c"}, {"u"}, true);
   for (int i = 0; i < 8; ++i) m.add(0, 0);  // a: 8 right, 1 called b, 1 rejected

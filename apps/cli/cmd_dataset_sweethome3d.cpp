@@ -22,6 +22,7 @@ struct Sh3dOptions {
   bool no_region = false;
   int scans_per_class = 0;
   int objects_per_class = 0;  // 0: all
+  sim::ShapeVariation variation;
   std::uint64_t seed = 1;
   int threads = 0;
   bool quiet = false;
@@ -73,6 +74,7 @@ void run(const Sh3dOptions& o) {
   if (!o.capture.empty()) d.scan.views.capture = sim::capture_from_string(o.capture);
   if (o.frame_rate_hz > 0) d.scan.views.frame_rate_hz = o.frame_rate_hz;
   d.scan.region_margin_m = region_margin(o.region_margin_m, o.no_region);
+  d.variation = o.variation;
   d.seed = o.seed;
   d.threads = o.threads;
   print_summary(sim::build_catalog_dataset(sim::read_catalog(o.catalog), d, progress_printer(o.quiet)), d.scan.views);
@@ -109,6 +111,13 @@ void add_dataset_sweethome3d(CLI::App& dataset) {
                                                       "ignored for views)")
       ->check(CLI::PositiveNumber);
   add_region_options(*cmd, opt->region_margin_m, opt->no_region);
+  cmd->add_option("--variants", opt->variation.variants,
+                  "Shape variants of every known object, its scans spread over them: the model, then mirrored "
+                  "and rescaled copies (1 = the model only)")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--variant-scale", opt->variation.scale,
+                  "Variants' overall size change: a factor in [1/(1+S), 1+S]")->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--variant-aspect", opt->variation.aspect,
+                  "Variants' further change of each axis: a factor in [1/(1+A), 1+A]")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--furniture-dir", opt->furniture, "Folder of the .sh3f archives")->capture_default_str();
   cmd->add_option("--seed", opt->seed, "Random seed (same seed, same data set)")->capture_default_str();
   cmd->add_option("--threads", opt->threads, "Threads (0 = all cores)")->capture_default_str();

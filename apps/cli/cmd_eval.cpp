@@ -162,7 +162,7 @@ eval::EvalProgressFn eval_progress(bool quiet) {
 
 void add_eval(CLI::App& app) {
   struct Options {
-    std::string data, unknown, protocol = "random", json, report, config, preset = "default";
+    std::string data, unknown, train_data, protocol = "random", json, report, config, preset = "default";
     eval::EvalOptions eval;
     bool quiet = false;
   };
@@ -172,6 +172,10 @@ void add_eval(CLI::App& app) {
   cmd->add_option("--unknown", opt->unknown,
                   "Data set of classes never trained (turns outlier rejection on; also shows the result at "
                   "other values of outlier.p)")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--train-data", opt->train_data,
+                  "Object protocol: train on this data set's scans of the training objects (the same objects, "
+                  "e.g. rendered with --variants), test on --data's scans of the held-out ones")
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--protocol", opt->protocol, "random (paper: scans) or object (whole objects held out)")
       ->check(CLI::IsMember({"random", "object"}));
@@ -195,15 +199,20 @@ void add_eval(CLI::App& app) {
     const io::Dataset known = io::list_dataset(opt->data);
     io::Dataset unknown;
     if (!opt->unknown.empty()) unknown = io::list_dataset(opt->unknown);
+    io::Dataset train_data;
+    if (!opt->train_data.empty()) train_data = io::list_dataset(opt->train_data);
     if (!opt->quiet) {
       std::fprintf(stderr, "data set %s: %zu scans in %zu classes", opt->data.c_str(), known.scans.size(),
                    known.classes.size());
       if (!opt->unknown.empty()) std::fprintf(stderr, "; unknown %s: %zu scans in %zu classes", opt->unknown.c_str(),
                                               unknown.scans.size(), unknown.classes.size());
+      if (!opt->train_data.empty()) std::fprintf(stderr, "; training scans from %s: %zu", opt->train_data.c_str(),
+                                                 train_data.scans.size());
       std::fprintf(stderr, "\n");
     }
     const eval::EvalResult result = eval::evaluate(known, opt->unknown.empty() ? nullptr : &unknown, config, opt->eval,
-                                                   eval_progress(opt->quiet));
+                                                   eval_progress(opt->quiet),
+                                                   opt->train_data.empty() ? nullptr : &train_data);
     for (const auto& round : result.rounds) print_round(round, opt->eval.rounds);
     print_result(result);
     if (!opt->json.empty()) eval::write_json(result, opt->json), std::printf("JSON written to %s\n", opt->json.c_str());

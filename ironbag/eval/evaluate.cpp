@@ -193,14 +193,38 @@ void tally_curve(const Model& model, const std::vector<TestItem>& items, const s
   }
 }
 
-RoundResult run_round(const io::Dataset& known, const io::Dataset* unknown, const Config& config,
-                      const EvalOptions& options, int round, const EvalProgressFn& progress,
+// The scans of `train_data` whose objects train in `split` (evaluate's `train_data`).
+std::vector<std::size_t> training_scans_from(const io::Dataset& train_data, const io::Dataset& known, const Split& split) {
+  std::set<std::string> objects;
+  for (std::size_t i : split.train) objects.insert(known.scans[i].object);
+  std::vector<std::size_t> out;
+  for (std::size_t i = 0; i < train_data.scans.size(); ++i)
+    if (objects.count(train_data.scans[i].object)) out.push_back(i);
+  return out;
+}
+
+void check_train_data(const io::Dataset& train_data, const io::Dataset& known, Protocol protocol) {
+  if (protocol != Protocol::Object)
+    throw InputError("separate training data (" + train_data.root + ") needs the object protocol");
+  if (train_data.classes != known.classes)
+    throw InputError("training data " + train_data.root + " has other classes than " + known.root);
+  std::set<std::string> have;
+  for (const auto& s : train_data.scans) have.insert(s.object);
+  for (const auto& s : known.scans)
+    if (!have.count(s.object))
+      throw InputError("training data " + train_data.root + " has no scans of object " + s.object + " of " + known.root);
+}
+
+RoundResult run_round(const io::Dataset& known, const io::Dataset* unknown, const io::Dataset* train_data,
+                      const Config& config, const EvalOptions& options, int round, const EvalProgressFn& progress,
                       std::vector<ExampleScan>* examples, std::map<std::pair<int, std::string>, ObjectResult>& objects,
                       std::vector<RejectionPoint>& curve) {
   RoundResult r;
   r.round = round;
   const Split split = make_split(known, options.protocol, options.train_fraction, options.seed, round);
-  r.train_scans = split.train.size();
+  const io::Dataset& trainer = train_data ? *train_data : known;
+  const std::vector<std::size_t> train_scans = train_data ? training_scans_from(*train_data, known, split) : split.train;
+  r.train_scans = train_scans.size();
   r.test_scans = split.test.size();
   r.unknown_scans = unknown ? unknown->scans.size() : 0;
   r.train_objects = count_objects(known, split.train);
@@ -211,7 +235,7 @@ RoundResult run_round(const io::Dataset& known, const io::Dataset* unknown, cons
     train_options.progress = [&](const TrainProgress& p) {
       progress({round, options.rounds, EvalPhase::Training, p, 0, 0});
     };
-  const Model model = train(io::DatasetSource(known, split.train), known.classes, config, train_options, &r.training);
+  const Model model = train(io::DatasetSource(trainer, train_scans), known.classes, config, train_options, &r.training);
   const std::vector<TestItem> items = test_items(known, split, unknown);
   const bool reject = unknown != nullptr;
   const auto t0 = Clock::now();
@@ -298,9 +322,10 @@ MachineInfo machine_info(int threads_used) {
 }
 
 EvalResult evaluate(const io::Dataset& known, const io::Dataset* unknown, const Config& config,
-                    const EvalOptions& options, const EvalProgressFn& progress) {
+                    const EvalOptions& options, const EvalProgressFn& progress, const io::Dataset* train_data) {
   if (options.rounds < 1) throw InputError("evaluation needs at least one round");
   config.validate();
+  if (train_data) check_train_data(*train_data, known, options.protocol);
   const auto t0 = Clock::now();
   EvalResult result;
   result.config = config;
@@ -308,6 +333,7 @@ EvalResult evaluate(const io::Dataset& known, const io::Dataset* unknown, const 
   result.rejection = unknown != nullptr;
   result.known = summarise_dataset(known);
   if (unknown) result.unknown = summarise_dataset(*unknown);
+  if (train_data) result.train_data = summarise_dataset(*train_data);
   result.machine = machine_info(options.threads);
   result.confusion = ConfusionMatrix(known.classes, unknown ? unknown->classes : std::vector<std::string>{},
                                      result.rejection);
@@ -320,7 +346,7 @@ EvalResult evaluate(const io::Dataset& known, const io::Dataset* unknown, const 
                                         ConfusionMatrix(known.classes, unknown->classes, true), {}});
   }
   for (int round = 0; round < options.rounds; ++round) {
-    RoundResult r = run_round(known, unknown, config, options, round, progress,
+    RoundResult r = run_round(known, unknown, train_data, config, options, round, progress,
                               round == 0 ? &result.examples : nullptr, objects, result.rejection_curve);
     result.confusion.merge(r.confusion);
     if (result.rejection) result.closed_set.merge(r.closed_set);

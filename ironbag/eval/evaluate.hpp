@@ -53,7 +53,7 @@ struct StageTimes {
 struct RoundResult {
   int round = 0;
   ConfusionMatrix closed_set;  ///< see EvalResult::closed_set
-  std::size_t train_scans = 0, test_scans = 0, unknown_scans = 0;
+  std::size_t train_scans = 0, test_scans = 0, unknown_scans = 0;  ///< train_scans: of the training data
   std::size_t train_objects = 0, test_objects = 0;
   TrainReport training;
   ConfusionMatrix confusion;
@@ -126,6 +126,7 @@ struct EvalResult {
   EvalOptions options;
   bool rejection = false;  ///< outlier rejection on (an unknown data set was given)
   DatasetSummary known, unknown;
+  DatasetSummary train_data;  ///< evaluate's `train_data` (root empty when none was given)
   MachineInfo machine;
   std::vector<RoundResult> rounds;
   ConfusionMatrix confusion;  ///< summed over the rounds
@@ -148,8 +149,14 @@ struct EvalResult {
 /// rejection is on and its scans are classified every round (Table II). Throws InputError for
 /// a data set the protocol cannot split, ConfigError for a bad config, IoError for unreadable
 /// scans.
+///
+/// `train_data` (optional, object protocol only): the training objects' scans are taken from it
+/// instead of `known`, matched by class and object name (e.g. the same catalog rendered with
+/// shape variants), while the held-out objects are still tested on `known`'s scans. Its classes
+/// must equal `known`'s and it must hold every object of `known` (InputError otherwise).
 EvalResult evaluate(const io::Dataset& known, const io::Dataset* unknown, const Config& config,
-                    const EvalOptions& options, const EvalProgressFn& progress = {});
+                    const EvalOptions& options, const EvalProgressFn& progress = {},
+                    const io::Dataset* train_data = nullptr);
 
 /// CPU model (from /proc/cpuinfo when readable, else "unknown") and hardware threads.
 MachineInfo machine_info(int threads_used);

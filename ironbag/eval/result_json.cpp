@@ -104,6 +104,7 @@ std::string to_json(const EvalResult& result) {
   j["config"] = json::parse(config_to_json(result.config));
   j["dataset"] = {{"known", dataset_json(result.known)}};
   if (result.rejection) j["dataset"]["unknown"] = dataset_json(result.unknown);
+  if (!result.train_data.root.empty()) j["dataset"]["train"] = dataset_json(result.train_data);
   j["machine"] = {{"cpu_model", result.machine.cpu_model},
                   {"hardware_threads", result.machine.hardware_threads},
                   {"threads_used", result.machine.threads_used},

@@ -98,6 +98,7 @@ void validate(const DatasetOptions& o) {
   if (o.scans_per_class < 0 || o.unknown_scans_per_class < 0) throw InputError("data set: negative scan count");
   if (o.objects_per_class < 0) throw InputError("data set: negative objects per class");
   if (o.threads < 0) throw InputError("data set: negative thread count");
+  o.variation.validate();
   o.scan.validate();
 }
 
@@ -195,7 +196,17 @@ DatasetSummary build_catalog_dataset(const std::vector<CatalogEntry>& catalog, c
       fj.config = o.scan;
       fj.format = o.format;
       fj.seed = hash_combine(o.seed, name_hash(e.instance));
-      results[order[k]] = scan_into_folder(*j.mesh, fj, [&] { notify({"render", ++rendered, total_views, ""}); });
+      const auto tick = [&] { notify({"render", ++rendered, total_views, ""}); };
+      if (j.unknown || o.variation.variants == 1) {
+        results[order[k]] = scan_into_folder(*j.mesh, fj, tick);
+      } else {
+        constexpr std::uint64_t kVariantStream = 0x76617269616e74ULL;  // "variant": not a view seed
+        const std::vector<VariantTransform> transforms = draw_variants(o.variation, hash_combine(fj.seed, kVariantStream));
+        std::vector<Mesh> meshes;
+        meshes.reserve(transforms.size());
+        for (const auto& t : transforms) meshes.push_back(apply_variant(*j.mesh, t));
+        results[order[k]] = scan_into_folder(meshes, transforms, fj, tick);
+      }
       j.mesh.reset();  // free the memory of finished objects
     }, tbb::simple_partitioner{});
   });

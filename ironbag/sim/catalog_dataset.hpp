@@ -13,6 +13,7 @@
 #include "ironbag/sim/catalog_models.hpp"  // kDefaultFurnitureDir, kFurnitureInstallHint
 #include "ironbag/sim/scanner.hpp"
 #include "ironbag/sim/scanner_output.hpp"
+#include "ironbag/sim/variants.hpp"
 
 namespace ironbag::sim {
 
@@ -37,6 +38,9 @@ struct DatasetOptions {
   /// load; unknown classes keep all their objects.
   int objects_per_class = 0;
   ScanConfig scan;                 ///< sensor, floor removal, views (scan.views.capture: views or walk)
+  /// Shape variants of every known object (sim/variants.hpp), its scans spread over them; the
+  /// unknown classes are always rendered as modelled. Default: none.
+  ShapeVariation variation;
   ScanFormat format = ScanFormat::Pcd;
   std::uint64_t seed = 1;
   int threads = 0;                 ///< 0: all cores

@@ -4,12 +4,14 @@
 // folder's manifest.json. Used by `ironbag scan` and by the data set builder for every object.
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "ironbag/sim/mesh.hpp"
 #include "ironbag/sim/scanner.hpp"
 #include "ironbag/sim/scanner_output.hpp"
+#include "ironbag/sim/variants.hpp"
 
 namespace ironbag::sim {
 
@@ -36,6 +38,12 @@ struct FolderScanResult {
 /// cannot be written, ConfigError (before writing anything) for walk fields out of range.
 FolderScanResult scan_into_folder(const Mesh& placed, const FolderScanJob& job,
                                   const std::function<void()>& on_scan = {});
+/// The same over shape variants of one object (sim/variants.hpp): the views are split into
+/// consecutive blocks, one per variant (view i renders variant i * V / views; a walk goes on
+/// across the blocks). `variants[k]` is the placed mesh of `transforms[k]`; both have the same
+/// size, at least one. The manifest lists the transforms and each scan's variant.
+FolderScanResult scan_into_folder(std::span<const Mesh> variants, std::span<const VariantTransform> transforms,
+                                  const FolderScanJob& job, const std::function<void()>& on_scan = {});
 
 /// File name of view `index` ("scan-0007").
 std::string scan_stem(int index);

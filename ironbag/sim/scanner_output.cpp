@@ -60,6 +60,7 @@ nlohmann::json scan_json(const ScanRecord& r, Capture capture) {
                       {"object_points_kept", s.object_kept}, {"floor_pixels_rendered", s.floor_rendered},
                       {"floor_points_left", s.floor_left}};
   if (capture == Capture::Walk) j["time_s"] = s.view.time_s;
+  if (r.variant >= 0) j["variant"] = r.variant;
   return j;
 }
 }  // namespace
@@ -87,7 +88,7 @@ std::uintmax_t write_scan(const std::string& stem, const Scan& scan, const Camer
 void write_manifest(const std::string& path, const ObjectManifest& m) {
   nlohmann::json scans = nlohmann::json::array();
   for (const auto& r : m.scans) scans.push_back(scan_json(r, m.config.views.capture));
-  const nlohmann::json j = {
+  nlohmann::json j = {
       {"class", m.class_name}, {"object", m.object}, {"source", m.source},
       {"size_m", {m.size_m.x(), m.size_m.y(), m.size_m.z()}}, {"seed", m.seed},
       {"format", extension(m.format).substr(1)}, {"capture", capture_json(m.config.views)},
@@ -99,6 +100,12 @@ void write_manifest(const std::string& path, const ObjectManifest& m) {
                          {"gravity_prior", m.config.gravity_prior}}},
       {"region_of_interest", region_json(m.config)},
       {"scans", scans}};
+  if (!m.variants.empty()) {
+    nlohmann::json v = nlohmann::json::array();
+    for (const auto& t : m.variants) v.push_back({{"scale", {t.scale.x(), t.scale.y(), t.scale.z()}}, {"mirrored", t.mirrored}});
+    j["variants"] = {{"applied", "world frame, to the placed model: x negated when mirrored, then scaled per axis"},
+                     {"transforms", v}};
+  }
   write_text(path, j.dump(kJsonIndent));
 }
 

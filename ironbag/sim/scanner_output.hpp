@@ -8,6 +8,7 @@
 
 #include "ironbag/sim/depth_sensor.hpp"
 #include "ironbag/sim/scanner.hpp"
+#include "ironbag/sim/variants.hpp"
 
 namespace ironbag::sim {
 
@@ -29,6 +30,7 @@ struct ScanRecord {
   Scan scan;         ///< only its pose and counters are written (not the points)
   std::size_t points = 0;  ///< points in the scan file
   std::uint64_t seed = 0;
+  int variant = -1;  ///< shape variant rendered (ObjectManifest::variants); -1: no variants
 };
 
 struct ObjectManifest {
@@ -38,6 +40,7 @@ struct ObjectManifest {
   std::uint64_t seed = 0;
   ScanFormat format = ScanFormat::Pcd;
   std::vector<ScanRecord> scans;
+  std::vector<VariantTransform> variants;  ///< shape variants (empty: the model only)
 };
 
 /// Writes the manifest as JSON to `path`. Throws IoError when it cannot be written.

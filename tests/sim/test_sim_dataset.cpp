@@ -152,6 +152,45 @@ TEST(SimDataset, ManifestRecordsPosesSensorAndPoints) {
   }
 }
 
+// Shape variants: each known object's scans are split into one block per variant, recorded in
+// the manifest; unknown objects are rendered as modelled.
+TEST(SimDataset, VariantsSplitEachKnownObjectsScansIntoBlocksAndSkipTheUnknown) {
+  Fixture f;
+  f.options.scans_per_class = 8;  // two cubes load: 4 views each
+  f.options.variation.variants = 2;
+  f.options.variation.scale = 0.3;
+  const DatasetSummary s = build_catalog_dataset(f.catalog, f.options);
+  EXPECT_EQ(s.objects, 3);
+  std::ifstream in(f.dir / "known" / "box" / "box-01" / "manifest.json");
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["variants"]["transforms"].size(), 2u);
+  EXPECT_EQ(j["variants"]["transforms"][0]["scale"], (std::vector<double>{1.0, 1.0, 1.0}));
+  EXPECT_EQ(j["variants"]["transforms"][0]["mirrored"], false);
+  EXPECT_EQ(j["variants"]["transforms"][1]["mirrored"], true);
+  const std::vector<double> scale1 = j["variants"]["transforms"][1]["scale"];
+  EXPECT_NE(scale1, (std::vector<double>{1.0, 1.0, 1.0}));
+  const std::vector<double> size = j["size_m"];
+  EXPECT_NEAR(size[2], 0.8, 1e-6) << "the manifest's size is the model's";
+  for (const auto& scan : j["scans"]) {
+    const int index = std::stoi(scan["file"].get<std::string>().substr(5, 5));
+    EXPECT_EQ(scan["variant"], index < 2 ? 0 : 1) << scan["file"];
+  }
+  std::ifstream unknown(f.dir / "unknown" / "toy" / "toy-01" / "manifest.json");
+  const auto u = nlohmann::json::parse(unknown);
+  EXPECT_FALSE(u.contains("variants"));
+  for (const auto& scan : u["scans"]) EXPECT_FALSE(scan.contains("variant"));
+  // The first block is the model as without variants: the same view, the same file.
+  Fixture plain;
+  plain.options.scans_per_class = 8;
+  build_catalog_dataset(plain.catalog, plain.options);
+  const auto first = fs::path("known") / "box" / "box-01" / "scan-00000.pcd";
+  const auto last = fs::path("known") / "box" / "box-01" / "scan-00003.pcd";
+  ASSERT_TRUE(fs::exists(f.dir / first) && fs::exists(plain.dir / first));
+  EXPECT_EQ(test::read_file(f.dir / first), test::read_file(plain.dir / first));
+  ASSERT_TRUE(fs::exists(f.dir / last) && fs::exists(plain.dir / last));
+  EXPECT_NE(test::read_file(f.dir / last), test::read_file(plain.dir / last)) << "the mirrored, rescaled variant";
+}
+
 TEST(SimDataset, SameSeedSameScansWhateverTheThreads) {
   Fixture a, b;
   a.options.threads = 1;

@@ -66,10 +66,12 @@ Config changed_config() {
   c.signature.gamma = 0.0123456789012345;
   c.shape.enabled = false;
   c.shape.max_pair_cells = 100;
+  c.shape.upright = false;
   c.classifier.method = "knn";
   c.classifier.l2 = 1.0 / 3.0;
   c.classifier.max_iterations = 77;
   c.classifier.tolerance = 2.5e-6;
+  c.classifier.recall = 0.125;
   c.knn.neighbours = 9;
   c.knn.gamma = std::exp(1.0);
   c.outlier.method = "chi_squared";
@@ -108,8 +110,8 @@ TEST(Config, JsonKeysAreExactlyTheFieldNames) {
       {"whitening", {"relative_eigenvalue_floor", "epsilon"}},
       {"codebook", {"words", "seed_factor", "max_iterations", "tolerance", "max_descriptors"}},
       {"signature", {"gamma"}},
-      {"shape", {"enabled", "max_pair_cells"}},
-      {"classifier", {"method", "l2", "max_iterations", "tolerance"}},
+      {"shape", {"enabled", "max_pair_cells", "upright"}},
+      {"classifier", {"method", "l2", "max_iterations", "tolerance", "recall"}},
       {"knn", {"neighbours", "gamma"}},
       {"outlier", {"method", "neighbour_rank", "acceptance", "p", "relative_eigenvalue_floor", "shrinkage"}},
   };

@@ -178,7 +178,7 @@ TEST(EndToEndDefault, HeldOutShapesAreClassifiedAtLeast95Percent) {
       EXPECT_GE(w, 0.0);
     }
     EXPECT_NEAR(sum, 1.0, 1e-9);
-    EXPECT_EQ(c.shape.size(), ShapeFeatures::kSize);
+    EXPECT_EQ(c.shape.size(), ShapeFeatures::size(t.model.config.shape));
   }
   // Measured 159 of 160; the paper's method gives 150 of 160 on the same scans.
   EXPECT_GE(double(correct) / double(test_set.clouds.size()), 0.95) << correct;
@@ -220,6 +220,45 @@ TEST(EndToEndDefault, ClassifyingTheSignatureAndShapeGivesTheSameAnswer) {
     EXPECT_EQ(a.score, b.score);
   }
   EXPECT_THROW(classifier.classify_signature(classifier.classify(set.clouds[0]).signature), InputError);
+}
+
+// classifier.recall: the recall distance is the quantile of the training scans' distances to
+// the nearest scan of another object of their class; a training scan seen again (distance 0)
+// takes its own class, and a scan farther than the recall distance from every training scan
+// keeps the linear classifier's answer.
+TEST(EndToEndDefault, RecallGivesTrainingScansTheirClassAndLeavesFarScansToTheLinearClassifier) {
+  const TrainedDefault& t = trained_default();
+  Config config = small_config("default");
+  config.classifier.recall = 0.05;
+  InMemorySource source(t.train_set.clouds, t.train_set.labels, &t.objects);
+  const Model recall = train(source, t.train_set.names, config);
+  std::vector<int> ids;
+  for (const std::string& o : t.objects) ids.push_back(static_cast<int>(o.back() - '0') + 10 * static_cast<int>(o[0]));
+  const std::vector<double> nearest =
+      leave_object_out_scores(recall.signatures, recall.labels, ids, static_cast<int>(kKnown.size()), 1);
+  EXPECT_DOUBLE_EQ(recall.recall_distance, quantile(nearest, 0.05));
+  ASSERT_GT(recall.recall_distance, 0.0);
+
+  Model linear_only = recall;
+  linear_only.config.classifier.recall = 0.0;
+  linear_only.recall_distance = 0.0;
+  Classifier with(recall), without(linear_only);
+  for (std::size_t i = 0; i < t.train_set.clouds.size(); ++i)
+    EXPECT_EQ(with.classify(t.train_set.clouds[i], {.reject = false}).label, t.train_set.labels[i]) << i;
+  const NeighbourDistance index(recall.signatures, recall.labels, static_cast<int>(kKnown.size()));
+  std::vector<float> scratch;
+  const test::ShapeSet test_set = test::make_shape_set(kKnown, 10, 31337);
+  int far = 0;
+  for (const Cloud& cloud : test_set.clouds) {
+    const Classification a = with.classify(cloud, {.reject = false}), b = without.classify(cloud, {.reject = false});
+    const auto [c, d] = index.nearest(a.signature, scratch);
+    EXPECT_EQ(a.label, d < recall.recall_distance ? c : b.label);
+    far += d >= recall.recall_distance ? 1 : 0;
+    if (a.label == b.label) {
+      EXPECT_EQ(a.score, b.score) << "the same class, the same rejection score";
+    }
+  }
+  EXPECT_GT(far, 0) << "some test scans must be far, or the second case is never tested";
 }
 
 TEST(EndToEndDefault, TrainingIsDeterministicForSeedAndThreadCount) {

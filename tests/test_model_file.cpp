@@ -123,10 +123,11 @@ constexpr int kClasses = 3, kWords = 4, kWhitened = 5, kSignatures = 9;
 
 /// 3 classes, IRON descriptor 2*1*3 = 6 values, 5 whitened dims, 4 words, 9 signatures; with
 /// the default method's linear classifier and rejection table, or (preset "paper") without.
-Model small_model(unsigned seed, const std::string& preset = "default") {
+Model small_model(unsigned seed, const std::string& preset = "default", bool upright = true) {
   std::mt19937 rng(seed);
   Model m;
   m.config = preset_config(preset);
+  m.config.shape.upright = m.config.shape.upright && upright;
   m.config.iron.distance_bins = 1;
   m.config.iron.angle_bins = 3;
   m.config.codebook.words = kWords;
@@ -142,13 +143,14 @@ Model small_model(unsigned seed, const std::string& preset = "default") {
     m.gaussians.push_back({random_vector(rng, kWords), random_matrix(rng, kWords, kWords)});
   m.threshold = 16.266236196238129 + seed;  // ~ chi-squared(3) at 0.999
   if (m.config.uses_linear()) {
-    const Eigen::Index f = kWords + ShapeFeatures::kSize;
+    const Eigen::Index f = kWords + ShapeFeatures::size(m.config.shape);
     m.scaler.mean = random_vector(rng, f);
     m.scaler.scale = random_vector(rng, f);
     m.linear.weights = random_matrix(rng, kClasses, f);
     m.linear.bias = random_vector(rng, kClasses);
   }
   if (m.config.uses_neighbour_rejection()) m.rejection_quantiles = random_vector(rng, 101);
+  if (m.config.uses_linear() && m.config.classifier.recall > 0) m.recall_distance = 0.0123 * (1 + seed);
   return m;
 }
 
@@ -164,6 +166,7 @@ void expect_same_model(const Model& a, const Model& b) {
   EXPECT_EQ(config_to_json(a.config), config_to_json(b.config));
   EXPECT_EQ(a.class_names, b.class_names);
   EXPECT_EQ(std::memcmp(&a.threshold, &b.threshold, sizeof a.threshold), 0);
+  EXPECT_EQ(std::memcmp(&a.recall_distance, &b.recall_distance, sizeof a.recall_distance), 0);
   expect_bit_equal(a.whitening.mean, b.whitening.mean, "whitening.mean");
   expect_bit_equal(a.whitening.transform, b.whitening.transform, "whitening.transform");
   expect_bit_equal(a.codebook, b.codebook, "codebook");
@@ -236,16 +239,17 @@ TEST(ModelFile, LayoutIsSelfDescribing) {
   EXPECT_EQ(get_le<std::uint32_t>(bytes, bytes.size() - kCrcBytes),
             reference_crc32(bytes.substr(0, bytes.size() - kCrcBytes)));
   const Parts p = split(bytes);
-  EXPECT_EQ(p.version, 2u);
+  EXPECT_EQ(p.version, 3u);
   const json& h = p.header;
   EXPECT_EQ(h["format"], "ironbag-model");
-  EXPECT_EQ(h["version"], 2);
+  EXPECT_EQ(h["version"], 3);
   EXPECT_EQ(h["library_version"], ironbag::version());
   EXPECT_TRUE(std::regex_match(h["created"].get<std::string>(), std::regex(R"(\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ)")))
       << h["created"];
   EXPECT_EQ(h["config"], json::parse(config_to_json(model.config)));
   EXPECT_EQ(h["classes"].get<std::vector<std::string>>(), model.class_names);
   EXPECT_EQ(h["threshold"].get<double>(), model.threshold);
+  EXPECT_EQ(h["recall_distance"].get<double>(), model.recall_distance);
   EXPECT_EQ(h["whitened_dim"], kWhitened);
   EXPECT_EQ(h["words"], kWords);
   EXPECT_EQ(h["training_signatures"], kSignatures);
@@ -363,10 +367,10 @@ TEST(ModelFile, FutureVersionAsksForAnUpgrade) {
   const fs::path path = dir / "model.ibm";
   save_model(small_model(5), path.string());
   std::string bytes = test::read_file(path);
-  put_le<std::uint32_t>(bytes, 8, 3);
+  put_le<std::uint32_t>(bytes, 8, 4);
   reseal(bytes);
   EXPECT_TRUE(contains(load_error_of(dir, bytes),
-                       "model format version 3 is newer than this ironbag supports (2); upgrade ironbag"));
+                       "model format version 4 is newer than this ironbag supports (3); upgrade ironbag"));
   put_le<std::uint32_t>(bytes, 8, 0);
   reseal(bytes);
   EXPECT_TRUE(contains(load_error_of(dir, bytes), "unknown model format version 0"));
@@ -393,6 +397,32 @@ TEST(ModelFile, ModelsWrittenBeforeWhiteningEpsilonReadAsExactWhitening) {
   expected.config.whitening.epsilon = 0.0;
   expect_same_model(old, expected);
   ASSERT_NE(Config{}.whitening.epsilon, 0.0);  // the case above differs from the default
+}
+
+TEST(ModelFile, RecallDistanceRoundTripsAndOlderVersionsLoadWithoutRecall) {
+  TempDir dir;
+  Model model = small_model(9, "default", false);  // version 2 had no upright shape features
+  model.config.classifier.recall = 0.05;
+  model.recall_distance = 0.0421;
+  const fs::path path = dir / "model.ibm";
+  save_model(model, path.string());
+  expect_same_model(load_model(path.string()), model);
+  // The same file as version 2 wrote it (no recall distance): recall is off, whatever the
+  // config's key says or today's default is.
+  Parts p = split(test::read_file(path));
+  p.version = 2;
+  p.header["version"] = 2;
+  p.header.erase("recall_distance");
+  const fs::path old_path = dir / "v2.ibm";
+  test::write_file(old_path, assemble(p));
+  const Model old = load_model(old_path.string());
+  EXPECT_FALSE(old.config.shape.upright);
+  EXPECT_EQ(old.recall_distance, 0.0);
+  EXPECT_EQ(old.config.classifier.recall, 0.0);
+  Model expected = model;
+  expected.config.classifier.recall = 0.0;
+  expected.recall_distance = 0.0;
+  expect_same_model(old, expected);
 }
 
 TEST(ModelFile, NotAModel) {
@@ -434,6 +464,14 @@ TEST(ModelFile, ResealedButInconsistentFilesAreRejected) {
       {"header version differs", "'version'", [](Parts& p) { p.header["version"] = 1; }},
       {"threshold missing", "'threshold' is missing", [](Parts& p) { p.header.erase("threshold"); }},
       {"threshold a string", "'threshold' must be a number", [](Parts& p) { p.header["threshold"] = "16"; }},
+      {"recall distance missing", "'recall_distance' is missing", [](Parts& p) { p.header.erase("recall_distance"); }},
+      {"recall distance negative", "the recall distance must be finite and >= 0",
+       [](Parts& p) { p.header["recall_distance"] = -0.5; }},
+      {"recall distance without recall", "a recall distance needs",
+       [](Parts& p) {
+         p.header["recall_distance"] = 0.5;
+         p.header["config"]["classifier"]["recall"] = 0.0;
+       }},
       {"config invalid", "ndt.cell_size_m must be > 0",
        [](Parts& p) { p.header["config"]["ndt"]["cell_size_m"] = -1; }},
       {"config unknown key", "unknown key 'iron.radius'", [](Parts& p) { p.header["config"]["iron"]["radius"] = 1; }},
@@ -544,6 +582,12 @@ TEST(ModelFile, SaveRejectsInconsistentModels) {
       {"mean not the descriptor length", [](Model& m) { m.config.iron.angle_bins = 4; }},
       {"a NaN", [](Model& m) { m.whitening.transform(1, 1) = std::numeric_limits<float>::quiet_NaN(); }},
       {"infinite threshold", [](Model& m) { m.threshold = std::numeric_limits<double>::infinity(); }},
+      {"NaN recall distance", [](Model& m) { m.recall_distance = std::numeric_limits<double>::quiet_NaN(); }},
+      {"recall distance without recall",
+       [](Model& m) {
+         m.config.classifier.recall = 0.0;
+         m.recall_distance = 0.01;
+       }},
       {"duplicate class names", [](Model& m) { m.class_names[2] = m.class_names[0]; }},
       {"no classes", [](Model& m) { m.class_names.clear(); }},
       {"one word",

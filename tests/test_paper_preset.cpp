@@ -195,12 +195,12 @@ TEST_F(PaperPresetCli, AVersionOneModelLoadsAsThePapersMethodAndClassifiesTheSam
   EXPECT_FALSE(m.config.shape.enabled);
   EXPECT_EQ(m.linear.weights.size(), 0);
   expect_golden(classify(v1));
-  // Saved again it becomes a version-2 file of the same model.
+  // Saved again it becomes a file of today's version of the same model.
   const fs::path again = *dir_ / "again.ibm";
   save_model(m, again.string());
   expect_golden(classify(again));
   const std::string bytes = test::read_file(again);
-  EXPECT_EQ(static_cast<unsigned char>(bytes[8]), 2u);
+  EXPECT_EQ(static_cast<unsigned char>(bytes[8]), static_cast<unsigned>(kModelFormatVersion));
 }
 
 }  // namespace

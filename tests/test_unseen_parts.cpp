@@ -36,7 +36,7 @@ const std::vector<Eigen::Vector3d> kRectangle{{0, 0, 0}, {1, 0, 0}, {0, 0.5, 0},
 
 TEST(Shape, FeaturesOfARectanglesCornersAreTheHandDerivedOnes) {
   const VectorXf f = shape_features(map_of(kRectangle), 3, ShapeConfig{});
-  ASSERT_EQ(f.size(), ShapeFeatures::kSize);
+  ASSERT_EQ(f.size(), ShapeFeatures::kInvariant + ShapeFeatures::kUpright);
   // Covariance of the corners: diag(0.25, 0.0625, 0), so the spreads are 0.5, 0.25, 0.
   EXPECT_NEAR(f(0), 0.5, 1e-6);
   EXPECT_NEAR(f(1), 0.25, 1e-6);
@@ -56,6 +56,26 @@ TEST(Shape, FeaturesOfARectanglesCornersAreTheHandDerivedOnes) {
   // Every corner is sqrt(0.3125) = 0.559 from the centre: bin [0.45, 0.6).
   for (int b = 0; b < 8; ++b) EXPECT_NEAR(f(34 + b), b == 4 ? 1.0 : 0.0, 1e-6) << b;
   EXPECT_NEAR(f(42), 0.75, 1e-6);  // 3 descriptors of 4 cells
+  // Upright (camera -y up): heights +-0.25 about the centroid, so H = 0.5 + one cell; the
+  // horizontal (x, z) spreads are 0.5 and 0.
+  const int u = ShapeFeatures::kInvariant;
+  EXPECT_NEAR(f(u + 0), 0.55, 1e-6);
+  EXPECT_NEAR(f(u + 1), std::log(0.55), 1e-6);
+  EXPECT_NEAR(f(u + 2), std::log(0.51), 1e-6);
+  EXPECT_NEAR(f(u + 3), std::log(0.01), 1e-5);
+  EXPECT_NEAR(f(u + 4), std::log(0.55 / 0.51), 1e-6);
+  EXPECT_NEAR(f(u + 5), 0.25 / 0.55, 1e-6);
+  // Two cells in the lowest band (y = 0.5), two in the highest; each pair 1 m wide in x, so
+  // its RMS radius 0.5 equals the whole's.
+  for (int b = 0; b < 5; ++b) {
+    EXPECT_NEAR(f(u + 6 + b), (b == 0 || b == 4) ? 0.5 : 0.0, 1e-6) << b;
+    EXPECT_NEAR(f(u + 11 + b), (b == 0 || b == 4) ? 1.0 : 0.0, 1e-6) << b;
+  }
+  ShapeConfig invariant_only;
+  invariant_only.upright = false;
+  const VectorXf g = shape_features(map_of(kRectangle), 3, invariant_only);
+  ASSERT_EQ(g.size(), ShapeFeatures::kInvariant);
+  EXPECT_EQ(g, f.head(ShapeFeatures::kInvariant));
 }
 
 TEST(Shape, FeaturesDoNotDependOnTheFrame) {
@@ -69,7 +89,20 @@ TEST(Shape, FeaturesDoNotDependOnTheFrame) {
   const VectorXf a = shape_features(map_of(cloud), 250, ShapeConfig{});
   const VectorXf b = shape_features(map_of(moved), 250, ShapeConfig{});
   // 256 cells of 300 are paired (every second one): the same ones in both frames.
-  for (int i = 0; i < ShapeFeatures::kSize; ++i) EXPECT_NEAR(a(i), b(i), 2e-4) << i;
+  for (int i = 0; i < ShapeFeatures::kInvariant; ++i) EXPECT_NEAR(a(i), b(i), 2e-4) << i;
+  // The upright part does not depend on a turn about the vertical (the camera's y) or a shift,
+  // but does on a tilt.
+  const Eigen::Matrix3d yaw = Eigen::AngleAxisd(1.1, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Eigen::Matrix3d tilt = Eigen::AngleAxisd(1.1, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  std::vector<Eigen::Vector3d> turned, tilted;
+  for (const auto& p : cloud) {
+    turned.push_back(yaw * p + Eigen::Vector3d(-2.0, 0.3, 4.0));
+    tilted.push_back(tilt * p);
+  }
+  const VectorXf c = shape_features(map_of(turned), 250, ShapeConfig{});
+  const VectorXf d = shape_features(map_of(tilted), 250, ShapeConfig{});
+  for (int i = ShapeFeatures::kInvariant; i < a.size(); ++i) EXPECT_NEAR(a(i), c(i), 2e-4) << i;
+  EXPECT_GT(std::abs(a(ShapeFeatures::kInvariant) - d(ShapeFeatures::kInvariant)), 0.1) << "the height changes";
 }
 
 TEST(Shape, PairsUseEveryKthCellAndTinyMapsGiveZeros) {
@@ -78,20 +111,23 @@ TEST(Shape, PairsUseEveryKthCellAndTinyMapsGiveZeros) {
   const VectorXf f = shape_features(map_of(kRectangle), 0, two);
   for (int b = 0; b < 11; ++b) EXPECT_NEAR(f(13 + b), b == 4 ? 1.0 : 0.0, 1e-6) << b;
   EXPECT_NEAR(f(24 + 9), 1.0, 1e-6);  // its only distance is the largest
-  EXPECT_EQ(shape_features(map_of({{1, 2, 3}}), 1, ShapeConfig{}), VectorXf::Zero(ShapeFeatures::kSize));
+  EXPECT_EQ(shape_features(map_of({{1, 2, 3}}), 1, ShapeConfig{}), VectorXf::Zero(ShapeFeatures::size(ShapeConfig{})));
 }
 
 TEST(Features, AreTheHellingerSignatureThenTheShape) {
   Config config;
   config.codebook.words = 3;
   const VectorXf sig = (VectorXf(3) << 0.25f, 0.0f, 0.75f).finished();
-  const VectorXf shape = VectorXf::LinSpaced(ShapeFeatures::kSize, 1.0f, 2.0f);
+  const VectorXf shape = VectorXf::LinSpaced(ShapeFeatures::size(config.shape), 1.0f, 2.0f);
   VectorXf out(linear_feature_count(config));
   assemble_features(sig, shape, config, out);
   EXPECT_EQ(out(0), 0.5f);
   EXPECT_EQ(out(1), 0.0f);
   EXPECT_FLOAT_EQ(out(2), std::sqrt(0.75f));
-  EXPECT_EQ(out.tail(ShapeFeatures::kSize), shape);
+  EXPECT_EQ(out.tail(shape.size()), shape);
+  EXPECT_EQ(linear_feature_count(config), 3 + ShapeFeatures::kInvariant + ShapeFeatures::kUpright);
+  config.shape.upright = false;
+  EXPECT_EQ(linear_feature_count(config), 3 + ShapeFeatures::kInvariant);
   config.shape.enabled = false;
   EXPECT_EQ(linear_feature_count(config), 3);
 }
@@ -195,6 +231,18 @@ TEST(Novelty, LeaveObjectOutScoresAndDistancesAreHellinger) {
   EXPECT_NEAR(d.distance(q, 0, 10, scratch), 1.0, 1e-6);  // clamped to the class's three
   // sqrt(1, 0) - sqrt(0.5, 0.5): (0.293, -0.707), length sqrt(2 - sqrt 2) = 0.765.
   EXPECT_NEAR(d.distance(q, 1, 1, scratch), std::sqrt(2.0 - std::sqrt(2.0)), 1e-6);
+  // The nearest of any class (the recall of classifier.recall): (0.5, 0.5) is 0 from class 1's
+  // scans; (0.3, 0.7) is nearest to (0.25, 0.75) of class 0, at
+  // |sqrt(0.3, 0.7) - sqrt(0.25, 0.75)| = |(0.5477, 0.8367) - (0.5, 0.8660)| = 0.0560.
+  const auto [c1, d1] = d.nearest(VectorXf(s.row(3).transpose()), scratch);
+  EXPECT_EQ(c1, 1);
+  EXPECT_NEAR(d1, 0.0, 1e-7);
+  VectorXf near_third(2);
+  near_third << 0.3f, 0.7f;
+  const auto [c2, d2] = d.nearest(near_third, scratch);
+  EXPECT_EQ(c2, 0);
+  EXPECT_NEAR(d2, std::hypot(std::sqrt(0.3) - 0.5, std::sqrt(0.7) - std::sqrt(0.75)), 1e-6);
+  EXPECT_EQ(NeighbourDistance().nearest(near_third, scratch).first, -1);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <string>
 
 #include "ironbag/core/error.hpp"
 #include "ironbag/core/simd.hpp"
@@ -16,7 +17,11 @@ constexpr int kSpread = 0, kLogSpread = 3, kExtent = 6, kLogExtent = 9, kLogCell
               kRelative = kPairs + static_cast<int>(ShapeFeatures::kPairEdgesM.size()),
               kRadial = kRelative + ShapeFeatures::kRelativeBins,
               kDescribed = kRadial + static_cast<int>(ShapeFeatures::kRadialEdgesM.size());
-static_assert(kDescribed + 1 == ShapeFeatures::kSize);
+static_assert(kDescribed + 1 == ShapeFeatures::kInvariant);
+// The upright part, relative to its start.
+constexpr int kHeight = 0, kLogHeight = 1, kLogHorizontal = 2, kTallness = 4, kCentroidHeight = 5, kBandShare = 6,
+              kBandRadius = kBandShare + ShapeFeatures::kBands;
+static_assert(kBandRadius + ShapeFeatures::kBands == ShapeFeatures::kUpright);
 
 // Bin of a distance among ascending edges starting at 0: the number of edges after the first
 // that it reaches (the last bin is open).
@@ -55,7 +60,8 @@ IRONBAG_HOT_LOOP float pair_distances(const float* x, const float* y, const floa
 }  // namespace
 
 void ShapeExtractor::compute(const NdtMap& map, int descriptors, Eigen::Ref<VectorXf> out) {
-  if (out.size() != ShapeFeatures::kSize) throw InputError("shape features: the output needs ShapeFeatures::kSize values");
+  if (out.size() != ShapeFeatures::size(config_))
+    throw InputError("shape features: the output needs " + std::to_string(ShapeFeatures::size(config_)) + " values");
   out.setZero();
   const std::size_t n = map.cells.size();
   if (n < 2) return;
@@ -102,6 +108,48 @@ void ShapeExtractor::compute(const NdtMap& map, int descriptors, Eigen::Ref<Vect
     x_.push_back(static_cast<float>(d.x())), y_.push_back(static_cast<float>(d.y())), z_.push_back(static_cast<float>(d.z()));
   }
   pair_histograms(out);
+  if (config_.upright) upright(map, mu, out.segment(ShapeFeatures::kInvariant, ShapeFeatures::kUpright));
+}
+
+void ShapeExtractor::upright(const NdtMap& map, const Eigen::Vector3d& mu, Eigen::Ref<VectorXf> out) const {
+  const double n = static_cast<double>(map.cells.size());
+  double low = INFINITY, high = -INFINITY;
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  for (const NdtCell& c : map.cells) {
+    const double h = mu.y() - c.mean.y();  // the camera's y points down
+    low = std::min(low, h), high = std::max(high, h);
+    const Eigen::Vector2d p(c.mean.x() - mu.x(), c.mean.z() - mu.z());
+    cov += p * p.transpose();
+  }
+  cov /= n;
+  const Eigen::Vector2d spread = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov, Eigen::EigenvaluesOnly)
+                                     .eigenvalues().cwiseMax(0.0).cwiseSqrt();  // ascending
+  const double height = high - low + map.cell_size_m;
+  out(kHeight) = static_cast<float>(height);
+  out(kLogHeight) = static_cast<float>(std::log(height));
+  out(kLogHorizontal) = static_cast<float>(std::log(spread(1) + ShapeFeatures::kLogFloorM));
+  out(kLogHorizontal + 1) = static_cast<float>(std::log(spread(0) + ShapeFeatures::kLogFloorM));
+  out(kTallness) = static_cast<float>(std::log(height / (spread(1) + ShapeFeatures::kLogFloorM)));
+  out(kCentroidHeight) = static_cast<float>(-low / height);
+
+  constexpr int kBands = ShapeFeatures::kBands;
+  std::array<double, kBands> count{}, sum_x{}, sum_z{}, sum_sq{};
+  const double band_height = (high - low) / kBands;
+  for (const NdtCell& c : map.cells) {
+    const double h = mu.y() - c.mean.y() - low;
+    const int b = band_height > 0 ? std::min(kBands - 1, static_cast<int>(h / band_height)) : 0;
+    const double x = c.mean.x() - mu.x(), z = c.mean.z() - mu.z();
+    const auto k = static_cast<std::size_t>(b);
+    count[k] += 1, sum_x[k] += x, sum_z[k] += z, sum_sq[k] += x * x + z * z;
+  }
+  const double radius = std::sqrt(cov.trace());
+  for (int b = 0; b < kBands; ++b) {
+    const auto k = static_cast<std::size_t>(b);
+    out(kBandShare + b) = static_cast<float>(count[k] / n);
+    if (count[k] == 0 || !(radius > 0)) continue;
+    const double mx = sum_x[k] / count[k], mz = sum_z[k] / count[k];
+    out(kBandRadius + b) = static_cast<float>(std::sqrt(std::max(0.0, sum_sq[k] / count[k] - mx * mx - mz * mz)) / radius);
+  }
 }
 
 void ShapeExtractor::pair_histograms(Eigen::Ref<VectorXf> out) {
@@ -133,7 +181,7 @@ void ShapeExtractor::pair_histograms(Eigen::Ref<VectorXf> out) {
 }
 
 VectorXf shape_features(const NdtMap& map, int descriptors, const ShapeConfig& config) {
-  VectorXf out(ShapeFeatures::kSize);
+  VectorXf out(ShapeFeatures::size(config));
   ShapeExtractor(config).compute(map, descriptors, out);
   return out;
 }

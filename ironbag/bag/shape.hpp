@@ -3,11 +3,11 @@
 // signature is a histogram of local surface structure and says nothing about how large the
 // object is or how its surface is spread out; a person and a chair
 // back share many local patches but not their height. These features restore that, from the
-// cell means alone, and like IRON they are invariant to rotation and translation of the cloud:
-// no sensor pose, floor or up direction is used, so plain clouds of any frame work.
+// cell means alone. The first ShapeFeatures::kInvariant are invariant to rotation and
+// translation of the cloud: no sensor pose, floor or up direction is used.
 //
-// The vector (ShapeFeatures::kSize values), with m_i the means of the map's n cells, mu their
-// mean, l1 >= l2 >= l3 the eigenvalues of their covariance and e1..e3 its eigenvectors:
+// The invariant part, with m_i the means of the map's n cells, mu their mean, l1 >= l2 >= l3
+// the eigenvalues of their covariance and e1..e3 its eigenvectors:
 //   [0, 3)   sqrt(l1), sqrt(l2), sqrt(l3): spread along the principal axes [m]
 //   [3, 6)   log of those + kLogFloorM (a flat or thin object keeps a finite value)
 //   [6, 9)   extents along e1..e3: max - min of (m_i - mu) . e_k, plus the cell size [m]
@@ -20,6 +20,19 @@
 //   [42]     descriptors / n: the share of cells IRON describes (flat, well sampled surfaces)
 // The pair histograms use at most `max_pair_cells` cells, every ceil(n / max) -th one, so
 // their cost is bounded (a VGA scan holds a few hundred cells).
+//
+// The upright part (ShapeConfig::upright; kUpright values after the invariant ones) takes the
+// camera's -y as up, as for a sensor mounted roughly level: what stands upright (a person) and
+// what lies wide (a bike, a table top) differ there even at equal principal spreads. With
+// h_i = -(m_i - mu).y the height of a cell over the centroid, H = max h - min h + the cell size,
+// and s1 >= s2 the spreads (square roots of the eigenvalues) of the horizontal (x, z) covariance:
+//   [0, 2)   H [m], log H
+//   [2, 4)   log(s1 + kLogFloorM), log(s2 + kLogFloorM)
+//   [4]      log(H / (s1 + kLogFloorM)): tall or wide
+//   [5]      -min h / H: how high the centroid sits
+//   [6, 11)  the share of cells in each of kBands equal height bands from the lowest cell up
+//   [11, 16) each band's horizontal RMS radius about its own centre / sqrt(s1^2 + s2^2)
+// They are invariant to translation and to a turn about the vertical axis.
 #include <array>
 #include <vector>
 
@@ -30,7 +43,11 @@
 namespace ironbag {
 
 struct ShapeFeatures {
-  static constexpr int kSize = 43;
+  static constexpr int kInvariant = 43;  ///< the rotation-invariant values
+  static constexpr int kBands = 5;
+  static constexpr int kUpright = 6 + 2 * kBands;  ///< the upright values
+  /// The number of values the extractor gives for `config`: kInvariant (+ kUpright when upright).
+  static int size(const ShapeConfig& config) { return kInvariant + (config.upright ? kUpright : 0); }
   static constexpr double kLogFloorM = 0.01;
   static constexpr std::array<double, 11> kPairEdgesM{0.0, 0.1, 0.2, 0.3, 0.45, 0.6, 0.8, 1.0, 1.3, 1.7, 2.2};
   static constexpr int kRelativeBins = 10;
@@ -42,11 +59,12 @@ class ShapeExtractor {
  public:
   explicit ShapeExtractor(ShapeConfig config = {}) : config_(config) {}
   /// The shape features of `map` (which gave `descriptors` IRON descriptors) into `out`
-  /// (ShapeFeatures::kSize values). A map with fewer than two cells gives all zeros.
+  /// (ShapeFeatures::size(config) values). A map with fewer than two cells gives all zeros.
   void compute(const NdtMap& map, int descriptors, Eigen::Ref<VectorXf> out);
 
  private:
   void pair_histograms(Eigen::Ref<VectorXf> out);
+  void upright(const NdtMap& map, const Eigen::Vector3d& mu, Eigen::Ref<VectorXf> out) const;
   ShapeConfig config_;
   std::vector<float> x_, y_, z_;  // the strided cells' means, relative to their mean
   std::vector<float> sq_;         // every pair's squared distance

@@ -55,7 +55,7 @@ Classifier::Classifier(const Model& model, IndexKind index)
       iron_(model.config.iron),
       shape_(model.config.shape),
       encoder_(model.whitening, model.codebook, model.config.signature) {
-  if (model.config.uses_neighbour_rejection())
+  if (model.config.uses_neighbour_rejection() || model.recall_distance > 0)
     novelty_ = NeighbourDistance(model.signatures, model.labels, static_cast<int>(model.class_names.size()));
 }
 
@@ -90,7 +90,7 @@ void Classifier::encode_map(const NdtMap& map, std::size_t points, bool timed, C
   encoder_.encode(descriptors_.values, result.signature);
   clock.mark(Stage::Signature);
   if (uses_shape()) {
-    result.shape.resize(ShapeFeatures::kSize);
+    result.shape.resize(ShapeFeatures::size(model_.config.shape));
     shape_.compute(map, descriptors_.rows(), result.shape);
   }
   clock.mark(Stage::Shape);
@@ -120,7 +120,7 @@ Classification Classifier::classify_signature(const Eigen::Ref<const VectorXf>& 
   Classification result;
   result.signature = signature;
   if (uses_shape()) {
-    if (shape.size() != ShapeFeatures::kSize)
+    if (shape.size() != ShapeFeatures::size(model_.config.shape))
       throw InputError("this model classifies with shape features: classify_signature needs them");
     result.shape = shape;
   }
@@ -138,6 +138,10 @@ void Classifier::decide(bool reject, std::optional<double> threshold, Classifica
     assemble_features(signature, result.shape, model_.config, features_);
     features_ = (features_ - model_.scaler.mean).cwiseProduct(model_.scaler.scale);
     result.nearest_class = linear_predict(model_.linear, features_, result.weights);
+    if (model_.recall_distance > 0) {
+      const auto [c, d] = novelty_.nearest(signature, novelty_scratch_);
+      if (d < model_.recall_distance) result.nearest_class = c;
+    }
   } else {
     index_->query(signature, model_.config.knn.neighbours + 1, neighbours_);
     result.weights.assign(model_.class_names.size(), 0.0);

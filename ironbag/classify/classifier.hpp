@@ -67,7 +67,7 @@ class Classifier {
   /// frame's map, docs/method.md §9); its time goes to the descriptor and later stages.
   Classification classify(const NdtMap& map, const ClassifyOptions& options = {});
   /// Classifies a signature computed elsewhere (no timing of the earlier stages). A model with
-  /// shape features needs them too: `shape` (ShapeFeatures::kSize values); otherwise it is
+  /// shape features needs them too: `shape` (ShapeFeatures::size(config.shape) values); otherwise it is
   /// ignored.
   Classification classify_signature(const Eigen::Ref<const VectorXf>& signature, bool reject = true,
                                     const Eigen::Ref<const VectorXf>& shape = VectorXf());
@@ -82,7 +82,7 @@ class Classifier {
   void decide(bool reject, std::optional<double> threshold, Classification& result);
   const Model& model_;
   std::unique_ptr<NeighbourIndex> index_;  ///< "knn" only
-  NeighbourDistance novelty_;              ///< outlier.method "neighbour" only
+  NeighbourDistance novelty_;              ///< outlier.method "neighbour" or classifier.recall only
   std::vector<float> novelty_scratch_;
   VectorXf features_;
   NdtBuilder ndt_;

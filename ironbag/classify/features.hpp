@@ -7,7 +7,7 @@
 
 namespace ironbag {
 
-/// Length of the vector: K, plus ShapeFeatures::kSize with shape features.
+/// Length of the vector: K, plus ShapeFeatures::size(config.shape) with shape features.
 int linear_feature_count(const Config& config);
 
 /// Writes the vector of one scan into `out` (linear_feature_count values). `shape` is ignored

@@ -69,6 +69,9 @@ std::string check_values(const Model& m) {
   for (const std::string& name : m.class_names)
     if (name.empty() || !unique.insert(name).second) return "class names must be non-empty and distinct";
   if (!std::isfinite(m.threshold) || m.threshold < 0.0) return "the threshold must be finite and >= 0";
+  if (!std::isfinite(m.recall_distance) || m.recall_distance < 0.0) return "the recall distance must be finite and >= 0";
+  if (m.recall_distance > 0.0 && !(m.config.uses_linear() && m.config.classifier.recall > 0.0))
+    return "a recall distance needs classifier.method \"linear\" and classifier.recall > 0";
   bool finite = m.whitening.mean.allFinite() && m.whitening.transform.allFinite() && m.codebook.allFinite() &&
                 m.signatures.allFinite();
   for (const ClassGaussian& g : m.gaussians) finite = finite && g.mean.allFinite() && g.inverse_cov.allFinite();

@@ -30,12 +30,14 @@ struct Model {
   /// held-out training objects' scans ("neighbour").
   double threshold = 0.0;
   // classifier.method "linear" (classify/linear.hpp); empty otherwise.
-  FeatureScaler scaler;                 ///< K Hellinger values, then ShapeFeatures::kSize (if on)
+  FeatureScaler scaler;                 ///< K Hellinger values, then the shape features (if on)
   LinearModel linear;
   /// outlier.method "neighbour": the quantiles at 0, 0.01, ..., 1 of the training scans'
   /// leave-object-out scores (classify/novelty.hpp), so that eval can read the threshold at
   /// other acceptance values off the model. Empty otherwise.
   VectorXf rejection_quantiles;
+  /// classifier.recall > 0: the recall distance (ClassifierConfig::recall); 0: no recall.
+  double recall_distance = 0.0;
 };
 
 /// Empty when the parts of `model` fit together (dimensions, labels, one Gaussian per class,

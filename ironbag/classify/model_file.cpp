@@ -196,6 +196,7 @@ std::string header_text(const Model& m, const std::vector<Section>& sections) {
   header["config"] = ordered_json::parse(config_to_json(m.config));
   header["classes"] = m.class_names;
   header["threshold"] = m.threshold;
+  header["recall_distance"] = m.recall_distance;
   header["whitened_dim"] = m.whitening.output_dim();
   header["words"] = m.codebook.rows();
   header["training_signatures"] = m.signatures.rows();
@@ -378,6 +379,9 @@ Config read_config(const HeaderReader& h, std::uint32_t version) {
     const auto whitening = node.find("whitening");
     if (whitening == node.end() || (whitening->is_object() && !whitening->contains("epsilon")))
       config.whitening.epsilon = 0.0;
+    // Versions before 3 had no recall and no upright shape features: they stay off, whatever
+    // today's defaults.
+    if (version < 3) config.classifier.recall = 0.0, config.shape.upright = false;
     return config;
   } catch (const ConfigError& e) {
     throw ModelFileError(h.path(), e.what());
@@ -454,6 +458,7 @@ Model decode_model(std::string_view bytes, std::uint64_t header_length, const st
   model.config = read_config(h, version);
   model.class_names = read_classes(h);
   model.threshold = h.number(header, "threshold");
+  if (version >= 3) model.recall_distance = h.number(header, "recall_distance");  // checked with the model
   const std::uint64_t data_offset = kHeaderOffset + header_length;
   const std::uint64_t data_bytes = bytes.size() - kCrcBytes - data_offset;
   const auto sections = read_sections(h, data_bytes, data_offset, bytes.size());

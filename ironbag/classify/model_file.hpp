@@ -11,9 +11,10 @@
 namespace ironbag {
 
 /// The version written. Version 2 added the linear classifier's and the neighbour rejection's
-/// sections and the config's shape, classifier and outlier.method fields; version 1 files load
-/// as the paper's method they were trained with (docs/model-format.md).
-inline constexpr int kModelFormatVersion = 2;
+/// sections and the config's shape, classifier and outlier.method fields; version 3 the
+/// header's recall distance (classifier.recall). Older files load as they were trained: version
+/// 1 as the paper's method, versions 1 and 2 without recall (docs/model-format.md).
+inline constexpr int kModelFormatVersion = 3;
 /// The oldest version read.
 inline constexpr int kOldestModelFormatVersion = 1;
 

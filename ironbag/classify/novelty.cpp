@@ -74,6 +74,21 @@ double NeighbourDistance::distance(const Eigen::Ref<const VectorXf>& signature, 
   return std::sqrt(static_cast<double>(kth_smallest(scratch.data(), count, rank)));
 }
 
+std::pair<int, double> NeighbourDistance::nearest(const Eigen::Ref<const VectorXf>& signature,
+                                                 std::vector<float>& scratch) const {
+  const Eigen::Index n = columns_.cols();
+  if (n == 0) return {-1, std::numeric_limits<double>::infinity()};
+  if (signature.size() != columns_.rows()) throw InputError("NeighbourDistance: wrong signature length");
+  const auto count = static_cast<std::size_t>(n);
+  scratch.resize(count + static_cast<std::size_t>(columns_.rows()));
+  float* q = scratch.data() + count;
+  for (Eigen::Index j = 0; j < signature.size(); ++j) q[j] = std::sqrt(std::max(signature(j), 0.0f));
+  squared_distances(columns_, 0, n, q, scratch.data());
+  const auto best = static_cast<Eigen::Index>(std::min_element(scratch.data(), scratch.data() + count) - scratch.data());
+  const auto c = static_cast<int>(std::upper_bound(start_.begin(), start_.end(), best) - start_.begin()) - 1;
+  return {c, std::sqrt(static_cast<double>(scratch[static_cast<std::size_t>(best)]))};
+}
+
 std::vector<double> leave_object_out_scores(const RowMatrixf& signatures, const std::vector<int>& labels,
                                             const std::vector<int>& objects, int classes, int rank) {
   const auto n = static_cast<std::size_t>(signatures.rows());

@@ -10,6 +10,7 @@
 // (the paper's class Gaussians are fitted to the training frames themselves and reject most
 // new objects of a known class). The rank k makes the score a local density: one odd training
 // frame close by does not accept a scan.
+#include <utility>
 #include <vector>
 
 #include "ironbag/core/types.hpp"
@@ -25,6 +26,9 @@ class NeighbourDistance {
   NeighbourDistance(const RowMatrixf& signatures, const std::vector<int>& labels, int classes);
   /// score(signature, c) with rank k (clamped to the class's scan count). `scratch` is reused.
   double distance(const Eigen::Ref<const VectorXf>& signature, int c, int rank, std::vector<float>& scratch) const;
+  /// The nearest training signature of any class: its class and its distance (class -1 and
+  /// infinity when there is none).
+  std::pair<int, double> nearest(const Eigen::Ref<const VectorXf>& signature, std::vector<float>& scratch) const;
 
  private:
   RowMatrixf columns_;               ///< sqrt of every training signature, one per column, ordered by class

@@ -49,7 +49,7 @@ std::vector<RowMatrixf> compute_descriptors(const TrainingSource& source, const 
   const std::size_t n = source.size();
   std::vector<RowMatrixf> per_cloud(n);
   const bool with_shape = config.uses_linear() && config.shape.enabled;
-  shapes.resize(with_shape ? static_cast<Eigen::Index>(n) : 0, ShapeFeatures::kSize);
+  shapes.resize(with_shape ? static_cast<Eigen::Index>(n) : 0, ShapeFeatures::size(config.shape));
   tbb::enumerable_thread_specific<DescriptorWorker> workers([&] { return DescriptorWorker(config); });
   for (std::size_t chunk = 0; chunk < n; chunk += kCloudsPerChunk) {
     const std::size_t end = std::min(n, chunk + kCloudsPerChunk);
@@ -226,7 +226,14 @@ Model train(const TrainingSource& source, const std::vector<std::string>& class_
         throw InputError("the neighbour rejection needs at least two objects in some class (or no object names)");
       model.rejection_quantiles = quantile_table(scores, kRejectionQuantiles);
       model.threshold = quantile(scores, config.outlier.acceptance);
-    } else {
+    }
+    if (config.uses_linear() && config.classifier.recall > 0) {
+      const std::vector<double> nearest = leave_object_out_scores(model.signatures, model.labels, objects, classes, 1);
+      if (std::none_of(nearest.begin(), nearest.end(), [](double v) { return std::isfinite(v); }))
+        throw InputError("classifier.recall needs at least two objects in some class (or no object names)");
+      model.recall_distance = quantile(nearest, config.classifier.recall);
+    }
+    if (!config.uses_neighbour_rejection()) {
       model.threshold = rejection_threshold(config.codebook.words, config.outlier.p);
     }
     report.seconds_outliers = seconds_since(t);

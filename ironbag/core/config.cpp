@@ -120,6 +120,7 @@ void validate_classifier(const ClassifierConfig& c) {
   require_non_negative("classifier.l2", c.l2);
   require_at_least("classifier.max_iterations", c.max_iterations, 1);
   require_unit_interval("classifier.tolerance", c.tolerance, End::Open, End::Open);
+  require_unit_interval("classifier.recall", c.recall, End::Closed, End::Open);
 }
 
 void validate_codebook(const CodebookConfig& c) {
@@ -160,10 +161,12 @@ void for_each_field(C& c, F&& f) {
   f("signature", "gamma", c.signature.gamma);
   f("shape", "enabled", c.shape.enabled);
   f("shape", "max_pair_cells", c.shape.max_pair_cells);
+  f("shape", "upright", c.shape.upright);
   f("classifier", "method", c.classifier.method);
   f("classifier", "l2", c.classifier.l2);
   f("classifier", "max_iterations", c.classifier.max_iterations);
   f("classifier", "tolerance", c.classifier.tolerance);
+  f("classifier", "recall", c.classifier.recall);
   f("knn", "neighbours", c.knn.neighbours);
   f("knn", "gamma", c.knn.gamma);
   f("outlier", "method", c.outlier.method);
@@ -208,7 +211,9 @@ Config preset_config(const std::string& name) {
   if (name == "default") return c;
   if (name != "paper") throw ConfigError("unknown preset \"" + name + "\" (default or paper)");
   c.shape.enabled = false;
+  c.shape.upright = false;
   c.classifier.method = "knn";
+  c.classifier.recall = 0.0;
   c.outlier.method = "chi_squared";
   return c;
 }

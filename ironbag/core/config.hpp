@@ -74,6 +74,9 @@ struct SignatureConfig {
 struct ShapeConfig {
   bool enabled = true;       ///< paper: no (it classifies the signature alone)
   int max_pair_cells = 256;  ///< the pair histograms use at most this many cells: bounds their cost
+  /// Also the upright features (bag/shape.hpp): height and vertical profile, with the camera's
+  /// up (-y) taken as up, which holds for a sensor mounted roughly level as on a robot.
+  bool upright = true;
 };
 
 /// The classifier on a scan's features.
@@ -90,6 +93,13 @@ struct ClassifierConfig {
   double l2 = 1e-3;
   int max_iterations = 1000;  ///< L-BFGS iterations at most
   double tolerance = 1e-5;    ///< converged when every gradient entry is below this fraction of its start
+  /// "linear" only: a scan whose nearest training signature (Hellinger distance, any class) is
+  /// closer than the recall distance takes that signature's class instead of the linear
+  /// classifier's: it is taken for a training object seen again (docs/method.md §10). The
+  /// recall distance is the quantile at `recall` of the training scans' distances to the nearest
+  /// scan of another object of their class, so a new object comes that close for about this
+  /// share of its scans. 0: off.
+  double recall = 0.0;
 };
 
 /// Weighted nearest neighbours (docs/method.md §7).

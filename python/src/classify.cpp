@@ -202,8 +202,8 @@ outlier test (docs/method.md §7-8). Compare with ``ironbag classify --json``: t
             const VectorXf& s = self.cast<const Result&>().c.shape;
             return read_only(py::array_t<float>({s.size()}, {py::ssize_t{sizeof(float)}}, s.data(), self));
           },
-          "numpy.ndarray: (43,) float32, the cloud's shape features (docs/method.md §10), a read-only view; "
-          "empty for a model without them.")
+          "numpy.ndarray: (S,) float32, the cloud's shape features (docs/method.md §10; S = 59 for the "
+          "default method, 43 without the upright ones), a read-only view; empty for a model without them.")
       .def(
           "to_dict",
           [](const Result& r) {
@@ -406,8 +406,9 @@ InputError
             if (signature.ndim() != 1 || signature.shape(0) != h.model().codebook.rows())
               throw py::value_error("signature must be a (" + std::to_string(h.model().codebook.rows()) +
                                     ",) float32 array");
-            if (shape && (shape->ndim() != 1 || shape->shape(0) != ShapeFeatures::kSize))
-              throw py::value_error("shape must be a (" + std::to_string(ShapeFeatures::kSize) + ",) float32 array");
+            const int shape_size = ShapeFeatures::size(h.model().config.shape);
+            if (shape && (shape->ndim() != 1 || shape->shape(0) != shape_size))
+              throw py::value_error("shape must be a (" + std::to_string(shape_size) + ",) float32 array");
             const Eigen::Map<const VectorXf> s(signature.data(), signature.shape(0));
             const VectorXf f = shape ? VectorXf(Eigen::Map<const VectorXf>(shape->data(), shape->shape(0))) : VectorXf();
             py::gil_scoped_release release;
@@ -424,7 +425,7 @@ signature : numpy.ndarray
 reject : bool, optional
     Outlier rejection on (default).
 shape : numpy.ndarray, optional
-    (43,) shape features (``Classification.shape`` of a classified cloud); needed by a model
+    (S,) shape features (``Classification.shape`` of a classified cloud); needed by a model
     with shape features (the default method, docs/method.md §10), ignored otherwise.
 
 Returns

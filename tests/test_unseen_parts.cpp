@@ -243,6 +243,19 @@ TEST(Novelty, LeaveObjectOutScoresAndDistancesAreHellinger) {
   EXPECT_EQ(c2, 0);
   EXPECT_NEAR(d2, std::hypot(std::sqrt(0.3) - 0.5, std::sqrt(0.7) - std::sqrt(0.75)), 1e-6);
   EXPECT_EQ(NeighbourDistance().nearest(near_third, scratch).first, -1);
+  // In one pass: the nearest, then the k-th of the class chosen from it, exactly as apart.
+  for (int chosen : {0, 1})
+    for (int rank : {1, 2, 3}) {
+      int seen_class = -2;
+      const auto [c, nearest, kth] = d.nearest_then_distance(near_third, rank, scratch, [&](int first, double) {
+        seen_class = first;
+        return chosen;
+      });
+      EXPECT_EQ(seen_class, 0);
+      EXPECT_EQ(c, chosen);
+      EXPECT_EQ(nearest, d2);
+      EXPECT_EQ(kth, d.distance(near_third, chosen, rank, scratch)) << chosen << " " << rank;
+    }
 }
 
 }  // namespace

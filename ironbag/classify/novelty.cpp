@@ -89,6 +89,14 @@ std::pair<int, double> NeighbourDistance::nearest(const Eigen::Ref<const VectorX
   return {c, std::sqrt(static_cast<double>(scratch[static_cast<std::size_t>(best)]))};
 }
 
+double NeighbourDistance::measured_distance(int c, int rank, std::vector<float>& scratch) const {
+  if (c < 0 || static_cast<std::size_t>(c) + 1 >= start_.size()) throw InputError("NeighbourDistance: no such class");
+  const Eigen::Index begin = start_[static_cast<std::size_t>(c)], end = start_[static_cast<std::size_t>(c) + 1];
+  if (end == begin) return std::numeric_limits<double>::infinity();
+  return std::sqrt(static_cast<double>(
+      kth_smallest(scratch.data() + begin, static_cast<std::size_t>(end - begin), rank)));
+}
+
 std::vector<double> leave_object_out_scores(const RowMatrixf& signatures, const std::vector<int>& labels,
                                             const std::vector<int>& objects, int classes, int rank) {
   const auto n = static_cast<std::size_t>(signatures.rows());

@@ -98,8 +98,9 @@ struct ClassifierConfig {
   /// classifier's: it is taken for a training object seen again (docs/method.md §10). The
   /// recall distance is the quantile at `recall` of the training scans' distances to the nearest
   /// scan of another object of their class, so a new object comes that close for about this
-  /// share of its scans. 0: off.
-  double recall = 0.0;
+  /// share of its scans. 0: off. 0.1 keeps the paper's Table I (scans of the training objects'
+  /// own walks) at the cost of half a point on new objects (docs/studies.md).
+  double recall = 0.1;
 };
 
 /// Weighted nearest neighbours (docs/method.md §7).

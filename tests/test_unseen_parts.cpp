@@ -199,6 +199,49 @@ TEST(Linear, FitIsAStationaryPointAndSeparatesSeparableClasses) {
   EXPECT_THROW(fit_logistic(x, std::vector<int>(static_cast<std::size_t>(x.rows()), 5), classes, config), InputError);
 }
 
+// The pre-filter of nearest_within never loses the nearest signature: on random signatures of
+// K = 50 words, at radii from none to all of them within, it equals the full scan's answer.
+TEST(Novelty, NearestWithinARadiusEqualsTheFullScan) {
+  std::mt19937 rng(17);
+  std::gamma_distribution<float> g(0.3f, 1.0f);
+  auto draw = [&](int rows) {
+    RowMatrixf s(rows, 50);
+    for (Eigen::Index i = 0; i < s.rows(); ++i) {
+      for (Eigen::Index j = 0; j < s.cols(); ++j) s(i, j) = g(rng);
+      s.row(i) /= s.row(i).sum();
+    }
+    return s;
+  };
+  const RowMatrixf train = draw(600);
+  std::vector<int> labels;
+  for (int i = 0; i < 600; ++i) labels.push_back(i % 4);
+  const NeighbourDistance d(train, labels, 4);
+  RowMatrixf queries = draw(100);
+  queries.topRows(20) = train.topRows(20);  // training signatures seen again
+  for (Eigen::Index r = 20; r < 40; ++r)    // and near ones
+    queries.row(r) = (0.97f * train.row(r) + 0.03f * queries.row(r)).eval();
+  std::vector<float> scratch;
+  int within = 0, outside = 0;
+  for (Eigen::Index r = 0; r < queries.rows(); ++r) {
+    const VectorXf q = queries.row(r).transpose();
+    const auto [c, best] = d.nearest(q, scratch);
+    for (double radius : {0.01, 0.1, 0.2, 0.3, 0.5, 2.0}) {
+      const auto got = d.nearest_within(q, radius, scratch);
+      if (best < radius) {
+        ++within;
+        ASSERT_TRUE(got.has_value()) << r << " " << radius;
+        EXPECT_EQ(got->first, c);
+        EXPECT_EQ(got->second, best);
+      } else {
+        ++outside;
+        EXPECT_FALSE(got.has_value()) << r << " " << radius;
+      }
+    }
+  }
+  EXPECT_GT(within, 100);
+  EXPECT_GT(outside, 100);
+}
+
 TEST(Novelty, QuantilesInterpolateLikeNumpy) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   EXPECT_DOUBLE_EQ(quantile({4, 1, nan, 3, 2}, 0.5), 2.5);
@@ -243,19 +286,11 @@ TEST(Novelty, LeaveObjectOutScoresAndDistancesAreHellinger) {
   EXPECT_EQ(c2, 0);
   EXPECT_NEAR(d2, std::hypot(std::sqrt(0.3) - 0.5, std::sqrt(0.7) - std::sqrt(0.75)), 1e-6);
   EXPECT_EQ(NeighbourDistance().nearest(near_third, scratch).first, -1);
-  // In one pass: the nearest, then the k-th of the class chosen from it, exactly as apart.
-  for (int chosen : {0, 1})
-    for (int rank : {1, 2, 3}) {
-      int seen_class = -2;
-      const auto [c, nearest, kth] = d.nearest_then_distance(near_third, rank, scratch, [&](int first, double) {
-        seen_class = first;
-        return chosen;
-      });
-      EXPECT_EQ(seen_class, 0);
-      EXPECT_EQ(c, chosen);
-      EXPECT_EQ(nearest, d2);
-      EXPECT_EQ(kth, d.distance(near_third, chosen, rank, scratch)) << chosen << " " << rank;
-    }
+  // Within a radius: the nearest when it is closer, else nothing.
+  ASSERT_TRUE(d.nearest_within(near_third, 0.06, scratch).has_value());
+  EXPECT_EQ(d.nearest_within(near_third, 0.06, scratch)->first, 0);
+  EXPECT_EQ(d.nearest_within(near_third, 0.06, scratch)->second, d2);
+  EXPECT_FALSE(d.nearest_within(near_third, 0.05, scratch).has_value());
 }
 
 }  // namespace

@@ -1,7 +1,6 @@
 #include "ironbag/classify/classifier.hpp"
 
 #include <chrono>
-#include <optional>
 
 #include "ironbag/bag/shape.hpp"
 #include "ironbag/bag/standardise.hpp"
@@ -144,23 +143,15 @@ void Classifier::decide(bool reject, std::optional<double> threshold, Classifica
     result.weights.assign(model_.class_names.size(), 0.0);
     result.nearest_class = weighted_vote(neighbours_, model_.labels, model_.config.knn, result.weights);
   }
-  auto t1 = Clock::now();
-  const int rank = model_.config.outlier.neighbour_rank;
-  std::optional<double> neighbour_score;
-  if (model_.recall_distance > 0) {
-    // One pass over the training signatures gives the recall's nearest one and the rejection's
-    // k-th nearest of the class that results (docs/method.md §10).
-    const auto [c, nearest, kth] = novelty_.nearest_then_distance(
-        signature, rank, novelty_scratch_,
-        [&](int c1, double d1) { return d1 < model_.recall_distance ? c1 : result.nearest_class; });
-    result.nearest_class = c;
-    neighbour_score = kth;
-    t1 = Clock::now();  // the recall belongs to the classifier's stage
-  }
+  if (model_.recall_distance > 0)  // a training object seen again (docs/method.md §10)
+    if (const auto seen = novelty_.nearest_within(signature, model_.recall_distance, novelty_scratch_))
+      result.nearest_class = seen->first;
+  const auto t1 = Clock::now();
   result.d2 = mahalanobis_sq(model_.gaussians[static_cast<std::size_t>(result.nearest_class)], signature);
-  if (model_.config.uses_neighbour_rejection() && !neighbour_score)
-    neighbour_score = novelty_.distance(signature, result.nearest_class, rank, novelty_scratch_);
-  result.score = model_.config.uses_neighbour_rejection() ? *neighbour_score : result.d2;
+  result.score = model_.config.uses_neighbour_rejection()
+                     ? novelty_.distance(signature, result.nearest_class, model_.config.outlier.neighbour_rank,
+                                         novelty_scratch_)
+                     : result.d2;
   result.threshold = threshold.value_or(model_.threshold);
   result.rejected = reject && result.score > result.threshold;
   result.label = result.rejected ? -1 : result.nearest_class;

@@ -1,5 +1,6 @@
 #include "ironbag/classify/novelty.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -58,6 +59,16 @@ NeighbourDistance::NeighbourDistance(const RowMatrixf& signatures, const std::ve
   columns_.resize(signatures.cols(), signatures.rows());
   for (Eigen::Index i = 0; i < signatures.rows(); ++i)
     columns_.col(next[static_cast<std::size_t>(labels[static_cast<std::size_t>(i)])]++) = root.row(i).transpose();
+  // nearest_within's pre-filter: the leading principal directions of the columns.
+  const Eigen::Index k = columns_.rows(), p = std::min<Eigen::Index>(kProjection, k);
+  basis_.resize(p, k);
+  if (columns_.cols() > 0 && p > 0) {
+    const Eigen::MatrixXd x = columns_.cast<double>();
+    const Eigen::MatrixXd centred = x.colwise() - x.rowwise().mean();
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(centred * centred.transpose());  // ascending
+    basis_ = eig.eigenvectors().rightCols(p).transpose().cast<float>();
+  }
+  projected_ = basis_ * columns_;
 }
 
 double NeighbourDistance::distance(const Eigen::Ref<const VectorXf>& signature, int c, int rank,
@@ -85,16 +96,39 @@ std::pair<int, double> NeighbourDistance::nearest(const Eigen::Ref<const VectorX
   for (Eigen::Index j = 0; j < signature.size(); ++j) q[j] = std::sqrt(std::max(signature(j), 0.0f));
   squared_distances(columns_, 0, n, q, scratch.data());
   const auto best = static_cast<Eigen::Index>(std::min_element(scratch.data(), scratch.data() + count) - scratch.data());
-  const auto c = static_cast<int>(std::upper_bound(start_.begin(), start_.end(), best) - start_.begin()) - 1;
-  return {c, std::sqrt(static_cast<double>(scratch[static_cast<std::size_t>(best)]))};
+  return {class_of(best), std::sqrt(static_cast<double>(scratch[static_cast<std::size_t>(best)]))};
 }
 
-double NeighbourDistance::measured_distance(int c, int rank, std::vector<float>& scratch) const {
-  if (c < 0 || static_cast<std::size_t>(c) + 1 >= start_.size()) throw InputError("NeighbourDistance: no such class");
-  const Eigen::Index begin = start_[static_cast<std::size_t>(c)], end = start_[static_cast<std::size_t>(c) + 1];
-  if (end == begin) return std::numeric_limits<double>::infinity();
-  return std::sqrt(static_cast<double>(
-      kth_smallest(scratch.data() + begin, static_cast<std::size_t>(end - begin), rank)));
+int NeighbourDistance::class_of(Eigen::Index column) const {
+  return static_cast<int>(std::upper_bound(start_.begin(), start_.end(), column) - start_.begin()) - 1;
+}
+
+std::optional<std::pair<int, double>> NeighbourDistance::nearest_within(const Eigen::Ref<const VectorXf>& signature,
+                                                                        double radius,
+                                                                        std::vector<float>& scratch) const {
+  const Eigen::Index n = columns_.cols(), k = columns_.rows(), p = projected_.rows();
+  if (n == 0 || !(radius > 0)) return std::nullopt;
+  if (signature.size() != k) throw InputError("NeighbourDistance: wrong signature length");
+  const auto count = static_cast<std::size_t>(n);
+  scratch.resize(count + static_cast<std::size_t>(k + p) + 1);  // projected distances, root, projection, one
+  float* q = scratch.data() + count;
+  float* qp = q + k;
+  for (Eigen::Index j = 0; j < k; ++j) q[j] = std::sqrt(std::max(signature(j), 0.0f));
+  Eigen::Map<VectorXf>(qp, p) = basis_ * Eigen::Map<const VectorXf>(q, k);
+  squared_distances(projected_, 0, n, qp, scratch.data());
+  // The projection shortens every distance; the margin covers float rounding in both sums.
+  const auto limit = static_cast<float>(radius * radius * (1.0 + 1e-3) + 1e-6);
+  float best = INFINITY;
+  Eigen::Index best_column = -1;
+  float* exact = qp + p;
+  for (std::size_t i = 0; i < count; ++i) {
+    if (!(scratch[i] < limit)) continue;
+    const auto column = static_cast<Eigen::Index>(i);
+    squared_distances(columns_, column, column + 1, q, exact);  // as nearest() computes it
+    if (*exact < best) best = *exact, best_column = column;
+  }
+  if (best_column < 0 || !(std::sqrt(static_cast<double>(best)) < radius)) return std::nullopt;
+  return std::pair<int, double>{class_of(best_column), std::sqrt(static_cast<double>(best))};
 }
 
 std::vector<double> leave_object_out_scores(const RowMatrixf& signatures, const std::vector<int>& labels,

@@ -10,7 +10,7 @@
 // (the paper's class Gaussians are fitted to the training frames themselves and reject most
 // new objects of a known class). The rank k makes the score a local density: one odd training
 // frame close by does not accept a scan.
-#include <tuple>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -30,20 +30,19 @@ class NeighbourDistance {
   /// The nearest training signature of any class: its class and its distance (class -1 and
   /// infinity when there is none).
   std::pair<int, double> nearest(const Eigen::Ref<const VectorXf>& signature, std::vector<float>& scratch) const;
-  /// Both in one pass over the training signatures: nearest(), then distance() for the class
-  /// `choose(nearest class, nearest distance)` returns.
-  template <class Choose>
-  std::tuple<int, double, double> nearest_then_distance(const Eigen::Ref<const VectorXf>& signature, int rank,
-                                                         std::vector<float>& scratch, Choose choose) const {
-    const auto [c1, d1] = nearest(signature, scratch);
-    const int c = choose(c1, d1);
-    return {c, d1, measured_distance(c, rank, scratch)};
-  }
+  /// nearest() when it is closer than `radius`, else nothing; the same class and distance, at a
+  /// fraction of the cost: a projection onto the training signatures' kProjection principal
+  /// directions can only shorten a distance, so only the signatures whose projection lies within
+  /// the radius are measured in full (an exact pre-filter; classifier.recall).
+  std::optional<std::pair<int, double>> nearest_within(const Eigen::Ref<const VectorXf>& signature, double radius,
+                                                       std::vector<float>& scratch) const;
+  static constexpr int kProjection = 8;
 
  private:
-  // distance() of class c from the squared distances nearest() left in scratch (reordering them).
-  double measured_distance(int c, int rank, std::vector<float>& scratch) const;
+  int class_of(Eigen::Index column) const;
   RowMatrixf columns_;               ///< sqrt of every training signature, one per column, ordered by class
+  RowMatrixf basis_;                 ///< kProjection x K: the principal directions of the columns (orthonormal rows)
+  RowMatrixf projected_;             ///< kProjection x N: basis_ * columns_
   std::vector<Eigen::Index> start_;  ///< columns of class c: [start_[c], start_[c + 1])
 };
 

@@ -51,7 +51,7 @@ w("scan.foo", "0 0 1\n")
 m = open("model.ibm", "rb").read()
 w("model-truncated.ibm", m[: len(m) // 2])
 flipped = bytearray(m); flipped[len(m) // 2] ^= 0x10; w("model-flipped.ibm", bytes(flipped))
-w("model-v2.ibm", m[:8] + struct.pack("<I", 2) + m[12:])
+w("model-future.ibm", m[:8] + struct.pack("<I", 99) + m[12:])  # a format version from the future
 w("model-not.ibm", pcd(1, "ascii") + "0 0 1\n")
 w("model-empty.ibm", b"")
 w("model.ibm.tmp-4711-0", m[: len(m) // 3])
@@ -81,7 +81,7 @@ for f in missing.pcd empty.pcd garbage.pcd four-billion.pcd bad-lzf.pcd no-z.pcd
          huge-for-its-size.png rgb8.png truncated.png sidecar.png sidecar-bad.png scan.foo dir.pcd; do
   row "$f" classify --model model.ibm "$f"
 done
-for m in missing.ibm model-empty.ibm model-truncated.ibm model-flipped.ibm model-v2.ibm model-not.ibm \
+for m in missing.ibm model-empty.ibm model-truncated.ibm model-flipped.ibm model-future.ibm model-not.ibm \
          model.ibm.tmp-4711-0; do
   row "--model $m" classify --model "$m" "$good"
 done

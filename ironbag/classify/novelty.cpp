@@ -133,6 +133,12 @@ std::optional<std::pair<int, double>> NeighbourDistance::nearest_within(const Ei
 
 std::vector<double> leave_object_out_scores(const RowMatrixf& signatures, const std::vector<int>& labels,
                                             const std::vector<int>& objects, int classes, int rank) {
+  return leave_object_out_scores(signatures, labels, objects, classes, std::vector<int>{rank}).front();
+}
+
+std::vector<std::vector<double>> leave_object_out_scores(const RowMatrixf& signatures, const std::vector<int>& labels,
+                                                         const std::vector<int>& objects, int classes,
+                                                         const std::vector<int>& ranks) {
   const auto n = static_cast<std::size_t>(signatures.rows());
   if (labels.size() != n || objects.size() != n) throw InputError("leave_object_out_scores: one label and object per signature");
   // Columns ordered by class (as NeighbourDistance keeps them), with each column's object.
@@ -151,7 +157,7 @@ std::vector<double> leave_object_out_scores(const RowMatrixf& signatures, const 
     columns.col(col) = root.row(static_cast<Eigen::Index>(i)).transpose();
     column_object[static_cast<std::size_t>(col)] = objects[i];
   }
-  std::vector<double> scores(n, std::numeric_limits<double>::quiet_NaN());
+  std::vector<std::vector<double>> scores(ranks.size(), std::vector<double>(n, std::numeric_limits<double>::quiet_NaN()));
   for_each_block(n, kScoresPerBlock, [&](std::size_t, std::size_t b, std::size_t e) {
     std::vector<float> d, kept;
     for (std::size_t i = b; i < e; ++i) {
@@ -162,7 +168,9 @@ std::vector<double> leave_object_out_scores(const RowMatrixf& signatures, const 
       kept.clear();
       for (Eigen::Index j = begin; j < end; ++j)
         if (column_object[static_cast<std::size_t>(j)] != objects[i]) kept.push_back(d[static_cast<std::size_t>(j - begin)]);
-      if (!kept.empty()) scores[i] = std::sqrt(static_cast<double>(kth_smallest(kept.data(), kept.size(), rank)));
+      if (kept.empty()) continue;
+      for (std::size_t r = 0; r < ranks.size(); ++r)  // nth_element works on any order of kept
+        scores[r][i] = std::sqrt(static_cast<double>(kth_smallest(kept.data(), kept.size(), ranks[r])));
     }
   });
   return scores;

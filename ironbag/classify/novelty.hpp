@@ -51,6 +51,10 @@ class NeighbourDistance {
 /// per signature). NaN where the class holds no other object. Deterministic; parallel.
 std::vector<double> leave_object_out_scores(const RowMatrixf& signatures, const std::vector<int>& labels,
                                             const std::vector<int>& objects, int classes, int rank);
+/// The same at several ranks from one pass over the pairs: element r is the scores at ranks[r].
+std::vector<std::vector<double>> leave_object_out_scores(const RowMatrixf& signatures, const std::vector<int>& labels,
+                                                         const std::vector<int>& objects, int classes,
+                                                         const std::vector<int>& ranks);
 
 /// Quantile q in [0, 1] of the finite values (linear interpolation between order statistics,
 /// as numpy's default). Throws InputError when there is none.

@@ -219,17 +219,27 @@ Model train(const TrainingSource& source, const std::vector<std::string>& class_
     }
     report.objects = object_ids.size() + static_cast<std::size_t>(std::count_if(objects.begin(), objects.end(), [](int o) { return o < 0; }));
     model.gaussians = fit_class_gaussians(model.signatures, model.labels, classes, config.outlier);
-    if (config.uses_neighbour_rejection()) {
-      const std::vector<double> scores =
-          leave_object_out_scores(model.signatures, model.labels, objects, classes, config.outlier.neighbour_rank);
-      if (std::none_of(scores.begin(), scores.end(), [](double v) { return std::isfinite(v); }))
+    // One leave-object-out pass for both: the rejection's rank and the recall's nearest.
+    const bool neighbour = config.uses_neighbour_rejection(), recall = config.uses_linear() && config.classifier.recall > 0;
+    std::vector<int> ranks;
+    if (neighbour) ranks.push_back(config.outlier.neighbour_rank);
+    if (recall) ranks.push_back(1);
+    const std::vector<std::vector<double>> held_out =
+        ranks.empty() ? std::vector<std::vector<double>>{}
+                      : leave_object_out_scores(model.signatures, model.labels, objects, classes, ranks);
+    auto any_finite = [](const std::vector<double>& v) {
+      return std::any_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+    };
+    if (neighbour) {
+      const std::vector<double>& scores = held_out.front();
+      if (!any_finite(scores))
         throw InputError("the neighbour rejection needs at least two objects in some class (or no object names)");
       model.rejection_quantiles = quantile_table(scores, kRejectionQuantiles);
       model.threshold = quantile(scores, config.outlier.acceptance);
     }
-    if (config.uses_linear() && config.classifier.recall > 0) {
-      const std::vector<double> nearest = leave_object_out_scores(model.signatures, model.labels, objects, classes, 1);
-      if (std::none_of(nearest.begin(), nearest.end(), [](double v) { return std::isfinite(v); }))
+    if (recall) {
+      const std::vector<double>& nearest = held_out.back();
+      if (!any_finite(nearest))
         throw InputError("classifier.recall needs at least two objects in some class (or no object names)");
       model.recall_distance = quantile(nearest, config.classifier.recall);
     }

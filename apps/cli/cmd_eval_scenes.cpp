@@ -75,9 +75,7 @@ void add_eval_scenes(CLI::App& app) {
   cmd->add_option("--threads", opt->eval.threads, "Frames in parallel, each on one core (0 = all cores)")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
   cmd->add_flag("--no-reject", opt->no_reject, "Turn outlier rejection off");
-  cmd->add_option("--acceptance", opt->acceptance, "Share of training objects the rejection accepts (default method "
-                                                   "models; default: the model's own, 0.8): lower rejects more")
-      ->check(CLI::Range(0.0, 1.0));
+  add_acceptance_option(*cmd, opt->acceptance);
   cmd->add_flag("--quiet", opt->quiet, "No progress output");
   cmd->callback([opt] {
     SceneConfig config = opt->config.empty() ? SceneConfig{} : scene_config_from_json(read_text_file(opt->config), opt->config);

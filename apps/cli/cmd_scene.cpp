@@ -207,9 +207,7 @@ void add_scene(CLI::App& app) {
   cmd->add_option("--max-range", opt->max_range_m, "Drop points farther than this from the sensor [m] (0 = keep all)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--no-reject", opt->no_reject, "Turn outlier rejection off (never answer `unknown`)");
-  cmd->add_option("--acceptance", opt->acceptance, "Share of training objects the rejection accepts (default method "
-                                                   "models; default: the model's own, 0.8): lower rejects more")
-      ->check(CLI::Range(0.0, 1.0));
+  add_acceptance_option(*cmd, opt->acceptance);
   cmd->add_flag("--no-floor", opt->no_floor, "Keep the floor (frames without one)");
   cmd->callback([opt] { run(*opt); });
 }

@@ -37,6 +37,12 @@ void add_preset_option(CLI::App& cmd, std::string& preset) {
       ->check(CLI::IsMember(preset_names()));
 }
 
+void add_acceptance_option(CLI::App& cmd, std::optional<double>& acceptance) {
+  cmd.add_option("--acceptance", acceptance, "Share of training objects the rejection accepts (default method "
+                                             "models; default: the model's own, 0.8): lower rejects more")
+      ->check(CLI::Range(0.0, 1.0));
+}
+
 bool natural_less(const std::string& a, const std::string& b) {
   std::size_t i = 0, j = 0;
   auto digit = [](char c) { return c >= '0' && c <= '9'; };

@@ -16,6 +16,8 @@ namespace ironbag::cli {
 Config load_config(const std::string& path, const std::string& preset = "default");
 /// The --preset option of train and eval, bound to `preset`.
 void add_preset_option(CLI::App& cmd, std::string& preset);
+/// The --acceptance option of scene and eval-scenes (SceneConfig::acceptance), bound to `acceptance`.
+void add_acceptance_option(CLI::App& cmd, std::optional<double>& acceptance);
 
 /// The whole text of `path`; IoError when it cannot be read.
 std::string read_text_file(const std::string& path);

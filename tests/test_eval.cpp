@@ -303,13 +303,19 @@ TEST(Evaluate, RejectionCurveMatchesTheTableAtTheConfigsPAndRejectsLessAsPRises)
   check_rejection_curve(r, config, 10);
 }
 
-TEST(Evaluate, NeighbourRejectionCurveReadsEachRoundsThresholdsOffItsModel) {
-  const io::Dataset known = io::list_dataset(data().known.string());
-  const io::Dataset unknown = io::list_dataset(data().unknown.string());
+// Two rounds of the object protocol, a few scans timed: the default method's evaluations.
+eval::EvalOptions two_object_rounds() {
   eval::EvalOptions options;
   options.rounds = 2;
   options.protocol = eval::Protocol::Object;
   options.timed_scans = 5;
+  return options;
+}
+
+TEST(Evaluate, NeighbourRejectionCurveReadsEachRoundsThresholdsOffItsModel) {
+  const io::Dataset known = io::list_dataset(data().known.string());
+  const io::Dataset unknown = io::list_dataset(data().unknown.string());
+  const eval::EvalOptions options = two_object_rounds();
   const Config config = fast_config("default");
   const eval::EvalResult r = eval::evaluate(known, &unknown, config, options);
   EXPECT_EQ(eval::rejection_curve_acceptance(0.8),
@@ -327,10 +333,7 @@ TEST(Evaluate, NeighbourRejectionCurveReadsEachRoundsThresholdsOffItsModel) {
 // second rendering (other scans of the same objects) trains on exactly its own scans.
 TEST(Evaluate, TrainDataTrainsOnItsScansOfTheTrainingObjectsAndTestsOnTheDataSet) {
   const io::Dataset known = io::list_dataset(data().known.string());
-  eval::EvalOptions options;
-  options.rounds = 2;
-  options.protocol = eval::Protocol::Object;
-  options.timed_scans = 5;
+  const eval::EvalOptions options = two_object_rounds();
   const Config config = fast_config("default");
   const eval::EvalResult plain = eval::evaluate(known, nullptr, config, options);
   const eval::EvalResult same = eval::evaluate(known, nullptr, config, options, {}, &known);

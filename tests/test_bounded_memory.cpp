@@ -39,12 +39,14 @@ using namespace ironbag;
 /// What a case may allocate beyond the address space the test program already has.
 constexpr std::size_t kHeadroom = std::size_t{128} << 20;
 
+#ifndef IRONBAG_SHADOW_MEMORY  // the sanitizers' shadow memory rules out an address-space limit
 std::size_t address_space_bytes() {
   std::ifstream statm("/proc/self/statm");
   std::size_t pages = 0;
   statm >> pages;
   return pages * static_cast<std::size_t>(sysconf(_SC_PAGESIZE));
 }
+#endif
 
 /// Runs `fn` in a child with the address space limited; the child prints the ironbag::Error's
 /// message and exits 0, or exits 3 on bad_alloc and 1 when nothing is thrown.

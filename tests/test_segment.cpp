@@ -18,6 +18,7 @@
 #include "ironbag/segment/dbscan.hpp"
 #include "ironbag/segment/scene.hpp"
 #include "ironbag/segment/scene_config.hpp"
+#include "ironbag/segment/stacking.hpp"
 #include "ironbag/sim/shapes.hpp"
 #include "support/shapes_data.hpp"
 
@@ -424,12 +425,125 @@ TEST(ScenePipeline, AcceptanceReadsTheObjectsThresholdOffTheModelsQuantiles) {
   EXPECT_EQ(ScenePipeline(chi, config).threshold(), chi.threshold);
 }
 
+// ---- Stacked parts (segment/stacking.hpp) --------------------------------------------------------
+
+/// The floor of these tests in the camera frame (y down): 1.2 m below the camera.
+Plane test_floor() { return Plane{Eigen::Vector3d(0, -1, 0), 1.2}; }
+
+/// Cell means filling a box at 5 cm spacing: x and z ranges in the camera frame, heights above
+/// test_floor().
+void add_block(Points& p, double x0, double x1, double h0, double h1, double z0, double z1) {
+  for (double x = x0; x <= x1 + 1e-9; x += 0.05)
+    for (double h = h0; h <= h1 + 1e-9; h += 0.05)
+      for (double z = z0; z <= z1 + 1e-9; z += 0.05) p.emplace_back(x, 1.2 - h, z);
+}
+
+int clusters_after_stacking(const Points& p, StackingConfig config = {}) {
+  Clusters c = Dbscan(DbscanConfig{0.125, 4}).run(p);
+  StackJoin(config).run(p, test_floor(), c);
+  return c.count;
+}
+
+TEST(StackJoin, ABodyAboveItsLegsIsOneObjectAndAStandingNeighbourStaysApart) {
+  Points p;
+  add_block(p, -0.2, 0.2, 0.8, 1.7, 2.0, 2.2);    // a body whose hips a table top hides
+  add_block(p, -0.15, 0.15, 0.05, 0.5, 2.05, 2.15);  // its legs, 30 cm lower
+  add_block(p, 0.6, 0.9, 0.05, 0.6, 2.0, 2.2);    // a box on the floor beside it (40 cm gap)
+  ASSERT_EQ(Dbscan(DbscanConfig{0.125, 4}).run(p).count, 3);
+  Clusters c = Dbscan(DbscanConfig{0.125, 4}).run(p);
+  EXPECT_EQ(StackJoin().run(p, test_floor(), c), 1);
+  ASSERT_EQ(c.count, 2);
+  // Body and legs share label 0 (the body's, the lowest), the box is 1.
+  const std::size_t body = 0, legs = p.size() / 2, box = p.size() - 1;
+  EXPECT_EQ(c.label[body], 0);
+  EXPECT_EQ(c.label[legs], 0);
+  EXPECT_EQ(c.label[box], 1);
+  StackingConfig off;
+  off.enabled = false;
+  EXPECT_EQ(clusters_after_stacking(p, off), 3);
+}
+
+TEST(StackJoin, ACupOnATableAndALampHighAboveABoxStayApart) {
+  Points cup_on_table;
+  add_block(cup_on_table, -0.5, 0.5, 0.7, 0.75, 2.0, 3.0);   // a table top ...
+  for (double x : {-0.5, 0.5})
+    for (double z : {2.0, 3.0}) add_block(cup_on_table, x, x, 0.05, 0.65, z, z);  // ... on four legs
+  add_block(cup_on_table, 0.0, 0.1, 0.95, 1.05, 2.5, 2.6);  // something held 20 cm above it
+  ASSERT_EQ(Dbscan(DbscanConfig{0.125, 4}).run(cup_on_table).count, 2);
+  // The floating cup is far narrower than the table under it: the table is not under the cup.
+  EXPECT_EQ(clusters_after_stacking(cup_on_table), 2);
+
+  Points lamp;
+  add_block(lamp, -0.2, 0.2, 0.05, 0.5, 2.0, 2.3);  // a box
+  add_block(lamp, -0.1, 0.1, 1.3, 1.5, 2.1, 2.2);   // a hanging lamp 80 cm above it
+  ASSERT_EQ(Dbscan(DbscanConfig{0.125, 4}).run(lamp).count, 2);
+  EXPECT_EQ(clusters_after_stacking(lamp), 2);
+  StackingConfig wider;
+  wider.max_gap_m = 1.0;
+  EXPECT_EQ(clusters_after_stacking(lamp, wider), 1) << "the gap is the only reason they stayed apart";
+}
+
+TEST(StackJoin, ATableTopIsJoinedWithTheLegsItHides) {
+  Points table;
+  add_block(table, -0.5, 0.5, 0.7, 0.75, 2.0, 2.6);
+  for (double x : {-0.45, 0.45}) add_block(table, x, x, 0.05, 0.45, 2.05, 2.05);  // the near legs' lower parts
+  ASSERT_EQ(Dbscan(DbscanConfig{0.125, 4}).run(table).count, 3);
+  EXPECT_EQ(clusters_after_stacking(table), 1);
+}
+
+TEST(StackJoin, BadConfigIsRefused) {
+  for (auto change : std::vector<void (*)(StackingConfig&)>{
+           [](StackingConfig& c) { c.max_gap_m = -1; }, [](StackingConfig& c) { c.footprint_cell_m = 0; },
+           [](StackingConfig& c) { c.min_under_share = 0; }, [](StackingConfig& c) { c.min_lift_m = NAN; }}) {
+    StackingConfig c;
+    change(c);
+    EXPECT_THROW(StackJoin{c}, ConfigError);
+  }
+}
+
+/// A wall facing the camera, 2 m away, 6 m wide and 2.5 m high, behind a strip of floor 1.5 m deep:
+/// the wall has 3.4 times the floor's points and nothing behind it either.
+TEST(ScenePipeline, AWallLargerThanTheFloorIsNotTakenForIt) {
+  std::mt19937 rng(10);
+  std::normal_distribution<float> noise(0.0f, 0.003f);
+  Cloud frame;
+  for (float z = 0.5f; z < 1.98f; z += 0.015f)
+    for (float x = -1.5f; x < 1.5f; x += 0.015f) frame.emplace_back(x, 1.2f + noise(rng), z);
+  for (float y = -1.3f; y < 1.19f; y += 0.015f)
+    for (float x = -3.0f; x < 3.0f; x += 0.015f) frame.emplace_back(x, y, 2.0f + noise(rng));
+  SceneConfig config;
+  config.walls.enabled = false;
+  const SceneResult& r = ScenePipeline(shape_model(), config).process(frame);
+  ASSERT_TRUE(r.floor.has_value());
+  EXPECT_NEAR(r.floor->normal.y(), -1.0, 0.01) << "the camera's -y is up for a camera mounted level";
+  EXPECT_NEAR(r.floor->offset, 1.2, 0.01);
+  config.level_max_angle_deg = 90.0;  // any orientation: the largest plane with nothing behind it wins
+  const SceneResult& any = ScenePipeline(shape_model(), config).process(frame);
+  ASSERT_TRUE(any.floor.has_value());
+  EXPECT_NEAR(std::abs(any.floor->normal.z()), 1.0, 0.01);
+  // A given "up" replaces the assumption (here a camera rolled on its side: x is up).
+  std::optional<Eigen::Vector3d> up;
+  config.up = Eigen::Vector3d(-1, 0, 0);
+  EXPECT_EQ(floor_search(config, up).max_normal_angle_deg, config.floor.max_normal_angle_deg);
+  EXPECT_EQ(up, config.up);
+  config.up.reset();
+  config.level_max_angle_deg = 40.0;
+  EXPECT_EQ(floor_search(config, up).max_normal_angle_deg, 40.0);
+  EXPECT_EQ(up, Eigen::Vector3d(0, -1, 0));
+}
+
 TEST(SceneConfig, JsonRoundTripAndRefusals) {
   SceneConfig config;
   config.acceptance = 0.25;
   config.up = Eigen::Vector3d(0, -1, 0);
   config.min_object_cells = 7;
+  config.level_max_angle_deg = 30.0;
+  config.stacking.max_gap_m = 0.4;
+  config.stacking.enabled = false;
   const SceneConfig back = scene_config_from_json(scene_config_to_json(config));
+  EXPECT_EQ(back.level_max_angle_deg, 30.0);
+  EXPECT_EQ(back.stacking.max_gap_m, 0.4);
+  EXPECT_FALSE(back.stacking.enabled);
   ASSERT_TRUE(back.acceptance.has_value());
   EXPECT_EQ(*back.acceptance, 0.25);
   EXPECT_EQ(back.up, config.up);

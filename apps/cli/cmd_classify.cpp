@@ -74,7 +74,9 @@ void add_classify(CLI::App& app) {
         Cloud cloud = io::read_cloud(path);
         if (opt->remove_floor) {
           const SceneConfig scene;  // the frame pipeline's floor settings and sensor noise
-          cloud = select(cloud, find_floor(cloud, scene.floor, &scene.noise, scene.up, scene.seed).kept);
+          std::optional<Eigen::Vector3d> up;
+          const FloorRemovalConfig search = floor_search(scene, up);
+          cloud = select(cloud, find_floor(cloud, search, &scene.noise, up, scene.seed).kept);
         }
         const Classification c = classifier.classify(cloud, options);
         if (opt->json) print_json(path, model, c); else print_text(path, model, c);

@@ -48,7 +48,7 @@ const char* to_string(SceneStage stage) {
 double SceneResult::total_seconds() const { return std::accumulate(seconds.begin(), seconds.end(), 0.0); }
 
 ScenePipeline::ScenePipeline(const Model& model, SceneConfig config)
-    : config_((config.validate(), config)), classifier_(model), ndt_(model.config.ndt), dbscan_(config_.dbscan) {
+    : config_((config.validate(), config)), classifier_(model), ndt_(model.config.ndt), dbscan_(config_.dbscan), stacking_(config_.stacking) {
   if (config_.acceptance && model.config.uses_neighbour_rejection() && model.rejection_quantiles.size() >= 2)
     threshold_ = quantile_from_table(model.rejection_quantiles, *config_.acceptance);
 }
@@ -103,7 +103,9 @@ void ScenePipeline::prepare(const Cloud& frame) {
 void ScenePipeline::remove_planes() {
   const DepthNoise* noise = config_.noise_model ? &config_.noise : nullptr;
   if (config_.remove_floor) {
-    planes_.find_floor(points_, config_.floor, noise, config_.up, config_.seed, floor_);
+    std::optional<Eigen::Vector3d> up;
+    const FloorRemovalConfig search = floor_search(config_, up);
+    planes_.find_floor(points_, search, noise, up, config_.seed, floor_);
     if (floor_.found) {
       result_.floor = floor_.plane;
       result_.floor_points = floor_.removed;
@@ -138,6 +140,7 @@ void ScenePipeline::cluster() {
   means_.resize(map_.cells.size());
   for (std::size_t c = 0; c < map_.cells.size(); ++c) means_[c] = map_.cells[c].mean;
   dbscan_.run(means_, clusters_);
+  if (result_.floor) stacking_.run(means_, *result_.floor, clusters_);
   const auto clusters = static_cast<std::size_t>(clusters_.count);
   std::vector<int> cells_of(clusters, 0);
   std::vector<double> top(clusters, -std::numeric_limits<double>::infinity());  // above the floor

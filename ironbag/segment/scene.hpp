@@ -14,6 +14,7 @@
 #include "ironbag/segment/dbscan.hpp"
 #include "ironbag/segment/floor.hpp"
 #include "ironbag/segment/scene_config.hpp"
+#include "ironbag/segment/stacking.hpp"
 
 namespace ironbag {
 
@@ -90,6 +91,7 @@ class ScenePipeline {
   FloorRemoval floor_;
   WallRemoval walls_;
   Dbscan dbscan_;
+  StackJoin stacking_;
   SceneResult result_;
   Cloud points_;                        // the finite points kept, then those off the floor
   std::vector<std::uint32_t> input_of_; // index in the frame of each of points_

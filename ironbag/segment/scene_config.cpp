@@ -25,6 +25,7 @@ void for_each_field(C& c, F&& f) {
   f("floor", "max_below_fraction", c.floor.max_below_fraction);
   f("floor", "below_margin_m", c.floor.below_margin_m);
   f("floor", "min_inlier_fraction", c.floor.min_inlier_fraction);
+  f("", "level_max_angle_deg", c.level_max_angle_deg);
   f("", "noise_model", c.noise_model);
   f("noise", "axial_a_m", c.noise.axial_a_m);
   f("noise", "axial_b_per_m", c.noise.axial_b_per_m);
@@ -40,6 +41,12 @@ void for_each_field(C& c, F&& f) {
   f("walls", "min_height_m", c.walls.min_height_m);
   f("dbscan", "eps_m", c.dbscan.eps_m);
   f("dbscan", "min_points", c.dbscan.min_points);
+  f("stacking", "enabled", c.stacking.enabled);
+  f("stacking", "min_lift_m", c.stacking.min_lift_m);
+  f("stacking", "max_gap_m", c.stacking.max_gap_m);
+  f("stacking", "tolerance_m", c.stacking.tolerance_m);
+  f("stacking", "footprint_cell_m", c.stacking.footprint_cell_m);
+  f("stacking", "min_under_share", c.stacking.min_under_share);
   f("", "min_object_cells", c.min_object_cells);
   f("", "min_object_height_m", c.min_object_height_m);
   f("", "max_range_m", c.max_range_m);
@@ -75,6 +82,8 @@ void SceneConfig::validate() const {
   for (const double v : {noise.axial_a_m, noise.axial_b_per_m, noise.quantisation_k_per_m, noise.lateral_rad})
     require(std::isfinite(v) && v >= 0.0, "noise terms must be finite and >= 0");
   require(std::isfinite(noise.axial_z0_m), "noise.axial_z0_m must be finite");
+  require(std::isfinite(level_max_angle_deg) && level_max_angle_deg >= 0.0 && level_max_angle_deg <= 90.0,
+          "level_max_angle_deg must be in [0, 90]");
   if (up) require(up->allFinite() && up->norm() > 0.0, "up must be a finite non-zero vector");
   require(walls.max_walls >= 0, "walls.max_walls must be >= 0");
   require(std::isfinite(walls.max_normal_angle_deg) && walls.max_normal_angle_deg >= 0.0 &&
@@ -86,9 +95,20 @@ void SceneConfig::validate() const {
   require(std::isfinite(walls.min_height_m) && walls.min_height_m >= 0.0, "walls.min_height_m must be >= 0");
   require(std::isfinite(min_object_height_m), "min_object_height_m must be finite");
   dbscan.validate();
+  stacking.validate();
   require(min_object_cells >= 1, "min_object_cells must be >= 1");
   require(std::isfinite(max_range_m) && max_range_m >= 0.0, "max_range_m must be finite and >= 0");
   if (acceptance) require(in_unit(*acceptance), "acceptance must be in [0, 1]");
+}
+
+FloorRemovalConfig floor_search(const SceneConfig& config, std::optional<Eigen::Vector3d>& up) {
+  FloorRemovalConfig floor = config.floor;
+  up = config.up;
+  if (!up && config.level_max_angle_deg < 90.0) {
+    up = Eigen::Vector3d(0.0, -1.0, 0.0);
+    floor.max_normal_angle_deg = config.level_max_angle_deg;
+  }
+  return floor;
 }
 
 SceneConfig scene_config_from_json(const std::string& json_text, const std::string& origin) {

@@ -10,6 +10,7 @@
 
 #include "ironbag/segment/dbscan.hpp"
 #include "ironbag/segment/floor.hpp"
+#include "ironbag/segment/stacking.hpp"
 
 namespace ironbag {
 
@@ -25,10 +26,18 @@ struct SceneConfig {
   /// "Up" in the camera frame (gravity from an IMU, or the known camera tilt): restricts the
   /// floor's orientation to floor.max_normal_angle_deg around it. Empty: any orientation.
   std::optional<Eigen::Vector3d> up;
+  /// Without `up`: the camera stands roughly level or pitched down, as on a robot or a tripod, so
+  /// the floor's normal lies within this angle of the camera's -y (the camera's y points down)
+  /// [deg]. A wall that faces the camera, often larger in the image than the floor, is then never
+  /// taken for it. 90: any orientation (a camera looking steeply down: give `up` or raise this).
+  double level_max_angle_deg = 50.0;
   /// On the NDT cell means (docs/method.md §9). eps 0.125 m bridges one missing 5 cm cell, so
   /// that an object seen through a gap stays whole; 0.15 and more joins objects that stand close
   /// (docs/evaluation.md, scenes).
   DbscanConfig dbscan{0.125, 4};
+  /// With a floor: clusters that float above another one, as the parts of an object that a nearer
+  /// surface cuts apart, are joined (segment/stacking.hpp).
+  StackingConfig stacking;
   int min_object_cells = 12;           ///< smaller clusters are noise, not objects
   /// With a floor: a cluster whose cells' means all lie lower above it is floor the RANSAC left
   /// (a sensor's depth distortion bends the floor), not an object [m].
@@ -46,12 +55,18 @@ struct SceneConfig {
 };
 
 /// SceneConfig <-> JSON: keys remove_floor, floor.{iterations, sample_points, ...}, noise_model,
-/// walls.{enabled, max_walls, max_normal_angle_deg, min_inlier_fraction, min_inliers, min_width_m,
+/// level_max_angle_deg, walls.{enabled, max_walls, max_normal_angle_deg, min_inlier_fraction, min_inliers, min_width_m,
 /// min_height_m}, min_object_height_m,
 /// noise.{axial_a_m, axial_b_per_m, axial_z0_m, quantisation_k_per_m, lateral_rad}, up ([x, y, z]
-/// or null), dbscan.{eps_m, min_points}, min_object_cells, max_range_m, reject, acceptance (a
+/// or null), dbscan.{eps_m, min_points}, stacking.{enabled, min_lift_m, max_gap_m, tolerance_m,
+/// footprint_cell_m, min_under_share}, min_object_cells, max_range_m, reject, acceptance (a
 /// number or null), seed. Missing keys keep their defaults; an unknown key, a wrong type or a
 /// value out of range throws ConfigError naming it (`origin` starts the message).
+/// The floor finder's settings and expected normal for `config`: `up` within
+/// floor.max_normal_angle_deg when given, else the camera's -y within level_max_angle_deg (none
+/// at 90).
+FloorRemovalConfig floor_search(const SceneConfig& config, std::optional<Eigen::Vector3d>& up);
+
 SceneConfig scene_config_from_json(const std::string& json_text, const std::string& origin = "scene config");
 std::string scene_config_to_json(const SceneConfig& config);
 

@@ -1,0 +1,127 @@
+#include "ironbag/segment/stacking.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Geometry>
+
+#include "ironbag/core/error.hpp"
+
+namespace ironbag {
+namespace {
+
+// A square's two coordinates in 21 bits each, offset so that a room's few metres stay positive.
+constexpr std::int64_t kSquareBits = 21, kSquareOffset = std::int64_t{1} << (kSquareBits - 1);
+constexpr std::uint64_t kSquareMask = (std::uint64_t{1} << (2 * kSquareBits)) - 1;
+
+std::uint64_t pack_square(std::int64_t a, std::int64_t b) {
+  const auto clamp = [](std::int64_t v) {
+    return static_cast<std::uint64_t>(std::clamp<std::int64_t>(v + kSquareOffset, 1, 2 * kSquareOffset - 2));
+  };
+  return (clamp(a) << kSquareBits) | clamp(b);
+}
+
+}  // namespace
+
+void StackingConfig::validate() const {
+  const auto require = [](bool ok, const char* what) {
+    if (!ok) throw ConfigError(what);
+  };
+  require(std::isfinite(min_lift_m) && min_lift_m >= 0.0, "stacking.min_lift_m must be >= 0");
+  require(std::isfinite(max_gap_m) && max_gap_m >= 0.0, "stacking.max_gap_m must be >= 0");
+  require(std::isfinite(tolerance_m) && tolerance_m >= 0.0, "stacking.tolerance_m must be >= 0");
+  require(std::isfinite(footprint_cell_m) && footprint_cell_m >= 0.01, "stacking.footprint_cell_m must be >= 0.01");
+  require(std::isfinite(min_under_share) && min_under_share > 0.0 && min_under_share <= 1.0,
+          "stacking.min_under_share must be in (0, 1]");
+}
+
+StackJoin::StackJoin(StackingConfig config) : config_(config) { config_.validate(); }
+
+int StackJoin::find(int i) {
+  while (parent_[static_cast<std::size_t>(i)] != i) {
+    parent_[static_cast<std::size_t>(i)] = parent_[static_cast<std::size_t>(parent_[static_cast<std::size_t>(i)])];
+    i = parent_[static_cast<std::size_t>(i)];
+  }
+  return i;
+}
+
+// Whether `lower` stands under the floating `upper` (the header's rule).
+bool StackJoin::under(const Extent& lower, const Extent& upper) const {
+  if (upper.bottom < config_.min_lift_m) return false;
+  if (lower.top > upper.bottom + config_.tolerance_m || lower.bottom > upper.bottom - config_.tolerance_m) return false;
+  if (upper.bottom - lower.top > config_.max_gap_m) return false;
+  const auto begin = squares_.begin() + static_cast<std::ptrdiff_t>(upper.first);
+  const auto end = squares_.begin() + static_cast<std::ptrdiff_t>(upper.last);
+  const std::uint64_t upper_tag = *begin & ~kSquareMask;
+  std::size_t near = 0;
+  for (std::size_t s = lower.first; s < lower.last; ++s) {
+    const std::uint64_t square = squares_[s] & kSquareMask;
+    bool found = false;
+    for (std::uint64_t da = 0; da < 3 && !found; ++da)
+      for (std::uint64_t db = 0; db < 3 && !found; ++db) {
+        // The neighbour (a + da - 1, b + db - 1); coordinates stay inside their 21 bits (clamped).
+        const std::uint64_t key = upper_tag | (square + ((da << kSquareBits) + db) - ((1ull << kSquareBits) + 1));
+        found = std::binary_search(begin, end, key);
+      }
+    near += found ? 1 : 0;
+  }
+  return static_cast<double>(near) >= config_.min_under_share * static_cast<double>(lower.last - lower.first);
+}
+
+int StackJoin::run(std::span<const Eigen::Vector3d> points, const Plane& floor, Clusters& clusters) {
+  const int count = clusters.count;
+  if (!config_.enabled || count < 2) return 0;
+  // Two directions along the floor.
+  const Eigen::Vector3d n = floor.normal.normalized();
+  const Eigen::Vector3d u = n.unitOrthogonal(), v = n.cross(u);
+  const auto k = static_cast<std::size_t>(count);
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  extent_.assign(k, Extent{kInf, -kInf, 0, 0});
+  squares_.clear();
+  for (std::size_t i = 0; i < points.size() && i < clusters.label.size(); ++i) {
+    const int label = clusters.label[i];
+    if (label < 0) continue;
+    const Eigen::Vector3d& p = points[i];
+    Extent& e = extent_[static_cast<std::size_t>(label)];
+    const double h = floor.distance(p);
+    e.bottom = std::min(e.bottom, h), e.top = std::max(e.top, h);
+    const auto a = static_cast<std::int64_t>(std::floor(u.dot(p) / config_.footprint_cell_m));
+    const auto b = static_cast<std::int64_t>(std::floor(v.dot(p) / config_.footprint_cell_m));
+    squares_.push_back((static_cast<std::uint64_t>(label) << (2 * kSquareBits)) | pack_square(a, b));
+  }
+  std::sort(squares_.begin(), squares_.end());
+  squares_.erase(std::unique(squares_.begin(), squares_.end()), squares_.end());
+  for (std::size_t s = 0; s < squares_.size();) {
+    const std::size_t label = static_cast<std::size_t>(squares_[s] >> (2 * kSquareBits));
+    std::size_t end = s;
+    while (end < squares_.size() && (squares_[end] >> (2 * kSquareBits)) == label) ++end;
+    extent_[label].first = s, extent_[label].last = end;
+    s = end;
+  }
+  parent_.resize(k);
+  for (int c = 0; c < count; ++c) parent_[static_cast<std::size_t>(c)] = c;
+  int joins = 0;
+  for (std::size_t a = 0; a < k; ++a)
+    for (std::size_t b = 0; b < k; ++b) {
+      if (a == b || extent_[a].first == extent_[a].last || extent_[b].first == extent_[b].last) continue;
+      if (!under(extent_[b], extent_[a])) continue;
+      const int ra = find(static_cast<int>(a)), rb = find(static_cast<int>(b));
+      if (ra == rb) continue;
+      parent_[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);  // the root: the lowest label
+      ++joins;
+    }
+  if (joins == 0) return 0;
+  renumber_.assign(k, -1);
+  int next = 0;
+  for (int c = 0; c < count; ++c) {
+    const int root = find(c);
+    if (renumber_[static_cast<std::size_t>(root)] < 0) renumber_[static_cast<std::size_t>(root)] = next++;
+  }
+  for (int& label : clusters.label)
+    if (label >= 0) label = renumber_[static_cast<std::size_t>(find(label))];
+  clusters.count = next;
+  return joins;
+}
+
+}  // namespace ironbag

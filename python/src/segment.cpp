@@ -327,7 +327,8 @@ Returns
 -------
 dict
     Every field of the ``ironbag scene --config`` JSON: ``remove_floor``, ``floor``,
-    ``noise_model``, ``noise``, ``walls``, ``up``, ``dbscan``, ``min_object_cells``,
+    ``level_max_angle_deg``, ``noise_model``, ``noise``, ``walls``, ``up``, ``dbscan``,
+    ``stacking``, ``min_object_cells``,
     ``min_object_height_m``, ``max_range_m``, ``reject`` and ``seed``. Any subset of it can be
     passed as ``config`` to :class:`ScenePipeline` and :func:`segment`.
 )doc");

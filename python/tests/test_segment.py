@@ -153,6 +153,9 @@ def test_config(model, frame):
         ironbag.segment(frame[0], model, up=(0, 1))
     defaults = ironbag.default_scene_config()
     assert defaults["reject"] is True and defaults["dbscan"]["eps_m"] == 0.125
+    assert defaults["level_max_angle_deg"] == 50.0 and defaults["stacking"]["max_gap_m"] == 0.6
+    with pytest.raises(ironbag.ConfigError, match="stacking.max_gap_m"):
+        ironbag.ScenePipeline(model, {"stacking": {"max_gap_m": -1.0}})
     pipeline = ironbag.ScenePipeline(model, {"min_object_cells": 20, "up": [0, -1, 0]})
     assert pipeline.config["min_object_cells"] == 20 and pipeline.config["up"] == [0, -1, 0]
     assert pipeline.model is model

@@ -48,7 +48,11 @@ const char* to_string(SceneStage stage) {
 double SceneResult::total_seconds() const { return std::accumulate(seconds.begin(), seconds.end(), 0.0); }
 
 ScenePipeline::ScenePipeline(const Model& model, SceneConfig config)
-    : config_((config.validate(), config)), classifier_(model), ndt_(model.config.ndt), dbscan_(config_.dbscan), stacking_(config_.stacking) {
+    : config_((config.validate(), config)),
+      classifier_(model),
+      ndt_(model.config.ndt),
+      dbscan_(config_.dbscan),
+      stacking_(config_.stacking) {
   if (config_.acceptance && model.config.uses_neighbour_rejection() && model.rejection_quantiles.size() >= 2)
     threshold_ = quantile_from_table(model.rejection_quantiles, *config_.acceptance);
 }

@@ -24,7 +24,7 @@ struct SceneConfig {
   /// Large vertical planes removed after the floor (needs "up": the floor's normal, or `up`).
   WallRemovalConfig walls;
   /// "Up" in the camera frame (gravity from an IMU, or the known camera tilt): restricts the
-  /// floor's orientation to floor.max_normal_angle_deg around it. Empty: any orientation.
+  /// floor's orientation to floor.max_normal_angle_deg around it. Empty: level_max_angle_deg.
   std::optional<Eigen::Vector3d> up;
   /// Without `up`: the camera stands roughly level or pitched down, as on a robot or a tripod, so
   /// the floor's normal lies within this angle of the camera's -y (the camera's y points down)
@@ -54,19 +54,19 @@ struct SceneConfig {
   void validate() const;
 };
 
-/// SceneConfig <-> JSON: keys remove_floor, floor.{iterations, sample_points, ...}, noise_model,
-/// level_max_angle_deg, walls.{enabled, max_walls, max_normal_angle_deg, min_inlier_fraction, min_inliers, min_width_m,
-/// min_height_m}, min_object_height_m,
-/// noise.{axial_a_m, axial_b_per_m, axial_z0_m, quantisation_k_per_m, lateral_rad}, up ([x, y, z]
-/// or null), dbscan.{eps_m, min_points}, stacking.{enabled, min_lift_m, max_gap_m, tolerance_m,
-/// footprint_cell_m, min_under_share}, min_object_cells, max_range_m, reject, acceptance (a
-/// number or null), seed. Missing keys keep their defaults; an unknown key, a wrong type or a
-/// value out of range throws ConfigError naming it (`origin` starts the message).
 /// The floor finder's settings and expected normal for `config`: `up` within
 /// floor.max_normal_angle_deg when given, else the camera's -y within level_max_angle_deg (none
 /// at 90).
 FloorRemovalConfig floor_search(const SceneConfig& config, std::optional<Eigen::Vector3d>& up);
 
+/// SceneConfig <-> JSON: keys remove_floor, floor.{iterations, sample_points, ...},
+/// level_max_angle_deg, noise_model, walls.{enabled, max_walls, max_normal_angle_deg,
+/// min_inlier_fraction, min_inliers, min_width_m, min_height_m}, min_object_height_m,
+/// noise.{axial_a_m, axial_b_per_m, axial_z0_m, quantisation_k_per_m, lateral_rad}, up ([x, y, z]
+/// or null), dbscan.{eps_m, min_points}, stacking.{enabled, min_lift_m, max_gap_m, tolerance_m,
+/// footprint_cell_m, min_under_share}, min_object_cells, max_range_m, reject, acceptance (a
+/// number or null), seed. Missing keys keep their defaults; an unknown key, a wrong type or a
+/// value out of range throws ConfigError naming it (`origin` starts the message).
 SceneConfig scene_config_from_json(const std::string& json_text, const std::string& origin = "scene config");
 std::string scene_config_to_json(const SceneConfig& config);
 

@@ -71,7 +71,7 @@ bool StackJoin::under(const Extent& lower, const Extent& upper) const {
 
 int StackJoin::run(std::span<const Eigen::Vector3d> points, const Plane& floor, Clusters& clusters) {
   const int count = clusters.count;
-  if (!config_.enabled || count < 2) return 0;
+  if (!config_.enabled || count < 2 || count >= (1 << kSquareBits)) return 0;  // labels fit the key's top bits
   // Two directions along the floor.
   const Eigen::Vector3d n = floor.normal.normalized();
   const Eigen::Vector3d u = n.unitOrthogonal(), v = n.cross(u);

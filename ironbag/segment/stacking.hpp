@@ -4,8 +4,9 @@
 // that hides the hips, a table top above the legs it hides) belongs with the cluster right under
 // it. With the floor known, a floating cluster A is joined with a cluster B when B reaches lower
 // than A, B's top lies at most max_gap_m below A's bottom, and most of B's footprint on the floor
-// lies under A's. An object standing on the floor floats nowhere and is never joined this way; a
-// thing on a table is wider than nothing under it, so the table (wider than it) is not under it.
+// lies under A's. Objects standing side by side on the floor float nowhere and are never joined
+// this way; nor is a thing on a table with the table: most of the table's footprint lies outside
+// the thing's.
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -21,7 +22,8 @@ struct StackingConfig {
   bool enabled = true;
   double min_lift_m = 0.15;        ///< A floats: its lowest cell mean is at least this high above the floor
   double max_gap_m = 0.6;          ///< most height between B's top and A's bottom [m]
-  double tolerance_m = 0.1;        ///< B's top may reach this far above A's bottom; B's bottom lies this far below it
+  /// B's top may reach this far above A's bottom, and B's bottom lies at least this far below it [m]
+  double tolerance_m = 0.1;
   double footprint_cell_m = 0.1;   ///< footprints are sets of squares of this edge on the floor [m]
   double min_under_share = 0.6;    ///< share of B's squares next to (within one square of) one of A's
   /// Throws ConfigError naming the first field out of range.
@@ -35,7 +37,7 @@ class StackJoin {
  public:
   explicit StackJoin(StackingConfig config = {});
   /// `points` are the points `clusters` labels (the cell means), `floor` the frame's floor.
-  /// Returns the number of joins made.
+  /// Returns the number of joins made (none for more than 2^21 clusters, far beyond a frame's).
   int run(std::span<const Eigen::Vector3d> points, const Plane& floor, Clusters& clusters);
   const StackingConfig& config() const { return config_; }
 

@@ -400,6 +400,7 @@ TEST(ScenePipeline, AcceptanceReadsTheObjectsThresholdOffTheModelsQuantiles) {
   };
   const auto [own, own_objects] = run(std::nullopt);
   EXPECT_EQ(own, model.threshold);
+  EXPECT_DOUBLE_EQ(ScenePipeline(model).threshold(), model.rejection_quantiles(70)) << "frames default to 0.7";
   ASSERT_EQ(own_objects.size(), 2u);
   // The table's entries themselves at 0, 0.3 and 1: no interpolation.
   for (const auto& [acceptance, entry] : {std::pair{0.0, 0}, std::pair{0.3, 30}, std::pair{1.0, 100}}) {
@@ -548,8 +549,11 @@ TEST(SceneConfig, JsonRoundTripAndRefusals) {
   EXPECT_EQ(*back.acceptance, 0.25);
   EXPECT_EQ(back.up, config.up);
   EXPECT_EQ(back.min_object_cells, 7);
-  EXPECT_FALSE(scene_config_from_json(scene_config_to_json(SceneConfig{})).acceptance.has_value());
+  EXPECT_EQ(scene_config_from_json(scene_config_to_json(SceneConfig{})).acceptance, 0.7);
   EXPECT_FALSE(scene_config_from_json(R"({"acceptance": null})").acceptance.has_value());
+  SceneConfig own;
+  own.acceptance.reset();
+  EXPECT_FALSE(scene_config_from_json(scene_config_to_json(own)).acceptance.has_value());
   for (const char* bad : {R"({"acceptance": "high"})", R"({"acceptance": 1.5})", R"({"acceptance": -0.1})"}) {
     try {
       scene_config_from_json(bad, "room.json");

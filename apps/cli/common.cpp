@@ -39,7 +39,8 @@ void add_preset_option(CLI::App& cmd, std::string& preset) {
 
 void add_acceptance_option(CLI::App& cmd, std::optional<double>& acceptance) {
   cmd.add_option("--acceptance", acceptance, "Share of training objects the rejection accepts (default method "
-                                             "models; default: the model's own, 0.8): lower rejects more")
+                                             "models; default 0.7, the model's own for one object 0.8): "
+                                             "lower rejects more")
       ->check(CLI::Range(0.0, 1.0));
 }
 

@@ -122,8 +122,10 @@ SceneConfig scene_config_from_json(const std::string& json_text, const std::stri
     }
     root.erase(it);
   }
-  if (const auto it = root.find("acceptance"); it != root.end()) {  // a number or null
-    if (!it->is_null()) {
+  if (const auto it = root.find("acceptance"); it != root.end()) {  // a number, or null: the model's own
+    if (it->is_null()) {
+      config.acceptance.reset();
+    } else {
       if (!it->is_number()) detail::wrong_type(origin, "acceptance", "a number in [0, 1] or null", *it);
       config.acceptance = it->get<double>();
     }

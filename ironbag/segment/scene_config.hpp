@@ -46,9 +46,10 @@ struct SceneConfig {
   bool reject = true;                  ///< outlier rejection of each object's class (docs/method.md §8)
   /// With a model whose rejection is the neighbour distance (the default method, docs/method.md
   /// §10): the share of the training objects' scores that its objects' threshold accepts, read
-  /// off the model's quantile table. Empty: the model's own outlier.acceptance. Lower values
-  /// trade recall for precision (docs/studies.md). A chi-squared model keeps its own threshold.
-  std::optional<double> acceptance;
+  /// off the model's quantile table. Empty: the model's own outlier.acceptance (0.8, chosen for
+  /// single objects). Lower values trade recall for precision; 0.7 suits rooms, where unknown
+  /// things stand in every frame (docs/studies.md). A chi-squared model keeps its own threshold.
+  std::optional<double> acceptance = 0.7;
   std::uint64_t seed = 1;              ///< the floor RANSAC's draws
   /// Throws ConfigError naming the first field out of range.
   void validate() const;

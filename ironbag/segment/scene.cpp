@@ -1,5 +1,6 @@
 #include "ironbag/segment/scene.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -47,10 +48,21 @@ const char* to_string(SceneStage stage) {
 
 double SceneResult::total_seconds() const { return std::accumulate(seconds.begin(), seconds.end(), 0.0); }
 
+namespace {
+
+// The frame's grid: the model's, keeping the cells DBSCAN needs as well as those it describes.
+NdtConfig frame_grid(NdtConfig ndt, const SceneConfig& config) {
+  ndt.min_points_per_cell = std::min(ndt.min_points_per_cell, config.cluster_min_points_per_cell);
+  return ndt;
+}
+
+}  // namespace
+
 ScenePipeline::ScenePipeline(const Model& model, SceneConfig config)
     : config_((config.validate(), config)),
       classifier_(model),
-      ndt_(model.config.ndt),
+      described_min_points_(model.config.ndt.min_points_per_cell),
+      ndt_(frame_grid(model.config.ndt, config_)),
       dbscan_(config_.dbscan),
       stacking_(config_.stacking) {
   if (config_.acceptance && model.config.uses_neighbour_rejection() && model.rejection_quantiles.size() >= 2)
@@ -66,7 +78,8 @@ const SceneResult& ScenePipeline::process(const Cloud& frame) {
   clock.mark(SceneStage::Floor);
   ndt_.build(points_, map_);
   ndt_.point_cells(cell_of_point_);
-  result_.cells = map_.cells.size();
+  result_.cells = 0;
+  for (const NdtCell& cell : map_.cells) result_.cells += described(cell) ? 1 : 0;
   clock.mark(SceneStage::Ndt);
   cluster();
   clock.mark(SceneStage::Clusters);
@@ -139,7 +152,9 @@ void ScenePipeline::keep(const std::vector<std::uint32_t>& kept) {
   input_of_.resize(n);
 }
 
-// DBSCAN on the cell means; clusters of at least min_object_cells cells become objects.
+// DBSCAN on the means of every cell of the frame's grid (those with fewer points than the model's
+// cells too, config_.cluster_min_points_per_cell); clusters of at least min_object_cells described
+// cells become objects.
 void ScenePipeline::cluster() {
   means_.resize(map_.cells.size());
   for (std::size_t c = 0; c < map_.cells.size(); ++c) means_[c] = map_.cells[c].mean;
@@ -151,7 +166,7 @@ void ScenePipeline::cluster() {
   for (std::size_t cell = 0; cell < clusters_.label.size(); ++cell) {
     const int label = clusters_.label[cell];
     if (label == Clusters::kNoise) continue;
-    ++cells_of[static_cast<std::size_t>(label)];
+    cells_of[static_cast<std::size_t>(label)] += described(map_.cells[cell]) ? 1 : 0;
     if (result_.floor)
       top[static_cast<std::size_t>(label)] = std::max(top[static_cast<std::size_t>(label)], result_.floor->distance(means_[cell]));
   }
@@ -167,7 +182,8 @@ void ScenePipeline::cluster() {
   }
 }
 
-// Each object's classification from its own cells.
+// Each object's classification from its own cells with the model's point count, the cells the
+// model would build from the object's points.
 void ScenePipeline::classify_objects() {
   StageClock clock(result_);
   ClassifyOptions options;
@@ -179,7 +195,8 @@ void ScenePipeline::classify_objects() {
     object_map_.cells.clear();
     for (std::size_t c = 0; c < map_.cells.size(); ++c) {
       const int label = clusters_.label[c];
-      if (label != Clusters::kNoise && object_of_cluster_[static_cast<std::size_t>(label)] == object.id)
+      if (label != Clusters::kNoise && object_of_cluster_[static_cast<std::size_t>(label)] == object.id &&
+          described(map_.cells[c]))
         object_map_.cells.push_back(map_.cells[c]);
     }
     try {
@@ -200,7 +217,7 @@ void ScenePipeline::classify_objects() {
   result_.seconds[static_cast<std::size_t>(SceneStage::Classify)] -= descriptors;
 }
 
-// Every point of an object's cells: the per-point results, and each object's centroid, box and
+// Every point of an object's cells (the sparse ones included): the per-point results, and each object's centroid, box and
 // heights above the floor.
 void ScenePipeline::collect_points() {
   sums_.assign(result_.objects.size(), Eigen::Vector3d::Zero());

@@ -82,9 +82,11 @@ class ScenePipeline {
   void cluster();
   void classify_objects();
   void collect_points();
+  bool described(const NdtCell& cell) const { return cell.points >= described_min_points_; }
 
   const SceneConfig config_;
   Classifier classifier_;
+  int described_min_points_;            // the model's ndt.min_points_per_cell
   std::optional<double> threshold_;    // the objects' rejection threshold at config_.acceptance, if set
   NdtBuilder ndt_;
   PlaneFinder planes_;

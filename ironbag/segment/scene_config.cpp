@@ -41,6 +41,7 @@ void for_each_field(C& c, F&& f) {
   f("walls", "min_height_m", c.walls.min_height_m);
   f("dbscan", "eps_m", c.dbscan.eps_m);
   f("dbscan", "min_points", c.dbscan.min_points);
+  f("", "cluster_min_points_per_cell", c.cluster_min_points_per_cell);
   f("stacking", "enabled", c.stacking.enabled);
   f("stacking", "min_lift_m", c.stacking.min_lift_m);
   f("stacking", "max_gap_m", c.stacking.max_gap_m);
@@ -95,6 +96,7 @@ void SceneConfig::validate() const {
   require(std::isfinite(walls.min_height_m) && walls.min_height_m >= 0.0, "walls.min_height_m must be >= 0");
   require(std::isfinite(min_object_height_m), "min_object_height_m must be finite");
   dbscan.validate();
+  require(cluster_min_points_per_cell >= 1, "cluster_min_points_per_cell must be >= 1");
   stacking.validate();
   require(min_object_cells >= 1, "min_object_cells must be >= 1");
   require(std::isfinite(max_range_m) && max_range_m >= 0.0, "max_range_m must be finite and >= 0");

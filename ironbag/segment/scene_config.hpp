@@ -35,6 +35,11 @@ struct SceneConfig {
   /// that an object seen through a gap stays whole; 0.15 and more joins objects that stand close
   /// (docs/evaluation.md, scenes).
   DbscanConfig dbscan{0.125, 4};
+  /// DBSCAN runs on the means of the grid's cells with at least this many points; only those with
+  /// the model's ndt.min_points_per_cell (5) are described and counted. A thin rim, a leg or a
+  /// surface seen at a grazing angle fills its cells with fewer points: without them the object
+  /// falls apart (docs/studies.md). Their points belong to the object.
+  int cluster_min_points_per_cell = 3;
   /// With a floor: clusters that float above another one, as the parts of an object that a nearer
   /// surface cuts apart, are joined (segment/stacking.hpp).
   StackingConfig stacking;
@@ -64,7 +69,7 @@ FloorRemovalConfig floor_search(const SceneConfig& config, std::optional<Eigen::
 /// level_max_angle_deg, noise_model, walls.{enabled, max_walls, max_normal_angle_deg,
 /// min_inlier_fraction, min_inliers, min_width_m, min_height_m}, min_object_height_m,
 /// noise.{axial_a_m, axial_b_per_m, axial_z0_m, quantisation_k_per_m, lateral_rad}, up ([x, y, z]
-/// or null), dbscan.{eps_m, min_points}, stacking.{enabled, min_lift_m, max_gap_m, tolerance_m,
+/// or null), dbscan.{eps_m, min_points}, cluster_min_points_per_cell, stacking.{enabled, min_lift_m, max_gap_m, tolerance_m,
 /// footprint_cell_m, min_under_share}, min_object_cells, max_range_m, reject, acceptance (a
 /// number or null), seed. Missing keys keep their defaults; an unknown key, a wrong type or a
 /// value out of range throws ConfigError naming it (`origin` starts the message).

@@ -201,8 +201,9 @@ void add_scene(CLI::App& app) {
   cmd->add_option("--out", opt->out, "Folder for <frame>.scene.pcd (the frame with fields cluster and label) and "
                                      "<frame>.scene.png (a picture coloured by class)");
   cmd->add_option("--config", opt->config, "JSON file with the scene settings (floor, level_max_angle_deg, "
-                                           "walls, noise, dbscan, stacking, min_object_cells, max_range_m, reject, "
-                                           "acceptance, seed; docs/method.md §9)")->check(CLI::ExistingFile);
+                                           "walls, noise, dbscan, cluster_min_points_per_cell, stacking, "
+                                           "min_object_cells, max_range_m, reject, acceptance, seed; "
+                                           "docs/method.md §9)")->check(CLI::ExistingFile);
   cmd->add_option("--up", opt->up, "Up direction in the camera frame (x right, y down, z forward), e.g. 0 -1 0: "
                                    "the floor's normal stays near it")->expected(3);
   cmd->add_option("--max-range", opt->max_range_m, "Drop points farther than this from the sensor [m] (0 = keep all)")

@@ -427,15 +427,23 @@ TEST(ScenePipeline, AcceptanceReadsTheObjectsThresholdOffTheModelsQuantiles) {
 }
 
 /// Two upright panels 40 cm apart on the floor, joined by a row of points that fills each 5 cm
-/// voxel with only 3 points (a thin rim seen at a grazing angle).
+/// voxel with only 3 points (a thin rim seen at a grazing angle), and a sparse row of the floor's
+/// noise under one of them.
 TEST(ScenePipeline, SparseCellsHoldAnObjectTogetherButAreNotDescribed) {
   Cloud frame = floor_frame(false);
   const std::size_t floor_points = frame.size();
   for (float x0 : {-0.5f, 0.2f})
     for (float x = x0; x < x0 + 0.3f; x += 0.01f)
       for (float y = 0.4f; y < 1.1f; y += 0.01f) frame.emplace_back(x, y, 2.51f);
+  const auto sparse_row = [&](float x0, int cells, float y) {  // 3 points in each 5 cm voxel
+    for (int i = 0; i < 3 * cells; ++i)
+      frame.emplace_back(x0 + 0.05f * static_cast<float>(i / 3) + 0.008f + 0.016f * static_cast<float>(i % 3), y, 2.51f);
+  };
   const std::size_t bridge = frame.size();
-  for (int i = 0; i < 24; ++i) frame.emplace_back(-0.2f + 0.05f * static_cast<float>(i / 3) + 0.008f + 0.016f * static_cast<float>(i % 3), 0.71f, 2.51f);
+  sparse_row(-0.2f, 8, 0.71f);
+  // The floor's noise under the left panel, 3 cm above the floor (beyond its inlier distance).
+  const std::size_t speckles = frame.size();
+  sparse_row(-0.5f, 6, 1.17f);
   SceneConfig config;
   config.reject = false;
   ScenePipeline pipeline(shape_model(), config);
@@ -444,8 +452,12 @@ TEST(ScenePipeline, SparseCellsHoldAnObjectTogetherButAreNotDescribed) {
   // The panels' 2 x 6 x 14 cells are described; the bridge's 8 cells are not, but hold it together.
   EXPECT_EQ(r.objects[0].cells, 2 * 6 * 14);
   EXPECT_EQ(r.cells, static_cast<std::size_t>(2 * 6 * 14));
-  EXPECT_EQ(r.objects[0].points.size(), frame.size() - floor_points) << "the bridge's points belong to it";
+  EXPECT_EQ(r.objects[0].points.size(), speckles - floor_points) << "the bridge's points belong to it";
   EXPECT_EQ(r.point_cluster[bridge], 0);
+  EXPECT_EQ(r.point_cluster[speckles], SceneResult::kNotObject) << "sparse cells this low are the floor's noise";
+  SceneConfig no_height = config;
+  no_height.min_object_height_m = 0.0;
+  EXPECT_EQ(ScenePipeline(shape_model(), no_height).process(frame).point_cluster[speckles], 0);
   config.cluster_min_points_per_cell = 5;  // the model's: the bridge is dropped
   const SceneResult& apart = ScenePipeline(shape_model(), config).process(frame);
   ASSERT_EQ(apart.objects.size(), 2u);

@@ -156,10 +156,22 @@ void ScenePipeline::keep(const std::vector<std::uint32_t>& kept) {
 // cells too, config_.cluster_min_points_per_cell); clusters of at least min_object_cells described
 // cells become objects.
 void ScenePipeline::cluster() {
-  means_.resize(map_.cells.size());
-  for (std::size_t c = 0; c < map_.cells.size(); ++c) means_[c] = map_.cells[c].mean;
-  dbscan_.run(means_, clusters_);
-  if (result_.floor) stacking_.run(means_, *result_.floor, clusters_);
+  // A sparse cell lower above the floor than an object's top must be is the floor's own noise,
+  // which the RANSAC's inlier distance left: kept, it would join objects to it.
+  means_.clear();
+  cell_of_mean_.clear();
+  for (std::size_t c = 0; c < map_.cells.size(); ++c) {
+    const NdtCell& cell = map_.cells[c];
+    if (!described(cell) && result_.floor && result_.floor->distance(cell.mean) < config_.min_object_height_m) continue;
+    means_.push_back(cell.mean);
+    cell_of_mean_.push_back(static_cast<std::int32_t>(c));
+  }
+  dbscan_.run(means_, mean_clusters_);
+  if (result_.floor) stacking_.run(means_, *result_.floor, mean_clusters_);
+  clusters_.count = mean_clusters_.count;
+  clusters_.label.assign(map_.cells.size(), Clusters::kNoise);
+  for (std::size_t m = 0; m < means_.size(); ++m)
+    clusters_.label[static_cast<std::size_t>(cell_of_mean_[m])] = mean_clusters_.label[m];
   const auto clusters = static_cast<std::size_t>(clusters_.count);
   std::vector<int> cells_of(clusters, 0);
   std::vector<double> top(clusters, -std::numeric_limits<double>::infinity());  // above the floor
@@ -168,7 +180,7 @@ void ScenePipeline::cluster() {
     if (label == Clusters::kNoise) continue;
     cells_of[static_cast<std::size_t>(label)] += described(map_.cells[cell]) ? 1 : 0;
     if (result_.floor)
-      top[static_cast<std::size_t>(label)] = std::max(top[static_cast<std::size_t>(label)], result_.floor->distance(means_[cell]));
+      top[static_cast<std::size_t>(label)] = std::max(top[static_cast<std::size_t>(label)], result_.floor->distance(map_.cells[cell].mean));
   }
   object_of_cluster_.assign(clusters, SceneResult::kNotObject);
   for (int c = 0; c < clusters_.count; ++c) {

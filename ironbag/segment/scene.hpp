@@ -99,8 +99,9 @@ class ScenePipeline {
   std::vector<std::uint32_t> input_of_; // index in the frame of each of points_
   NdtMap map_, object_map_;
   std::vector<std::int32_t> cell_of_point_;
-  std::vector<Eigen::Vector3d> means_;
-  Clusters clusters_;
+  std::vector<Eigen::Vector3d> means_;  // the cells DBSCAN clusters ...
+  std::vector<std::int32_t> cell_of_mean_;  // ... and their index in map_
+  Clusters mean_clusters_, clusters_;   // over means_, and over map_'s cells
   std::vector<int> object_of_cluster_;
   std::vector<Eigen::Vector3d> sums_;   // per object: the sum of its points
 };

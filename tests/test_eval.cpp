@@ -42,7 +42,7 @@ io::Dataset fake_dataset(const std::vector<int>& objects_per_class, int scans_pe
     for (int o = 0; o < objects_per_class[c]; ++o)
       for (int s = 0; s < scans_per_object; ++s)
         d.scans.push_back({d.classes.back() + "/obj" + std::to_string(o) + "/" + std::to_string(s) + ".pcd",
-                           static_cast<int>(c), d.classes.back() + "/obj" + std::to_string(o)});
+                           static_cast<int>(c), d.classes.back() + "/obj" + std::to_string(o), std::nullopt});
   }
   return d;
 }

@@ -2,6 +2,7 @@
 // entries, unknown extensions, errors naming the root.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -42,7 +43,8 @@ TEST(Dataset, BothLayoutsSortedWithHiddenAndUnknownFilesIgnored) {
   touch(root / "chair" / "office" / "s1.pcd");
   touch(root / "chair" / "kitchen" / "s1.xyz");
   touch(root / "person" / "p_a.png");
-  touch(root / "chair" / "office" / "manifest.json");  // not a cloud
+  fs::create_directories(root / "chair" / "office");
+  ironbag::test::write_file(root / "chair" / "office" / "manifest.json", "{}");  // not a cloud
   touch(root / "chair" / "office" / ".s0.pcd");        // hidden file
   touch(root / "chair" / ".cache" / "s.pcd");          // hidden object folder
   touch(root / ".trash" / "x" / "s.pcd");              // hidden class folder
@@ -84,6 +86,46 @@ TEST(Dataset, ScansAreSortedByPathAndClassesByName) {
   EXPECT_EQ(dataset.scans[0].class_index, 1);
   EXPECT_EQ(dataset.scans[0].object, "a-b/a-b");
   EXPECT_EQ(dataset.scans[1].class_index, 0);
+}
+
+// A folder's manifest.json gives scans their up: as up_camera, or from the camera's pose in a
+// world whose z is up.
+TEST(Dataset, ManifestGivesEachScanItsUp) {
+  TempDir dir;
+  const fs::path root = dir / "d";
+  for (const char* name : {"s1.pcd", "s2.pcd", "s3.pcd"}) touch(root / "chair" / "office" / name);
+  touch(root / "chair" / "kitchen" / "s1.pcd");  // no manifest
+  // s2: the camera turned -120 degrees about its x axis (level, then pitched 30 degrees down):
+  // R^T z = the third row of R_x(-120 deg) = (0, sin(-120 deg), cos(-120 deg)).
+  const double half = -std::acos(-1.0) / 3.0;  // half of -120 degrees
+  ironbag::test::write_file(root / "chair" / "office" / "manifest.json",
+                            R"({"scans": [{"file": "s1.pcd", "up_camera": [0, -2, 0]},
+                                          {"file": "s2.pcd", "camera_to_world": {"position_m": [0, 0, 1],
+                                           "rotation_wxyz": [)" + std::to_string(std::cos(half)) + ", " +
+                                std::to_string(std::sin(half)) + R"(, 0, 0]}},
+                                          {"file": "other.pcd", "up_camera": [1, 0, 0]}]})");
+  const Dataset dataset = list_dataset(root.string());
+  ASSERT_EQ(dataset.scans.size(), 4u);
+  EXPECT_FALSE(dataset.scans[0].up.has_value()) << dataset.scans[0].path;  // kitchen/s1
+  ASSERT_TRUE(dataset.scans[1].up.has_value());
+  EXPECT_NEAR((*dataset.scans[1].up - Eigen::Vector3d(0, -1, 0)).norm(), 0.0, 1e-12) << "unit length";
+  ASSERT_TRUE(dataset.scans[2].up.has_value());
+  EXPECT_NEAR((*dataset.scans[2].up - Eigen::Vector3d(0, -std::sqrt(3.0) / 2, -0.5)).norm(), 0.0, 1e-6);
+  EXPECT_FALSE(dataset.scans[3].up.has_value());  // s3: not listed
+  const ironbag::io::DatasetSource source(dataset);
+  EXPECT_EQ(source.up(1), dataset.scans[1].up);
+
+  // A manifest that is not JSON, or gives a zero up, is refused by name.
+  for (const char* bad : {"{not json", R"({"scans": [{"file": "s1.pcd", "up_camera": [0, 0, 0]}]})",
+                          R"({"scans": [{"file": "s1.pcd", "up_camera": [0, 1]}]})"}) {
+    ironbag::test::write_file(root / "chair" / "office" / "manifest.json", bad);
+    try {
+      list_dataset(root.string());
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const ironbag::FormatError& e) {
+      EXPECT_NE(std::string(e.what()).find("manifest.json"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(Dataset, ErrorsNameTheRoot) {

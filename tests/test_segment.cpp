@@ -286,7 +286,8 @@ TEST(ScenePipeline, SeparatedShapesOnAFloorAreFoundAndClassifiedAsAlone) {
       EXPECT_TRUE(i >= ranges[s].first && i < ranges[s].second) << model.class_names[s] << ": point " << i;
       own.push_back(frame[i]);
     }
-    const Classification expected = alone.classify(own, {.reject = false});
+    // Up: the frame's floor normal, as the pipeline passes it.
+    const Classification expected = alone.classify(own, {.reject = false, .up = r.floor->normal});
     EXPECT_EQ(object.classification.label, expected.label) << model.class_names[s];
     EXPECT_EQ(object.classification.weights, expected.weights) << model.class_names[s];
     EXPECT_EQ(object.classification.descriptors, expected.descriptors) << model.class_names[s];

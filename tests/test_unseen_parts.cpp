@@ -103,6 +103,12 @@ TEST(Shape, FeaturesDoNotDependOnTheFrame) {
   const VectorXf d = shape_features(map_of(tilted), 250, ShapeConfig{});
   for (int i = ShapeFeatures::kInvariant; i < a.size(); ++i) EXPECT_NEAR(a(i), c(i), 2e-4) << i;
   EXPECT_GT(std::abs(a(ShapeFeatures::kInvariant) - d(ShapeFeatures::kInvariant)), 0.1) << "the height changes";
+  // Given the tilted frame's up (the camera's -y tilted with it), the tilt changes nothing; the
+  // camera's -y given explicitly is the default.
+  const VectorXf e = shape_features(map_of(tilted), 250, ShapeConfig{}, tilt * Eigen::Vector3d(0, -2, 0));
+  for (int i = ShapeFeatures::kInvariant; i < a.size(); ++i) EXPECT_NEAR(a(i), e(i), 2e-4) << i;
+  EXPECT_EQ(shape_features(map_of(cloud), 250, ShapeConfig{}, Eigen::Vector3d(0, -1, 0)), a);
+  EXPECT_THROW(shape_features(map_of(cloud), 250, ShapeConfig{}, Eigen::Vector3d::Zero()), InputError);
 }
 
 TEST(Shape, PairsUseEveryKthCellAndTinyMapsGiveZeros) {

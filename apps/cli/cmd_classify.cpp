@@ -1,4 +1,4 @@
-// ironbag classify --model MODEL FILE... [--json] [--no-reject] [--remove-floor]
+// ironbag classify --model MODEL FILE... [--json] [--no-reject] [--remove-floor] [--up X Y Z]
 // `weights` are the kNN weights (classifier.method "knn") or the class probabilities ("linear").
 #include <cstdio>
 #include <iostream>
@@ -8,6 +8,7 @@
 #include "ironbag/classify/classifier.hpp"
 #include "ironbag/core/error.hpp"
 #include "ironbag/io/cloud_io.hpp"
+#include "ironbag/io/dataset.hpp"
 #include "ironbag/classify/model_file.hpp"
 #include "ironbag/segment/scene_config.hpp"
 
@@ -54,6 +55,7 @@ void add_classify(CLI::App& app) {
     std::string model;
     std::vector<std::string> files;
     bool json = false, no_reject = false, remove_floor = false;
+    std::vector<double> up;
   };
   auto opt = std::make_shared<Options>();
   auto* cmd = app.add_subcommand("classify", "Classify point clouds (.pcd .ply .xyz .txt, 16-bit depth .png)");
@@ -63,7 +65,13 @@ void add_classify(CLI::App& app) {
   cmd->add_flag("--no-reject", opt->no_reject, "Turn outlier rejection off (never answer `unknown`)");
   cmd->add_flag("--remove-floor", opt->remove_floor, "Find the floor with RANSAC and drop it first, as the "
                                                      "training scans were made (the `scene` command's floor removal)");
+  cmd->add_option("--up", opt->up, "Up direction in the clouds' frame (x right, y down, z forward) for the upright "
+                                   "shape features; default: the floor's normal with --remove-floor, else the "
+                                   "up that a manifest.json beside the file gives, else 0 -1 0")
+      ->expected(3)->allow_extra_args(false);
   cmd->callback([opt] {
+    if (!opt->up.empty() && !(Eigen::Vector3d(opt->up[0], opt->up[1], opt->up[2]).norm() > 0.0))
+      throw CLI::ValidationError("--up", "must be a non-zero vector");
     const Model model = load_model(opt->model);
     Classifier classifier(model);
     ClassifyOptions options;
@@ -72,13 +80,19 @@ void add_classify(CLI::App& app) {
     for (const std::string& path : opt->files) {
       try {
         Cloud cloud = io::read_cloud(path);
+        ClassifyOptions these = options;
+        if (!opt->up.empty()) these.up = Eigen::Vector3d(opt->up[0], opt->up[1], opt->up[2]);
         if (opt->remove_floor) {
-          const SceneConfig scene;  // the frame pipeline's floor settings and sensor noise
+          SceneConfig scene;  // the frame pipeline's floor settings and sensor noise
+          scene.up = these.up;
           std::optional<Eigen::Vector3d> up;
           const FloorRemovalConfig search = floor_search(scene, up);
-          cloud = select(cloud, find_floor(cloud, search, &scene.noise, up, scene.seed).kept);
+          const FloorRemoval floor = find_floor(cloud, search, &scene.noise, up, scene.seed);
+          cloud = select(cloud, floor.kept);
+          if (!these.up && floor.found) these.up = floor.plane.normal;
         }
-        const Classification c = classifier.classify(cloud, options);
+        if (!these.up) these.up = io::scan_up(path);
+        const Classification c = classifier.classify(cloud, these);
         if (opt->json) print_json(path, model, c); else print_text(path, model, c);
       } catch (const InputError& e) {
         std::cerr << "ironbag: error: " << path << ": " << e.what() << "\n";

@@ -77,7 +77,7 @@ void add_scan(CLI::App& app) {
   cmd->add_option("--out", opt->out, "Output folder: scan-NNNNN.<ext> + manifest.json")->required();
   cmd->add_option("--views", opt->views, "Number of views (scans)")->required()->check(CLI::PositiveNumber);
   cmd->add_option("--size-cm", opt->size_cm, "Width depth height in cm (each axis fitted; default: the file's "
-                                             "units taken as metres)")->expected(3);
+                                             "units taken as metres)")->expected(3)->allow_extra_args(false);
   cmd->add_option("--up", opt->up, "Up axis of the model: y or z")->capture_default_str()->check(CLI::IsMember({"y", "z"}));
   cmd->add_option("--seed", opt->seed, "Random seed")->capture_default_str();
   cmd->add_option("--format", opt->format, "pcd or png (16-bit mm depth + JSON intrinsics)")

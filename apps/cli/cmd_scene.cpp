@@ -205,7 +205,7 @@ void add_scene(CLI::App& app) {
                                            "min_object_cells, max_range_m, reject, acceptance, seed; "
                                            "docs/method.md §9)")->check(CLI::ExistingFile);
   cmd->add_option("--up", opt->up, "Up direction in the camera frame (x right, y down, z forward), e.g. 0 -1 0: "
-                                   "the floor's normal stays near it")->expected(3);
+                                   "the floor's normal stays near it")->expected(3)->allow_extra_args(false);
   cmd->add_option("--max-range", opt->max_range_m, "Drop points farther than this from the sensor [m] (0 = keep all)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--no-reject", opt->no_reject, "Turn outlier rejection off (never answer `unknown`)");

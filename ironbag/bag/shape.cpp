@@ -1,6 +1,7 @@
 #include "ironbag/bag/shape.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -59,7 +60,8 @@ IRONBAG_HOT_LOOP float pair_distances(const float* x, const float* y, const floa
 
 }  // namespace
 
-void ShapeExtractor::compute(const NdtMap& map, int descriptors, Eigen::Ref<VectorXf> out) {
+void ShapeExtractor::compute(const NdtMap& map, int descriptors, Eigen::Ref<VectorXf> out,
+                             const std::optional<Eigen::Vector3d>& up) {
   if (out.size() != ShapeFeatures::size(config_))
     throw InputError("shape features: the output needs " + std::to_string(ShapeFeatures::size(config_)) + " values");
   out.setZero();
@@ -108,17 +110,27 @@ void ShapeExtractor::compute(const NdtMap& map, int descriptors, Eigen::Ref<Vect
     x_.push_back(static_cast<float>(d.x())), y_.push_back(static_cast<float>(d.y())), z_.push_back(static_cast<float>(d.z()));
   }
   pair_histograms(out);
-  if (config_.upright) upright(map, mu, out.segment(ShapeFeatures::kInvariant, ShapeFeatures::kUpright));
+  if (!config_.upright) return;
+  if (up && !(up->allFinite() && up->norm() > 0.0)) throw InputError("shape features: up must be a finite non-zero vector");
+  upright(map, mu, up ? up->normalized() : Eigen::Vector3d(0.0, -1.0, 0.0),
+          out.segment(ShapeFeatures::kInvariant, ShapeFeatures::kUpright));
 }
 
-void ShapeExtractor::upright(const NdtMap& map, const Eigen::Vector3d& mu, Eigen::Ref<VectorXf> out) const {
+void ShapeExtractor::upright(const NdtMap& map, const Eigen::Vector3d& mu, const Eigen::Vector3d& up,
+                             Eigen::Ref<VectorXf> out) const {
   const double n = static_cast<double>(map.cells.size());
+  // Two horizontal directions: for the camera's -y, its x and z (any pair gives the same values:
+  // spreads and band radii do not depend on the turn about the vertical).
+  const Eigen::Vector3d across = std::abs(up.x()) < 0.9 ? up.cross(Eigen::Vector3d::UnitX()).normalized()
+                                                         : up.cross(Eigen::Vector3d::UnitZ()).normalized();
+  const Eigen::Vector3d along = up.cross(across);
   double low = INFINITY, high = -INFINITY;
   Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
   for (const NdtCell& c : map.cells) {
-    const double h = mu.y() - c.mean.y();  // the camera's y points down
+    const Eigen::Vector3d d = c.mean - mu;
+    const double h = up.dot(d);
     low = std::min(low, h), high = std::max(high, h);
-    const Eigen::Vector2d p(c.mean.x() - mu.x(), c.mean.z() - mu.z());
+    const Eigen::Vector2d p(across.dot(d), along.dot(d));
     cov += p * p.transpose();
   }
   cov /= n;
@@ -136,10 +148,11 @@ void ShapeExtractor::upright(const NdtMap& map, const Eigen::Vector3d& mu, Eigen
   std::array<double, kBands> count{}, sum_x{}, sum_z{}, sum_sq{};
   const double band_height = (high - low) / kBands;
   for (const NdtCell& c : map.cells) {
-    const double h = mu.y() - c.mean.y() - low;
-    const int b = band_height > 0 ? std::min(kBands - 1, static_cast<int>(h / band_height)) : 0;
-    const double x = c.mean.x() - mu.x(), z = c.mean.z() - mu.z();
-    const auto k = static_cast<std::size_t>(b);
+    const Eigen::Vector3d d = c.mean - mu;
+    const double h = up.dot(d) - low;
+    const int band = band_height > 0 ? std::min(kBands - 1, static_cast<int>(h / band_height)) : 0;
+    const double x = across.dot(d), z = along.dot(d);
+    const auto k = static_cast<std::size_t>(band);
     count[k] += 1, sum_x[k] += x, sum_z[k] += z, sum_sq[k] += x * x + z * z;
   }
   const double radius = std::sqrt(cov.trace());
@@ -180,9 +193,10 @@ void ShapeExtractor::pair_histograms(Eigen::Ref<VectorXf> out) {
   }
 }
 
-VectorXf shape_features(const NdtMap& map, int descriptors, const ShapeConfig& config) {
+VectorXf shape_features(const NdtMap& map, int descriptors, const ShapeConfig& config,
+                        const std::optional<Eigen::Vector3d>& up) {
   VectorXf out(ShapeFeatures::size(config));
-  ShapeExtractor(config).compute(map, descriptors, out);
+  ShapeExtractor(config).compute(map, descriptors, out, up);
   return out;
 }
 

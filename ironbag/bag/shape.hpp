@@ -21,11 +21,13 @@
 // The pair histograms use at most `max_pair_cells` cells, every ceil(n / max) -th one, so
 // their cost is bounded (a VGA scan holds a few hundred cells).
 //
-// The upright part (ShapeConfig::upright; kUpright values after the invariant ones) takes the
-// camera's -y as up, as for a sensor mounted roughly level: what stands upright (a person) and
-// what lies wide (a bike, a table top) differ there even at equal principal spreads. With
-// h_i = -(m_i - mu).y the height of a cell over the centroid, H = max h - min h + the cell size,
-// and s1 >= s2 the spreads (square roots of the eigenvalues) of the horizontal (x, z) covariance:
+// The upright part (ShapeConfig::upright; kUpright values after the invariant ones) measures
+// along "up", gravity's opposite: the floor's normal (a frame, or a scan whose floor was removed),
+// an IMU, or the camera's pose; without one, the camera's -y, as for a sensor mounted roughly
+// level. What stands upright (a person) and what lies wide (a bike, a table top) differ there
+// even at equal principal spreads. With h_i = up . (m_i - mu) the height of a cell over the
+// centroid, H = max h - min h + the cell size, and s1 >= s2 the spreads (square roots of the
+// eigenvalues) of the horizontal covariance (the plane normal to up):
 //   [0, 2)   H [m], log H
 //   [2, 4)   log(s1 + kLogFloorM), log(s2 + kLogFloorM)
 //   [4]      log(H / (s1 + kLogFloorM)): tall or wide
@@ -34,6 +36,7 @@
 //   [11, 16) each band's horizontal RMS radius about its own centre / sqrt(s1^2 + s2^2)
 // They are invariant to translation and to a turn about the vertical axis.
 #include <array>
+#include <optional>
 #include <vector>
 
 #include "ironbag/core/config.hpp"
@@ -60,17 +63,21 @@ class ShapeExtractor {
   explicit ShapeExtractor(ShapeConfig config = {}) : config_(config) {}
   /// The shape features of `map` (which gave `descriptors` IRON descriptors) into `out`
   /// (ShapeFeatures::size(config) values). A map with fewer than two cells gives all zeros.
-  void compute(const NdtMap& map, int descriptors, Eigen::Ref<VectorXf> out);
+  /// `up`: the direction of gravity's opposite in the cloud's frame (from the floor's normal, an
+  /// IMU or the camera's pose), for the upright values; none: the camera's -y.
+  void compute(const NdtMap& map, int descriptors, Eigen::Ref<VectorXf> out,
+               const std::optional<Eigen::Vector3d>& up = std::nullopt);
 
  private:
   void pair_histograms(Eigen::Ref<VectorXf> out);
-  void upright(const NdtMap& map, const Eigen::Vector3d& mu, Eigen::Ref<VectorXf> out) const;
+  void upright(const NdtMap& map, const Eigen::Vector3d& mu, const Eigen::Vector3d& up, Eigen::Ref<VectorXf> out) const;
   ShapeConfig config_;
   std::vector<float> x_, y_, z_;  // the strided cells' means, relative to their mean
   std::vector<float> sq_;         // every pair's squared distance
 };
 
 /// One call of ShapeExtractor::compute.
-VectorXf shape_features(const NdtMap& map, int descriptors, const ShapeConfig& config);
+VectorXf shape_features(const NdtMap& map, int descriptors, const ShapeConfig& config,
+                        const std::optional<Eigen::Vector3d>& up = std::nullopt);
 
 }  // namespace ironbag

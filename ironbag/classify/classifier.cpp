@@ -63,17 +63,18 @@ bool Classifier::uses_shape() const { return model_.config.uses_linear() && mode
 
 // NDT map, IRON, standardise, whiten + signature (paper V-A..V-E) into result; times each stage
 // when `timed`. Throws InputError when the cloud gives no descriptor.
-void Classifier::encode_cloud(std::span<const Point> cloud, bool timed, Classification& result) {
-  StageClock clock(timed, result);
+void Classifier::encode_cloud(std::span<const Point> cloud, const ClassifyOptions& options, Classification& result) {
+  StageClock clock(options.timed, result);
   ndt_.build(cloud, map_);
   clock.mark(Stage::Ndt);
-  encode_map(map_, cloud.size(), timed, result);
+  encode_map(map_, cloud.size(), options, result);
 }
 
 // IRON, standardise, whiten + signature (paper V-B..V-E) of a map, and its shape features
 // (docs/method.md §10) when the model uses them.
-void Classifier::encode_map(const NdtMap& map, std::size_t points, bool timed, Classification& result) {
-  StageClock clock(timed, result);
+void Classifier::encode_map(const NdtMap& map, std::size_t points, const ClassifyOptions& options,
+                            Classification& result) {
+  StageClock clock(options.timed, result);
   iron_.compute(map, descriptors_);
   clock.mark(Stage::Descriptors);
   result.cells = static_cast<int>(map.cells.size());
@@ -91,14 +92,14 @@ void Classifier::encode_map(const NdtMap& map, std::size_t points, bool timed, C
   clock.mark(Stage::Signature);
   if (uses_shape()) {
     result.shape.resize(ShapeFeatures::size(model_.config.shape));
-    shape_.compute(map, descriptors_.rows(), result.shape);
+    shape_.compute(map, descriptors_.rows(), result.shape, options.up);
   }
   clock.mark(Stage::Shape);
 }
 
 Classification Classifier::classify(std::span<const Point> cloud, const ClassifyOptions& options) {
   Classification result;
-  encode_cloud(cloud, options.timed, result);
+  encode_cloud(cloud, options, result);
   decide(options.reject, options.threshold, result);
   return result;
 }
@@ -110,7 +111,7 @@ Classification Classifier::classify(const NdtMap& map, const ClassifyOptions& op
   Classification result;
   std::size_t points = 0;
   for (const NdtCell& cell : map.cells) points += static_cast<std::size_t>(cell.points);
-  encode_map(map, points, options.timed, result);
+  encode_map(map, points, options, result);
   decide(options.reject, options.threshold, result);
   return result;
 }
@@ -162,7 +163,7 @@ void Classifier::decide(bool reject, std::optional<double> threshold, Classifica
 
 VectorXf Classifier::signature(std::span<const Point> cloud) {
   Classification result;
-  encode_cloud(cloud, false, result);
+  encode_cloud(cloud, ClassifyOptions{}, result);
   return result.signature;
 }
 

@@ -54,6 +54,10 @@ struct ClassifyOptions {
   /// Compare the score with this instead of the model's threshold (a deployment's own operating
   /// point, e.g. quantile_from_table(model.rejection_quantiles, acceptance): ScenePipeline).
   std::optional<double> threshold = std::nullopt;
+  /// Up (gravity's opposite) in the cloud's frame, for the upright shape features
+  /// (docs/method.md §10): the floor's normal, an IMU, the camera's pose. None: the camera's -y.
+  /// Give the same kind of up as the model's training scans had (io::ScanEntry::up).
+  std::optional<Eigen::Vector3d> up = std::nullopt;
 };
 
 class Classifier {
@@ -76,8 +80,8 @@ class Classifier {
   const Model& model() const { return model_; }
 
  private:
-  void encode_cloud(std::span<const Point> cloud, bool timed, Classification& result);
-  void encode_map(const NdtMap& map, std::size_t points, bool timed, Classification& result);
+  void encode_cloud(std::span<const Point> cloud, const ClassifyOptions& options, Classification& result);
+  void encode_map(const NdtMap& map, std::size_t points, const ClassifyOptions& options, Classification& result);
   bool uses_shape() const;
   void decide(bool reject, std::optional<double> threshold, Classification& result);
   const Model& model_;

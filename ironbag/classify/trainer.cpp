@@ -66,7 +66,8 @@ std::vector<RowMatrixf> compute_descriptors(const TrainingSource& source, const 
         standardise_rows(w.descriptors.values);
         per_cloud[i] = w.descriptors.values;
         if (with_shape)
-          w.shape.compute(w.map, w.descriptors.rows(), shapes.row(static_cast<Eigen::Index>(i)).transpose());
+          w.shape.compute(w.map, w.descriptors.rows(), shapes.row(static_cast<Eigen::Index>(i)).transpose(),
+                          source.up(i));
       }
     });
     notify(options, TrainStage::Descriptors, end, n);

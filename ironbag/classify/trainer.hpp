@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,9 @@ class TrainingSource {
   /// every sample its own object, which calibrates on held-out scans instead and so expects
   /// new objects to look like the training ones.
   virtual std::string object(std::size_t) const { return {}; }
+  /// Up (gravity's opposite) in sample i's frame, for the upright shape features; none (the
+  /// default): the camera's -y (ClassifyOptions::up).
+  virtual std::optional<Eigen::Vector3d> up(std::size_t) const { return std::nullopt; }
 };
 
 /// A source over clouds held in memory; `objects` (one name per cloud) is optional.

@@ -32,6 +32,7 @@ struct TestItem {
   const std::string* path;
   int true_row;
   const std::string* object;
+  const std::optional<Eigen::Vector3d>* up;  // from the scan's manifest (io::ScanEntry::up)
 };
 
 struct Outcome {
@@ -44,7 +45,7 @@ Outcome classify_item(Classifier& classifier, const TestItem& item, bool reject,
   const Cloud cloud = io::read_cloud(*item.path);
   Classification c;
   try {
-    c = classifier.classify(cloud, {.reject = reject, .timed = timed != nullptr});
+    c = classifier.classify(cloud, {.reject = reject, .timed = timed != nullptr, .up = *item.up});
   } catch (const InputError&) {
     return {};  // no descriptor: counted as failed
   }
@@ -54,10 +55,11 @@ Outcome classify_item(Classifier& classifier, const TestItem& item, bool reject,
 
 std::vector<TestItem> test_items(const io::Dataset& known, const Split& split, const io::Dataset* unknown) {
   std::vector<TestItem> items;
-  for (std::size_t i : split.test) items.push_back({&known.scans[i].path, known.scans[i].class_index, &known.scans[i].object});
+  for (std::size_t i : split.test)
+    items.push_back({&known.scans[i].path, known.scans[i].class_index, &known.scans[i].object, &known.scans[i].up});
   if (unknown) {
     const int offset = static_cast<int>(known.classes.size());
-    for (const auto& scan : unknown->scans) items.push_back({&scan.path, offset + scan.class_index, &scan.object});
+    for (const auto& scan : unknown->scans) items.push_back({&scan.path, offset + scan.class_index, &scan.object, &scan.up});
   }
   return items;
 }

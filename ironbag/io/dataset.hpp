@@ -2,9 +2,16 @@
 // The data set layout:
 //   DIR/<class>/<object>/<scan>.<ext>   (object = the physical object the scan shows)
 //   DIR/<class>/<scan>.<ext>            (accepted too: object = class)
-// Files with unknown extensions (and a scan folder's manifest) are ignored.
+// Files with unknown extensions are ignored. A folder's manifest.json may give each scan's "up"
+// (gravity's opposite, in the scan's camera frame) for the upright shape features
+// (docs/method.md §10): {"scans": [{"file": "scan-00000.png", "up_camera": [x, y, z]}, ...]}, or
+// the camera's pose in a world whose z is up, "camera_to_world": {"rotation_wxyz": [w, x, y, z]}
+// (as `ironbag dataset` writes it); other keys are ignored.
+#include <optional>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "ironbag/classify/trainer.hpp"
 
@@ -14,6 +21,7 @@ struct ScanEntry {
   std::string path;    ///< file to read with read_cloud
   int class_index;     ///< index into Dataset::classes
   std::string object;  ///< "<class>/<object>", unique across classes
+  std::optional<Eigen::Vector3d> up;  ///< from the folder's manifest (unit length), if it gives one
 };
 
 struct Dataset {
@@ -25,8 +33,12 @@ struct Dataset {
 };
 
 /// Lists the data set at `root`. Throws IoError when `root` is not a readable directory or
-/// holds no scan at all.
+/// holds no scan at all, FormatError naming a manifest.json that is not JSON or gives a bad up.
 Dataset list_dataset(const std::string& root);
+
+/// The up that the manifest.json beside the scan at `path` gives it (as list_dataset reads it),
+/// if any. Throws FormatError like list_dataset.
+std::optional<Eigen::Vector3d> scan_up(const std::string& path);
 
 /// Training clouds of a data set (every scan, or those listed), read from disk with read_cloud
 /// when train() asks for them: thread-safe, and nothing is held in memory between calls.
@@ -40,6 +52,7 @@ class DatasetSource : public TrainingSource {
   Cloud cloud(std::size_t i) const override;
   std::string name(std::size_t i) const override { return dataset_.scans[scans_[i]].path; }
   std::string object(std::size_t i) const override { return dataset_.scans[scans_[i]].object; }
+  std::optional<Eigen::Vector3d> up(std::size_t i) const override { return dataset_.scans[scans_[i]].up; }
 
  private:
   const Dataset& dataset_;

@@ -202,6 +202,8 @@ void ScenePipeline::classify_objects() {
   options.reject = config_.reject;
   options.timed = true;
   options.threshold = threshold_;
+  // Up for the upright shape features: the floor's normal, else the one given.
+  options.up = result_.floor ? std::optional<Eigen::Vector3d>(result_.floor->normal) : config_.up;
   for (SceneObject& object : result_.objects) {
     object_map_.cell_size_m = map_.cell_size_m;
     object_map_.cells.clear();

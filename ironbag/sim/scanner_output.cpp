@@ -61,6 +61,9 @@ nlohmann::json scan_json(const ScanRecord& r, Capture capture) {
                       {"floor_points_left", s.floor_left}};
   if (capture == Capture::Walk) j["time_s"] = s.view.time_s;
   if (r.variant >= 0) j["variant"] = r.variant;
+  // The world's z (up) in the camera frame, for the upright shape features (io/dataset.hpp).
+  const Eigen::Vector3d up = s.view.pose.linear().transpose() * Eigen::Vector3d::UnitZ();
+  j["up_camera"] = {up.x(), up.y(), up.z()};
   return j;
 }
 }  // namespace

@@ -194,7 +194,7 @@ class Model:
     @property
     def train_report(self) -> Optional[dict[str, Any]]:
         """What training reported; None for a loaded model."""
-    def classify(self, points: Points, reject: bool = True) -> Classification:
+    def classify(self, points: Points, reject: bool = True, up: Optional[Sequence[float]] = None) -> Classification:
         """Classifies one cloud (releases the GIL); InputError when it gives no descriptor."""
     def classify_many(
         self, clouds: Iterable[Points], reject: bool = True, threads: int = 0

@@ -51,9 +51,15 @@ Model load(const std::string& path) {
   }
 }
 
-Result classify_one(ModelHandle& h, const PointsView& view, bool reject) {
+Result classify_one(ModelHandle& h, const PointsView& view, bool reject,
+                    const std::optional<std::vector<double>>& up = std::nullopt) {
   ClassifyOptions options;
   options.reject = reject;
+  if (up) {
+    if (up->size() != 3) throw py::value_error("up must be a sequence of 3 numbers (x, y, z), got " + std::to_string(up->size()));
+    options.up = Eigen::Vector3d((*up)[0], (*up)[1], (*up)[2]);
+    if (!(options.up->allFinite() && options.up->norm() > 0.0)) throw py::value_error("up must be a finite non-zero vector");
+  }
   py::gil_scoped_release release;
   ModelHandle::Worker& w = h.worker();
   return Result{w.classifier.classify(point_span(view, w.cloud), options), h.class_names()};
@@ -342,10 +348,10 @@ and ``skipped_names`` (clouds that gave no descriptor), ``clouds_per_class``, ``
 ``whitened_dim``, ``kmeans_iterations``, ``kmeans_converged``, ``seconds`` per stage.)doc")
       .def(
           "classify",
-          [](ModelHandle& h, const PointsArg& points, bool reject) {
-            return classify_one(h, points_view(points), reject);
+          [](ModelHandle& h, const PointsArg& points, bool reject, const std::optional<std::vector<double>>& up) {
+            return classify_one(h, points_view(points), reject, up);
           },
-          py::arg("points"), py::arg("reject") = true,
+          py::arg("points"), py::arg("reject") = true, py::arg("up") = py::none(),
           R"doc(Classifies one cloud: NDT map, IRON descriptors, signature, weighted kNN, outlier test.
 
 Releases the GIL: Python threads classify in parallel.
@@ -359,6 +365,9 @@ points : numpy.ndarray
     copied, point by point.
 reject : bool, optional
     Outlier rejection on (default): a cloud far from its nearest class is labelled None.
+up : sequence of 3 float, optional
+    Up (gravity's opposite) in the cloud's frame for the upright shape features: the floor's
+    normal, an IMU, the camera's pose (docs/method.md §10). Default: the camera's -y.
 
 Returns
 -------

@@ -34,6 +34,17 @@ def test_classify_matches_the_command(data, model, scans, reject):
     assert any(r["rejected"] for r in expected.values()) == reject
 
 
+def test_classify_with_up_matches_the_command(data, model, scans):
+    up = (0.3, -1.0, 0.2)  # a tilted camera's up: the upright shape features follow it
+    expected = cli_classify(data["model"], scans, "--up", *map(str, up))
+    for path in scans:
+        assert_same(model.classify(ironbag.read_cloud(path), up=up), expected[path])
+    with pytest.raises(ValueError, match="up"):
+        model.classify(ironbag.read_cloud(scans[0]), up=(0, 0))
+    with pytest.raises(ValueError, match="non-zero"):
+        model.classify(ironbag.read_cloud(scans[0]), up=(0, 0, 0))
+
+
 def test_classify_many_matches_the_command(data, model, scans):
     expected = cli_classify(data["model"], scans)
     results = model.classify_many([ironbag.read_cloud(p) for p in scans], threads=2)

@@ -460,7 +460,8 @@ TEST(ScenePipeline, SparseCellsHoldAnObjectTogetherButAreNotDescribed) {
   no_height.min_object_height_m = 0.0;
   EXPECT_EQ(ScenePipeline(shape_model(), no_height).process(frame).point_cluster[speckles], 0);
   config.cluster_min_points_per_cell = 5;  // the model's: the bridge is dropped
-  const SceneResult& apart = ScenePipeline(shape_model(), config).process(frame);
+  ScenePipeline apart_pipeline(shape_model(), config);
+  const SceneResult& apart = apart_pipeline.process(frame);
   ASSERT_EQ(apart.objects.size(), 2u);
   EXPECT_EQ(apart.objects[0].cells + apart.objects[1].cells, 2 * 6 * 14);
   EXPECT_EQ(apart.point_cluster[bridge], SceneResult::kNotObject);
@@ -554,12 +555,14 @@ TEST(ScenePipeline, AWallLargerThanTheFloorIsNotTakenForIt) {
     for (float x = -3.0f; x < 3.0f; x += 0.015f) frame.emplace_back(x, y, 2.0f + noise(rng));
   SceneConfig config;
   config.walls.enabled = false;
-  const SceneResult& r = ScenePipeline(shape_model(), config).process(frame);
+  ScenePipeline level(shape_model(), config);
+  const SceneResult& r = level.process(frame);
   ASSERT_TRUE(r.floor.has_value());
   EXPECT_NEAR(r.floor->normal.y(), -1.0, 0.01) << "the camera's -y is up for a camera mounted level";
   EXPECT_NEAR(r.floor->offset, 1.2, 0.01);
   config.level_max_angle_deg = 90.0;  // any orientation: the largest plane with nothing behind it wins
-  const SceneResult& any = ScenePipeline(shape_model(), config).process(frame);
+  ScenePipeline unrestricted(shape_model(), config);
+  const SceneResult& any = unrestricted.process(frame);
   ASSERT_TRUE(any.floor.has_value());
   EXPECT_NEAR(std::abs(any.floor->normal.z()), 1.0, 0.01);
   // A given "up" replaces the assumption (here a camera rolled on its side: x is up).

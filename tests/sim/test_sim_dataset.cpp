@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
 #include "ironbag/core/error.hpp"
@@ -149,7 +150,17 @@ TEST(SimDataset, ManifestRecordsPosesSensorAndPoints) {
     const double height = scan["camera_to_world"]["position_m"][2];
     EXPECT_GE(height, 0.3);
     EXPECT_LE(height, 1.8);
+    // up_camera: the world's z in the camera frame, R^T z of the pose's rotation.
+    const auto& q = scan["camera_to_world"]["rotation_wxyz"];
+    const Eigen::Vector3d up = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix().transpose() *
+                               Eigen::Vector3d::UnitZ();
+    ASSERT_EQ(scan["up_camera"].size(), 3u);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(scan["up_camera"][static_cast<std::size_t>(k)].get<double>(), up[k], 1e-9);
   }
+  // The data set gives every scan that up.
+  const io::Dataset listed = io::list_dataset((f.dir / "known").string());
+  ASSERT_FALSE(listed.scans.empty());
+  for (const io::ScanEntry& scan : listed.scans) EXPECT_TRUE(scan.up.has_value()) << scan.path;
 }
 
 // Shape variants: each known object's scans are split into one block per variant, recorded in

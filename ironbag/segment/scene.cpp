@@ -156,8 +156,8 @@ void ScenePipeline::keep(const std::vector<std::uint32_t>& kept) {
 // cells too, config_.cluster_min_points_per_cell); clusters of at least min_object_cells described
 // cells become objects.
 void ScenePipeline::cluster() {
-  // A sparse cell lower above the floor than an object's top must be is the floor's own noise,
-  // which the RANSAC's inlier distance left: kept, it would join objects to it.
+  // A sparse cell less than min_object_height_m above the floor is the floor's own noise, which
+  // the RANSAC's inlier distance left: kept, it would join objects to it.
   means_.clear();
   cell_of_mean_.clear();
   for (std::size_t c = 0; c < map_.cells.size(); ++c) {
@@ -231,8 +231,8 @@ void ScenePipeline::classify_objects() {
   result_.seconds[static_cast<std::size_t>(SceneStage::Classify)] -= descriptors;
 }
 
-// Every point of an object's cells (the sparse ones included): the per-point results, and each object's centroid, box and
-// heights above the floor.
+// Every point of an object's cells (the sparse ones included): the per-point results, and each
+// object's centroid, box and heights above the floor.
 void ScenePipeline::collect_points() {
   sums_.assign(result_.objects.size(), Eigen::Vector3d::Zero());
   constexpr double kInf = std::numeric_limits<double>::infinity();

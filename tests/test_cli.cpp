@@ -101,6 +101,27 @@ TEST_F(CliTest, ClassifyJsonHasTheDocumentedFields) {
   EXPECT_EQ(j["rejected"], false);
 }
 
+// Without --up, classify takes a scan's up from the manifest.json beside it, as list_dataset does.
+TEST_F(CliTest, ClassifyTakesTheUpOfTheManifestBesideTheFile) {
+  const fs::path box = first_scan(data(), "box");
+  const fs::path plain = *dir_ / "up" / "plain", listed = *dir_ / "up" / "listed";
+  fs::create_directories(plain);
+  fs::create_directories(listed);
+  fs::copy_file(box, plain / "s.pcd", fs::copy_options::overwrite_existing);
+  fs::copy_file(box, listed / "s.pcd", fs::copy_options::overwrite_existing);
+  test::write_file(listed / "manifest.json", R"({"scans": [{"file": "s.pcd", "up_camera": [0.8, -0.6, 0]}]})");
+  const auto weights = [&](const fs::path& file, const std::string& flags) {
+    const auto r = run_command(cli() + " classify --json --no-reject --model " + model().string() + flags + " " +
+                               file.string());
+    EXPECT_EQ(r.status, 0) << r.err;
+    return nlohmann::json::parse(r.out)["weights"];
+  };
+  const auto from_manifest = weights(listed / "s.pcd", "");
+  EXPECT_EQ(from_manifest, weights(plain / "s.pcd", " --up 0.8 -0.6 0"));
+  EXPECT_NE(from_manifest, weights(plain / "s.pcd", "")) << "the tilted up changes the upright features";
+  EXPECT_EQ(weights(listed / "s.pcd", " --up 0 -1 0"), weights(plain / "s.pcd", "")) << "--up comes first";
+}
+
 TEST_F(CliTest, UnknownShapeIsUsuallyRejected) {
   int rejected = 0, total = 0;
   for (const auto& e : fs::recursive_directory_iterator(unknown()))

@@ -70,8 +70,10 @@ void add_classify(CLI::App& app) {
                                    "up that a manifest.json beside the file gives, else 0 -1 0")
       ->expected(3)->allow_extra_args(false);
   cmd->callback([opt] {
-    if (!opt->up.empty() && !(Eigen::Vector3d(opt->up[0], opt->up[1], opt->up[2]).norm() > 0.0))
-      throw CLI::ValidationError("--up", "must be a non-zero vector");
+    std::optional<Eigen::Vector3d> given_up;
+    if (!opt->up.empty()) given_up = Eigen::Vector3d(opt->up[0], opt->up[1], opt->up[2]);
+    if (given_up && !(given_up->norm() > 0.0)) throw CLI::ValidationError("--up", "must be a non-zero vector");
+    io::ManifestUps manifest_ups;
     const Model model = load_model(opt->model);
     Classifier classifier(model);
     ClassifyOptions options;
@@ -81,7 +83,7 @@ void add_classify(CLI::App& app) {
       try {
         Cloud cloud = io::read_cloud(path);
         ClassifyOptions these = options;
-        if (!opt->up.empty()) these.up = Eigen::Vector3d(opt->up[0], opt->up[1], opt->up[2]);
+        these.up = given_up;
         if (opt->remove_floor) {
           SceneConfig scene;  // the frame pipeline's floor settings and sensor noise
           scene.up = these.up;
@@ -91,7 +93,7 @@ void add_classify(CLI::App& app) {
           cloud = select(cloud, floor.kept);
           if (!these.up && floor.found) these.up = floor.plane.normal;
         }
-        if (!these.up) these.up = io::scan_up(path);
+        if (!these.up) these.up = manifest_ups.of(path);
         const Classification c = classifier.classify(cloud, these);
         if (opt->json) print_json(path, model, c); else print_text(path, model, c);
       } catch (const InputError& e) {

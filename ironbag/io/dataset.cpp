@@ -68,10 +68,10 @@ void collect_class(const fs::directory_entry& class_dir, const std::string& root
   }
 }
 
-/// The ups that `dir`/manifest.json gives, by file name (io/dataset.hpp); empty without one.
-std::map<std::string, Eigen::Vector3d> manifest_ups(const fs::path& dir) {
+/// The ups that `folder`/manifest.json gives, by file name; empty without one.
+std::map<std::string, Eigen::Vector3d> manifest_ups(const fs::path& folder) {
   std::map<std::string, Eigen::Vector3d> ups;
-  const fs::path path = dir / "manifest.json";
+  const fs::path path = (folder.empty() ? fs::path(".") : folder) / "manifest.json";
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) return ups;
   std::ifstream in(path);
@@ -79,9 +79,9 @@ std::map<std::string, Eigen::Vector3d> manifest_ups(const fs::path& dir) {
   if (manifest.is_discarded()) throw FormatError(path.string(), "not valid JSON");
   const auto scans = manifest.find("scans");
   if (!manifest.is_object() || scans == manifest.end() || !scans->is_array()) return ups;
-  const auto vector3 = [&](const nlohmann::json& v, std::size_t n, const std::string& what) {
+  const auto numbers = [&](const nlohmann::json& v, std::size_t n, const std::string& what) {
     if (!v.is_array() || v.size() != n) throw FormatError(path.string(), what + " must be " + std::to_string(n) + " numbers");
-    Eigen::Vector4d out = Eigen::Vector4d::Zero();
+    Eigen::VectorXd out(static_cast<Eigen::Index>(n));
     for (std::size_t k = 0; k < n; ++k) {
       if (!v[k].is_number()) throw FormatError(path.string(), what + " must be " + std::to_string(n) + " numbers");
       out[static_cast<Eigen::Index>(k)] = v[k].get<double>();
@@ -93,10 +93,10 @@ std::map<std::string, Eigen::Vector3d> manifest_ups(const fs::path& dir) {
     const std::string file = scan["file"].get<std::string>();
     Eigen::Vector3d up;
     if (scan.contains("up_camera")) {
-      up = vector3(scan["up_camera"], 3, file + ": up_camera").head<3>();
+      up = numbers(scan["up_camera"], 3, file + ": up_camera");
     } else if (scan.contains("camera_to_world") && scan["camera_to_world"].is_object() &&
                scan["camera_to_world"].contains("rotation_wxyz")) {
-      const Eigen::Vector4d q = vector3(scan["camera_to_world"]["rotation_wxyz"], 4, file + ": rotation_wxyz");
+      const Eigen::VectorXd q = numbers(scan["camera_to_world"]["rotation_wxyz"], 4, file + ": rotation_wxyz");
       const Eigen::Quaterniond rotation(q[0], q[1], q[2], q[3]);
       if (!(q.allFinite() && rotation.norm() > 0.0)) throw FormatError(path.string(), file + ": rotation_wxyz is not a rotation");
       up = rotation.normalized().toRotationMatrix().transpose() * Eigen::Vector3d::UnitZ();  // the world's z
@@ -110,6 +110,15 @@ std::map<std::string, Eigen::Vector3d> manifest_ups(const fs::path& dir) {
 }
 
 }  // namespace
+
+std::optional<Eigen::Vector3d> ManifestUps::of(const std::string& scan_path) {
+  const fs::path file(scan_path);
+  const std::string folder = file.parent_path().string();
+  auto it = by_folder_.find(folder);
+  if (it == by_folder_.end()) it = by_folder_.emplace(folder, manifest_ups(file.parent_path())).first;
+  if (const auto up = it->second.find(file.filename().string()); up != it->second.end()) return up->second;
+  return std::nullopt;
+}
 
 std::vector<std::size_t> Dataset::scans_per_class() const {
   std::vector<std::size_t> counts(classes.size(), 0);
@@ -138,24 +147,12 @@ Dataset list_dataset(const std::string& root) {
     dataset.classes.push_back(name);
   }
   std::sort(found.begin(), found.end(), [](const Found& a, const Found& b) { return a.path < b.path; });
-  std::map<std::string, std::map<std::string, Eigen::Vector3d>> ups;  // by folder, read once
+  ManifestUps ups;
   for (Found& f : found) {
-    const fs::path path(f.path);
-    const std::string folder = path.parent_path().string();
-    auto it = ups.find(folder);
-    if (it == ups.end()) it = ups.emplace(folder, manifest_ups(path.parent_path())).first;
-    ScanEntry entry{std::move(f.path), class_index.at(f.class_name), std::move(f.object), std::nullopt};
-    if (const auto up = it->second.find(path.filename().string()); up != it->second.end()) entry.up = up->second;
-    dataset.scans.push_back(std::move(entry));
+    std::optional<Eigen::Vector3d> up = ups.of(f.path);
+    dataset.scans.push_back({std::move(f.path), class_index.at(f.class_name), std::move(f.object), up});
   }
   return dataset;
-}
-
-std::optional<Eigen::Vector3d> scan_up(const std::string& path) {
-  const fs::path file(path);
-  const auto ups = manifest_ups(file.parent_path().empty() ? fs::path(".") : file.parent_path());
-  if (const auto it = ups.find(file.filename().string()); it != ups.end()) return it->second;
-  return std::nullopt;
 }
 
 DatasetSource::DatasetSource(const Dataset& dataset) : dataset_(dataset), scans_(dataset.scans.size()) {

@@ -7,6 +7,7 @@
 // (docs/method.md §10): {"scans": [{"file": "scan-00000.png", "up_camera": [x, y, z]}, ...]}, or
 // the camera's pose in a world whose z is up, "camera_to_world": {"rotation_wxyz": [w, x, y, z]}
 // (as `ironbag dataset` writes it); other keys are ignored.
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -36,9 +37,17 @@ struct Dataset {
 /// holds no scan at all, FormatError naming a manifest.json that is not JSON or gives a bad up.
 Dataset list_dataset(const std::string& root);
 
-/// The up that the manifest.json beside the scan at `path` gives it (as list_dataset reads it),
-/// if any. Throws FormatError like list_dataset.
-std::optional<Eigen::Vector3d> scan_up(const std::string& path);
+/// Scans' ups from the manifest.json of their folders (the format above), each manifest read
+/// once: list_dataset's, and `classify`'s for files given one by one.
+class ManifestUps {
+ public:
+  /// The up that the manifest beside `scan_path` gives it (unit length), if any. Throws
+  /// FormatError naming a manifest that is not JSON or gives a bad up.
+  std::optional<Eigen::Vector3d> of(const std::string& scan_path);
+
+ private:
+  std::map<std::string, std::map<std::string, Eigen::Vector3d>> by_folder_;  // folder -> file -> up
+};
 
 /// Training clouds of a data set (every scan, or those listed), read from disk with read_cloud
 /// when train() asks for them: thread-safe, and nothing is held in memory between calls.

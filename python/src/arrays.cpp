@@ -164,4 +164,11 @@ py::array read_only(py::array a) {
   return a;
 }
 
+std::optional<Eigen::Vector3d> up_argument(const std::optional<std::vector<double>>& up) {
+  if (!up) return std::nullopt;
+  if (up->size() != 3)
+    throw py::value_error("up must be a sequence of 3 numbers (x, y, z), got " + std::to_string(up->size()));
+  return Eigen::Vector3d((*up)[0], (*up)[1], (*up)[2]);
+}
+
 }  // namespace ironbag::python

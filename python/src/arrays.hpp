@@ -9,6 +9,7 @@
 #include <pybind11/pybind11.h>
 
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <utility>
@@ -81,6 +82,9 @@ py::array_t<float> matrix_array(RowMatrixf&& m);
 
 /// Marks an array read-only (views of a shared Model or of a result object).
 py::array read_only(py::array a);
+
+/// An `up` argument (a sequence of 3 numbers, or None) as a vector; ValueError for another length.
+std::optional<Eigen::Vector3d> up_argument(const std::optional<std::vector<double>>& up);
 
 }  // namespace ironbag::python
 

@@ -55,11 +55,9 @@ Result classify_one(ModelHandle& h, const PointsView& view, bool reject,
                     const std::optional<std::vector<double>>& up = std::nullopt) {
   ClassifyOptions options;
   options.reject = reject;
-  if (up) {
-    if (up->size() != 3) throw py::value_error("up must be a sequence of 3 numbers (x, y, z), got " + std::to_string(up->size()));
-    options.up = Eigen::Vector3d((*up)[0], (*up)[1], (*up)[2]);
-    if (!(options.up->allFinite() && options.up->norm() > 0.0)) throw py::value_error("up must be a finite non-zero vector");
-  }
+  options.up = up_argument(up);
+  if (options.up && !(options.up->allFinite() && options.up->norm() > 0.0))
+    throw py::value_error("up must be a finite non-zero vector");
   py::gil_scoped_release release;
   ModelHandle::Worker& w = h.worker();
   return Result{w.classifier.classify(point_span(view, w.cloud), options), h.class_names()};

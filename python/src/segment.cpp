@@ -137,11 +137,7 @@ class PyScenePipeline {
 
 SceneConfig with_overrides(SceneConfig config, const std::optional<std::vector<double>>& up, bool reject,
                            bool remove_floor) {
-  if (up) {
-    if (up->size() != 3) throw py::value_error("up must be a sequence of 3 numbers (x, y, z), got " +
-                                               std::to_string(up->size()));
-    config.up = Eigen::Vector3d((*up)[0], (*up)[1], (*up)[2]);
-  }
+  if (up) config.up = up_argument(up);
   if (!reject) config.reject = false;
   if (!remove_floor) config.remove_floor = false;
   return config;

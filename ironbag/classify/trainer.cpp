@@ -244,9 +244,7 @@ Model train(const TrainingSource& source, const std::vector<std::string>& class_
         throw InputError("classifier.recall needs at least two objects in some class (or no object names)");
       model.recall_distance = quantile(nearest, config.classifier.recall);
     }
-    if (!config.uses_neighbour_rejection()) {
-      model.threshold = rejection_threshold(config.codebook.words, config.outlier.p);
-    }
+    if (!neighbour) model.threshold = rejection_threshold(config.codebook.words, config.outlier.p);
     report.seconds_outliers = seconds_since(t);
     notify(options, TrainStage::Outliers, 1, 1);
   });

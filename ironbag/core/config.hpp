@@ -74,8 +74,8 @@ struct SignatureConfig {
 struct ShapeConfig {
   bool enabled = true;       ///< paper: no (it classifies the signature alone)
   int max_pair_cells = 256;  ///< the pair histograms use at most this many cells: bounds their cost
-  /// Also the upright features (bag/shape.hpp): height and vertical profile, with the camera's
-  /// up (-y) taken as up, which holds for a sensor mounted roughly level as on a robot.
+  /// Also the upright features (bag/shape.hpp): height and vertical profile along "up", the
+  /// scan's own when known (ClassifyOptions::up, TrainingSource::up), else the camera's -y.
   bool upright = true;
 };
 

@@ -73,6 +73,9 @@ class Dataset:
     @property
     def scans(self) -> list[Tuple[str, str, str]]:
         """(path, class name, "<class>/<object>") of every scan, sorted by path."""
+    @property
+    def ups(self) -> list[Optional[Tuple[float, float, float]]]:
+        """Each scan's up from its folder's manifest (None where it gives none), as ``scans``."""
     def __len__(self) -> int: ...
 
 def list_dataset(path: PathLike) -> Dataset:
@@ -219,6 +222,8 @@ def train(
     config: Optional[Config] = None,
     threads: int = 0,
     progress: Optional[Progress] = None,
+    objects: Optional[Sequence[str]] = None,
+    ups: Optional[Sequence[Optional[Sequence[float]]]] = None,
 ) -> Model:
     """Trains on clouds in memory; the classes are the distinct labels, sorted."""
 

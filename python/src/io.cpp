@@ -85,6 +85,21 @@ FormatError
           },
           R"doc(list of (str, str, str): every scan as (path, class name, object), sorted by path;
 the object is ``"<class>/<object>"``.)doc")
+      .def_property_readonly(
+          "ups",
+          [](const io::Dataset& d) {
+            py::list out;
+            for (const io::ScanEntry& s : d.scans) {
+              if (s.up)
+                out.append(py::make_tuple(s.up->x(), s.up->y(), s.up->z()));
+              else
+                out.append(py::none());
+            }
+            return out;
+          },
+          R"doc(list of (float, float, float) or None: each scan's up (unit length, in its camera's
+frame) from its folder's ``manifest.json``, in the order of ``scans``; None where the manifest
+gives none. ``train(clouds, labels, objects=..., ups=...)`` takes them.)doc")
       .def("__len__", [](const io::Dataset& d) { return d.scans.size(); })
       .def("__repr__", [](const io::Dataset& d) {
         return "<ironbag.Dataset " + d.root + ": " + std::to_string(d.scans.size()) + " scans in " +

@@ -18,18 +18,73 @@ namespace {
 
 // Training clouds straight from the caller's arrays: each is converted when training asks for
 // it, on the training's threads, without the GIL (the arrays are referenced by the views).
+// `objects` and `ups` are empty when not given (every cloud its own object; the camera's -y).
 class ArraySource : public TrainingSource {
  public:
-  ArraySource(const std::vector<PointsView>& views, const std::vector<int>& labels) : views_(views), labels_(labels) {}
+  ArraySource(const std::vector<PointsView>& views, const std::vector<int>& labels,
+              const std::vector<std::string>& objects, const std::vector<std::optional<Eigen::Vector3d>>& ups)
+      : views_(views), labels_(labels), objects_(objects), ups_(ups) {}
   std::size_t size() const override { return views_.size(); }
   int label(std::size_t i) const override { return labels_[i]; }
   Cloud cloud(std::size_t i) const override { return to_cloud(views_[i]); }
   std::string name(std::size_t i) const override { return "clouds[" + std::to_string(i) + "]"; }
+  std::string object(std::size_t i) const override { return objects_.empty() ? std::string() : objects_[i]; }
+  std::optional<Eigen::Vector3d> up(std::size_t i) const override {
+    return ups_.empty() ? std::nullopt : ups_[i];
+  }
 
  private:
   const std::vector<PointsView>& views_;
   const std::vector<int>& labels_;
+  const std::vector<std::string>& objects_;
+  const std::vector<std::optional<Eigen::Vector3d>>& ups_;
 };
+
+// The optional per-cloud arguments of train(): `what` names them in messages.
+void check_count(const py::sequence& values, std::size_t clouds, const char* what) {
+  if (values.size() != clouds)
+    throw py::value_error(std::string(what) + " and clouds differ in number (" + std::to_string(values.size()) +
+                          " and " + std::to_string(clouds) + ")");
+}
+
+std::vector<std::string> objects_argument(const std::optional<py::sequence>& objects, std::size_t clouds) {
+  if (!objects) return {};
+  check_count(*objects, clouds, "objects");
+  std::vector<std::string> names(clouds);
+  for (std::size_t i = 0; i < clouds; ++i) {
+    const py::object name = (*objects)[i];
+    if (!py::isinstance<py::str>(name))
+      throw py::type_error("objects[" + std::to_string(i) + "] must be an object name (str), got " +
+                           py::str(py::type::of(name).attr("__name__")).cast<std::string>());
+    names[i] = name.cast<std::string>();
+  }
+  return names;
+}
+
+std::vector<std::optional<Eigen::Vector3d>> ups_argument(const std::optional<py::sequence>& ups, std::size_t clouds) {
+  if (!ups) return {};
+  check_count(*ups, clouds, "ups");
+  std::vector<std::optional<Eigen::Vector3d>> out(clouds);
+  for (std::size_t i = 0; i < clouds; ++i) {
+    const py::object up = (*ups)[i];
+    if (up.is_none()) continue;
+    std::vector<double> xyz;
+    try {
+      xyz = up.cast<std::vector<double>>();
+    } catch (const py::cast_error&) {
+      throw py::type_error("ups[" + std::to_string(i) + "] must be None or 3 numbers (x, y, z), got " +
+                           py::str(py::type::of(up).attr("__name__")).cast<std::string>());
+    }
+    if (xyz.size() != 3)
+      throw py::value_error("ups[" + std::to_string(i) + "] must be 3 numbers (x, y, z), got " +
+                            std::to_string(xyz.size()));
+    const Eigen::Vector3d v(xyz[0], xyz[1], xyz[2]);
+    if (!v.allFinite() || v.norm() == 0.0)
+      throw py::value_error("ups[" + std::to_string(i) + "] must be a finite non-zero vector");
+    out[i] = v;
+  }
+  return out;
+}
 
 // Training's progress events to `callback(stage, done, total)` (when given), with the GIL; a
 // pending KeyboardInterrupt (or an exception of the callback) stops training.
@@ -56,7 +111,8 @@ ModelPtr train_on(const TrainingSource& source, const std::vector<std::string>& 
 }
 
 ModelPtr train_arrays(const py::sequence& clouds, const py::sequence& labels, const ConfigArg& config, int threads,
-                      const std::optional<py::function>& progress) {
+                      const std::optional<py::function>& progress, const std::optional<py::sequence>& objects,
+                      const std::optional<py::sequence>& ups) {
   if (clouds.size() != labels.size())
     throw py::value_error("clouds and labels differ in number (" + std::to_string(clouds.size()) + " and " +
                           std::to_string(labels.size()) + ")");
@@ -78,8 +134,10 @@ ModelPtr train_arrays(const py::sequence& clouds, const py::sequence& labels, co
   views.reserve(clouds.size());
   for (std::size_t i = 0; i < clouds.size(); ++i)
     views.push_back(points_view(clouds[i], "clouds[" + std::to_string(i) + "]"));
+  const std::vector<std::string> object_names = objects_argument(objects, views.size());
+  const std::vector<std::optional<Eigen::Vector3d>> up_vectors = ups_argument(ups, views.size());
   const Config c = config_from_py(config);
-  return train_on(ArraySource(views, indices), classes, c, options_for(threads, progress));
+  return train_on(ArraySource(views, indices, object_names, up_vectors), classes, c, options_for(threads, progress));
 }
 
 ModelPtr train_folder(const std::filesystem::path& root, const ConfigArg& config, int threads,
@@ -111,7 +169,8 @@ progress : callable, optional
 
 void define_train(py::module_& m) {
   m.def("train", &train_arrays, py::arg("clouds"), py::arg("labels"), py::arg("config") = py::none(),
-        py::arg("threads") = 0, py::arg("progress") = py::none(),
+        py::arg("threads") = 0, py::arg("progress") = py::none(), py::arg("objects") = py::none(),
+        py::arg("ups") = py::none(),
         (std::string(R"doc(Trains a model on clouds held in memory.
 
 The GIL is released while training runs (on ``threads`` threads); each cloud is converted when
@@ -125,6 +184,17 @@ labels : sequence of str
     The class name of each cloud. The model's classes are the distinct names, sorted
     (``Model.class_names``); every class needs at least two clouds that give a descriptor.
 )doc") + kConfigDoc + R"doc(
+objects : sequence of str, optional
+    The physical object each cloud shows (clouds of one object share its name), as the object
+    folders of a data set: the default rejection is calibrated on objects held out of the
+    training set, so that it expects new objects of a known class. None (default): every
+    cloud is its own object, which calibrates on held-out clouds and rejects new objects more.
+ups : sequence, optional
+    Up (gravity's opposite) in each cloud's frame, for the upright shape features: one entry per
+    cloud, None or 3 numbers (an (N, 3) array works). None (default): the camera's -y for
+    every cloud, right for a sensor mounted level. Give the ups the clouds will be classified
+    with (``Model.classify(points, up=...)``), as ``train_folder`` takes them from the
+    manifests.
 
 Returns
 -------
@@ -134,10 +204,10 @@ Model
 Raises
 ------
 ValueError
-    A cloud is not an (N, 3) or (H, W, 3) float32/float64 array, or clouds and labels differ
-    in number.
+    A cloud is not an (N, 3) or (H, W, 3) float32/float64 array; labels, objects or ups differ
+    from clouds in number; an up is not 3 finite numbers, or is zero.
 TypeError
-    A label is not a str.
+    A label or an object name is not a str, or an up is not a sequence of numbers.
 InputError
     A class has fewer than two clouds with a descriptor (a ``ValueError``).
 ConfigError

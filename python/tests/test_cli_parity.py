@@ -69,10 +69,58 @@ def test_train_on_arrays_gives_the_same_model(data, model):
     dataset = ironbag.list_dataset(data["shapes"])
     clouds = [ironbag.read_cloud(path) for path, _, _ in dataset.scans]
     labels = [label for _, label, _ in dataset.scans]
-    trained = ironbag.train(clouds, labels, config=CONFIG, threads=1)
+    objects = [obj for _, _, obj in dataset.scans]
+    trained = ironbag.train(clouds, labels, config=CONFIG, threads=1, objects=objects)
     assert trained.class_names == dataset.classes == model.class_names
+    assert trained.config == model.config
     np.testing.assert_array_equal(trained.signatures, model.signatures)
     np.testing.assert_array_equal(trained.codebook, model.codebook)
+    np.testing.assert_array_equal(trained.labels, model.labels)
+    # With the objects, the rejection is calibrated on held-out objects as the command's is:
+    # the same classifications, bit for bit.
+    assert trained.threshold == model.threshold
+    some = clouds[::7]
+    assert [trained.classify(c).to_dict() for c in some] == [model.classify(c).to_dict() for c in some]
+    # Without them every cloud is its own object: the same code book, another threshold.
+    plain = ironbag.train(clouds, labels, config=CONFIG, threads=1)
+    np.testing.assert_array_equal(plain.codebook, model.codebook)
+    assert plain.threshold != model.threshold
+
+
+def test_train_takes_each_clouds_up(data):
+    dataset = ironbag.list_dataset(data["shapes"])
+    assert dataset.ups == [None] * len(dataset)  # `dataset shapes` writes no manifest
+    clouds = [ironbag.read_cloud(path) for path, _, _ in dataset.scans]
+    labels = [label for _, label, _ in dataset.scans]
+    level = ironbag.train(clouds, labels, config=CONFIG, threads=1)
+    # The camera's -y given for every cloud is the default: the same model.
+    given = ironbag.train(clouds, labels, config=CONFIG, threads=1, ups=np.tile([0.0, -1.0, 0.0], (len(clouds), 1)))
+    some = clouds[::7]
+    assert [given.classify(c).to_dict() for c in some] == [level.classify(c).to_dict() for c in some]
+    # A tilted up moves the upright features, so the linear classifier's weights; classified
+    # along the same up, a training cloud gets other weights than the level model gives it.
+    tilt = (0.0, -0.8, 0.6)
+    tilted = ironbag.train(clouds, labels, config=CONFIG, threads=1, ups=[tilt] * len(clouds))
+    np.testing.assert_array_equal(tilted.signatures, level.signatures)
+    assert [tilted.classify(c, up=tilt).weights for c in some] != [level.classify(c).weights for c in some]
+
+
+def test_train_checks_objects_and_ups(data):
+    dataset = ironbag.list_dataset(data["shapes"])
+    clouds = [ironbag.read_cloud(path) for path, _, _ in dataset.scans[:4]]
+    labels = ["a", "a", "b", "b"]
+    with pytest.raises(ValueError, match=r"objects and clouds differ in number \(3 and 4\)"):
+        ironbag.train(clouds, labels, objects=["o", "o", "p"])
+    with pytest.raises(TypeError, match=r"objects\[1\] must be an object name"):
+        ironbag.train(clouds, labels, objects=["o", 2, "p", "p"])
+    with pytest.raises(ValueError, match=r"ups and clouds differ in number \(1 and 4\)"):
+        ironbag.train(clouds, labels, ups=[(0, 0, 1)])
+    with pytest.raises(ValueError, match=r"ups\[2\] must be 3 numbers"):
+        ironbag.train(clouds, labels, ups=[None, None, (0, 1), None])
+    with pytest.raises(ValueError, match=r"ups\[0\] must be a finite non-zero vector"):
+        ironbag.train(clouds, labels, ups=[(0, 0, 0), None, None, None])
+    with pytest.raises(TypeError, match=r"ups\[3\] must be None or 3 numbers"):
+        ironbag.train(clouds, labels, ups=[None, None, None, "up"])
 
 
 def test_list_dataset_lists_what_the_command_wrote(data):

@@ -47,18 +47,23 @@ void check_count(const py::sequence& values, std::size_t clouds, const char* wha
                           " and " + std::to_string(clouds) + ")");
 }
 
+// Every item of `values` as a string; TypeError "what[i] must be <noun> (str), got <type>".
+std::vector<std::string> str_items(const py::sequence& values, const char* what, const char* noun) {
+  std::vector<std::string> out(values.size());
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const py::object item = values[i];
+    if (!py::isinstance<py::str>(item))
+      throw py::type_error(std::string(what) + "[" + std::to_string(i) + "] must be " + noun + " (str), got " +
+                           py::str(py::type::of(item).attr("__name__")).cast<std::string>());
+    out[i] = item.cast<std::string>();
+  }
+  return out;
+}
+
 std::vector<std::string> objects_argument(const std::optional<py::sequence>& objects, std::size_t clouds) {
   if (!objects) return {};
   check_count(*objects, clouds, "objects");
-  std::vector<std::string> names(clouds);
-  for (std::size_t i = 0; i < clouds; ++i) {
-    const py::object name = (*objects)[i];
-    if (!py::isinstance<py::str>(name))
-      throw py::type_error("objects[" + std::to_string(i) + "] must be an object name (str), got " +
-                           py::str(py::type::of(name).attr("__name__")).cast<std::string>());
-    names[i] = name.cast<std::string>();
-  }
-  return names;
+  return str_items(*objects, "objects", "an object name");
 }
 
 std::vector<std::optional<Eigen::Vector3d>> ups_argument(const std::optional<py::sequence>& ups, std::size_t clouds) {
@@ -116,14 +121,7 @@ ModelPtr train_arrays(const py::sequence& clouds, const py::sequence& labels, co
   if (clouds.size() != labels.size())
     throw py::value_error("clouds and labels differ in number (" + std::to_string(clouds.size()) + " and " +
                           std::to_string(labels.size()) + ")");
-  std::vector<std::string> names(labels.size());
-  for (std::size_t i = 0; i < labels.size(); ++i) {
-    const py::object label = labels[i];
-    if (!py::isinstance<py::str>(label))
-      throw py::type_error("labels[" + std::to_string(i) + "] must be a class name (str), got " +
-                           py::str(py::type::of(label).attr("__name__")).cast<std::string>());
-    names[i] = label.cast<std::string>();
-  }
+  const std::vector<std::string> names = str_items(labels, "labels", "a class name");
   std::vector<std::string> classes = names;  // sorted by code point, as Python's sorted()
   std::sort(classes.begin(), classes.end());
   classes.erase(std::unique(classes.begin(), classes.end()), classes.end());

@@ -67,6 +67,7 @@ Config changed_config() {
   c.shape.enabled = false;
   c.shape.max_pair_cells = 100;
   c.shape.upright = false;
+  c.shape.cell_shapes = false;
   c.classifier.method = "knn";
   c.classifier.l2 = 1.0 / 3.0;
   c.classifier.max_iterations = 77;
@@ -110,7 +111,7 @@ TEST(Config, JsonKeysAreExactlyTheFieldNames) {
       {"whitening", {"relative_eigenvalue_floor", "epsilon"}},
       {"codebook", {"words", "seed_factor", "max_iterations", "tolerance", "max_descriptors"}},
       {"signature", {"gamma"}},
-      {"shape", {"enabled", "max_pair_cells", "upright"}},
+      {"shape", {"enabled", "max_pair_cells", "upright", "cell_shapes"}},
       {"classifier", {"method", "l2", "max_iterations", "tolerance", "recall"}},
       {"knn", {"neighbours", "gamma"}},
       {"outlier", {"method", "neighbour_rank", "acceptance", "p", "relative_eigenvalue_floor", "shrinkage"}},

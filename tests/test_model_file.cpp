@@ -127,7 +127,8 @@ Model small_model(unsigned seed, const std::string& preset = "default", bool upr
   std::mt19937 rng(seed);
   Model m;
   m.config = preset_config(preset);
-  m.config.shape.upright = m.config.shape.upright && upright;
+  m.config.shape.upright = m.config.shape.upright && upright;  // off: a model of version 2
+  m.config.shape.cell_shapes = m.config.shape.cell_shapes && upright;
   m.config.iron.distance_bins = 1;
   m.config.iron.angle_bins = 3;
   m.config.codebook.words = kWords;
@@ -399,6 +400,25 @@ TEST(ModelFile, ModelsWrittenBeforeWhiteningEpsilonReadAsExactWhitening) {
   ASSERT_NE(Config{}.whitening.epsilon, 0.0);  // the case above differs from the default
 }
 
+TEST(ModelFile, AVersion3FileWithoutCellShapesLoadsWithoutThem) {
+  TempDir dir;
+  Model model = small_model(9);
+  model.config.shape.cell_shapes = false;  // as a writer before the cell shapes trained it
+  const Eigen::Index f = kWords + ShapeFeatures::size(model.config.shape);
+  model.scaler.mean = model.scaler.mean.head(f).eval();
+  model.scaler.scale = model.scaler.scale.head(f).eval();
+  model.linear.weights = model.linear.weights.leftCols(f).eval();
+  const fs::path path = dir / "model.ibm";
+  save_model(model, path.string());
+  // That writer's header had no cell_shapes key: today's default (on) must not be taken.
+  Parts p = split(test::read_file(path));
+  p.header["config"]["shape"].erase("cell_shapes");
+  const fs::path old_path = dir / "v3.ibm";
+  test::write_file(old_path, assemble(p));
+  ASSERT_TRUE(Config{}.shape.cell_shapes);
+  expect_same_model(load_model(old_path.string()), model);
+}
+
 TEST(ModelFile, RecallDistanceRoundTripsAndOlderVersionsLoadWithoutRecall) {
   TempDir dir;
   Model model = small_model(9, "default", false);  // version 2 had no upright shape features
@@ -417,6 +437,7 @@ TEST(ModelFile, RecallDistanceRoundTripsAndOlderVersionsLoadWithoutRecall) {
   test::write_file(old_path, assemble(p));
   const Model old = load_model(old_path.string());
   EXPECT_FALSE(old.config.shape.upright);
+  EXPECT_FALSE(old.config.shape.cell_shapes);
   EXPECT_EQ(old.recall_distance, 0.0);
   EXPECT_EQ(old.config.classifier.recall, 0.0);
   Model expected = model;

@@ -36,7 +36,18 @@ const std::vector<Eigen::Vector3d> kRectangle{{0, 0, 0}, {1, 0, 0}, {0, 0.5, 0},
 
 TEST(Shape, FeaturesOfARectanglesCornersAreTheHandDerivedOnes) {
   const VectorXf f = shape_features(map_of(kRectangle), 3, ShapeConfig{});
-  ASSERT_EQ(f.size(), ShapeFeatures::kInvariant + ShapeFeatures::kUpright);
+  ASSERT_EQ(f.size(), ShapeFeatures::kInvariant + ShapeFeatures::kUpright + ShapeFeatures::kCellShapes);
+  // Cell shapes: the cells have no spread (zero covariances), so none counts; all four share
+  // index 0, so one cell of twice the edge holds the corners, with the covariance above: its
+  // linearity (0.25 - 0.0625) / 0.25 = 0.75, planarity 0.0625 / 0.25 = 0.25, scattering 0.
+  const VectorXf cells = f.tail(ShapeFeatures::kCellShapes);
+  const int bins = ShapeFeatures::kShapeBins;
+  EXPECT_EQ(cells.head(3 * bins), VectorXf::Zero(3 * bins));
+  for (int b = 0; b < bins; ++b) {
+    EXPECT_EQ(cells(3 * bins + b), b == 3 ? 1.0f : 0.0f) << b;
+    EXPECT_EQ(cells(4 * bins + b), b == 1 ? 1.0f : 0.0f) << b;
+    EXPECT_EQ(cells(5 * bins + b), b == 0 ? 1.0f : 0.0f) << b;
+  }
   // Covariance of the corners: diag(0.25, 0.0625, 0), so the spreads are 0.5, 0.25, 0.
   EXPECT_NEAR(f(0), 0.5, 1e-6);
   EXPECT_NEAR(f(1), 0.25, 1e-6);
@@ -73,6 +84,7 @@ TEST(Shape, FeaturesOfARectanglesCornersAreTheHandDerivedOnes) {
   }
   ShapeConfig invariant_only;
   invariant_only.upright = false;
+  invariant_only.cell_shapes = false;
   const VectorXf g = shape_features(map_of(kRectangle), 3, invariant_only);
   ASSERT_EQ(g.size(), ShapeFeatures::kInvariant);
   EXPECT_EQ(g, f.head(ShapeFeatures::kInvariant));
@@ -111,6 +123,49 @@ TEST(Shape, FeaturesDoNotDependOnTheFrame) {
   EXPECT_THROW(shape_features(map_of(cloud), 250, ShapeConfig{}, Eigen::Vector3d::Zero()), InputError);
 }
 
+// A cell of the given covariance, index and 10 points at `mean`.
+NdtCell cell(const Eigen::Vector3d& mean, const Eigen::Vector3d& variances, const Eigen::Vector3i& index) {
+  NdtCell c;
+  c.mean = mean;
+  c.covariance = variances.asDiagonal();
+  c.index = index;
+  c.points = 10;
+  return c;
+}
+
+TEST(Shape, CellShapesAreTheHandDerivedHistograms) {
+  const double v = 1e-4;
+  NdtMap map;
+  map.cell_size_m = 0.05;
+  // A linear, a planar and a scattered cell, each alone in its cell of twice the edge (indices
+  // 0, 2 and -2 halve to 0, 1 and -1).
+  map.cells = {cell({0.025, 0, 0}, {v, 0, 0}, {0, 0, 0}), cell({0.125, 0, 0}, {v, v, 0}, {2, 0, 0}),
+               cell({-0.075, 0, 0}, {v, v, v}, {-2, 0, 0})};
+  const int c = ShapeFeatures::kInvariant + ShapeFeatures::kUpright, bins = ShapeFeatures::kShapeBins;
+  VectorXf f = shape_features(map, 3, ShapeConfig{});
+  // Linearity (l1 - l2) / l1 = 1, 0, 0; planarity (l2 - l3) / l1 = 0, 1, 0; scattering
+  // l3 / l1 = 0, 0, 1: each histogram has 2/3 in its first bin and 1/3 in its last, at both
+  // sizes.
+  for (int h = 0; h < 6; ++h)
+    for (int b = 0; b < bins; ++b)
+      EXPECT_NEAR(f(c + h * bins + b), b == 0 ? 2.0 / 3 : b == bins - 1 ? 1.0 / 3 : 0.0, 1e-6) << h << " " << b;
+  // Two cells without spread 5 cm apart along x in one cell of twice the edge (indices 0 and
+  // 1): the fine cells count in no bin; the coarse cell holds their 20 points, spread along x
+  // only (variance 0.025^2), so it is linear.
+  map.cells = {cell({0.025, 0, 0}, {0, 0, 0}, {0, 0, 0}), cell({0.075, 0, 0}, {0, 0, 0}, {1, 0, 0})};
+  f = shape_features(map, 0, ShapeConfig{});
+  const VectorXf coarse = f.tail(3 * bins);
+  EXPECT_EQ(f.segment(c, 3 * bins), VectorXf::Zero(3 * bins));
+  for (int b = 0; b < bins; ++b) {
+    EXPECT_NEAR(coarse(b), b == bins - 1 ? 1.0 : 0.0, 1e-6) << b;         // linearity 1
+    EXPECT_NEAR(coarse(bins + b), b == 0 ? 1.0 : 0.0, 1e-6) << b;         // planarity 0
+    EXPECT_NEAR(coarse(2 * bins + b), b == 0 ? 1.0 : 0.0, 1e-6) << b;     // scattering 0
+  }
+  // Indices -1 and 0 lie in two cells of twice the edge (floor(-1 / 2) = -1): neither spreads.
+  map.cells = {cell({-0.025, 0, 0}, {0, 0, 0}, {-1, 0, 0}), cell({0.025, 0, 0}, {0, 0, 0}, {0, 0, 0})};
+  EXPECT_EQ(shape_features(map, 0, ShapeConfig{}).tail(3 * bins), VectorXf::Zero(3 * bins));
+}
+
 TEST(Shape, PairsUseEveryKthCellAndTinyMapsGiveZeros) {
   ShapeConfig two;
   two.max_pair_cells = 2;  // 4 cells, stride 2: cells 0 and 2, 0.5 apart
@@ -131,8 +186,11 @@ TEST(Features, AreTheHellingerSignatureThenTheShape) {
   EXPECT_EQ(out(1), 0.0f);
   EXPECT_FLOAT_EQ(out(2), std::sqrt(0.75f));
   EXPECT_EQ(out.tail(shape.size()), shape);
-  EXPECT_EQ(linear_feature_count(config), 3 + ShapeFeatures::kInvariant + ShapeFeatures::kUpright);
+  EXPECT_EQ(linear_feature_count(config),
+            3 + ShapeFeatures::kInvariant + ShapeFeatures::kUpright + ShapeFeatures::kCellShapes);
   config.shape.upright = false;
+  EXPECT_EQ(linear_feature_count(config), 3 + ShapeFeatures::kInvariant + ShapeFeatures::kCellShapes);
+  config.shape.cell_shapes = false;
   EXPECT_EQ(linear_feature_count(config), 3 + ShapeFeatures::kInvariant);
   config.shape.enabled = false;
   EXPECT_EQ(linear_feature_count(config), 3);

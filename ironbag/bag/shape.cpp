@@ -110,10 +110,70 @@ void ShapeExtractor::compute(const NdtMap& map, int descriptors, Eigen::Ref<Vect
     x_.push_back(static_cast<float>(d.x())), y_.push_back(static_cast<float>(d.y())), z_.push_back(static_cast<float>(d.z()));
   }
   pair_histograms(out);
-  if (!config_.upright) return;
-  if (up && !(up->allFinite() && up->norm() > 0.0)) throw InputError("shape features: up must be a finite non-zero vector");
-  upright(map, mu, up ? up->normalized() : Eigen::Vector3d(0.0, -1.0, 0.0),
-          out.segment(ShapeFeatures::kInvariant, ShapeFeatures::kUpright));
+  int next = ShapeFeatures::kInvariant;
+  if (config_.upright) {
+    if (up && !(up->allFinite() && up->norm() > 0.0)) throw InputError("shape features: up must be a finite non-zero vector");
+    upright(map, mu, up ? up->normalized() : Eigen::Vector3d(0.0, -1.0, 0.0), out.segment(next, ShapeFeatures::kUpright));
+    next += ShapeFeatures::kUpright;
+  }
+  if (config_.cell_shapes) cell_shapes(map, out.segment(next, ShapeFeatures::kCellShapes));
+}
+
+namespace {
+
+// Adds one covariance's linearity, planarity and scattering to the three histograms of `out`
+// (kShapeBins each); false for a covariance without spread.
+bool add_cell_shape(const Eigen::Matrix3d& covariance, Eigen::Ref<VectorXf> out) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+  eig.computeDirect(covariance, Eigen::EigenvaluesOnly);
+  const Eigen::Vector3d l = eig.eigenvalues().cwiseMax(0.0);  // ascending
+  if (!(l(2) > 0.0)) return false;
+  const double shape[3] = {(l(2) - l(1)) / l(2), (l(1) - l(0)) / l(2), l(0) / l(2)};
+  constexpr int bins = ShapeFeatures::kShapeBins;
+  for (int k = 0; k < 3; ++k)
+    out(k * bins + std::clamp(static_cast<int>(shape[k] * bins), 0, bins - 1)) += 1.0f;
+  return true;
+}
+
+void normalise(Eigen::Ref<VectorXf> histograms, int cells) {
+  if (cells > 0) histograms /= static_cast<float>(cells);
+}
+
+}  // namespace
+
+void ShapeExtractor::cell_shapes(const NdtMap& map, Eigen::Ref<VectorXf> out) {
+  constexpr int half = 3 * ShapeFeatures::kShapeBins;
+  int fine = 0;
+  for (const NdtCell& c : map.cells) fine += add_cell_shape(c.covariance, out.head(half)) ? 1 : 0;
+  normalise(out.head(half), fine);
+  // Cells of twice the edge: the map's cells grouped by their index halved (floor), and each
+  // group's points' covariance from its cells' counts, means and covariances.
+  coarse_.clear();
+  auto bits = [](int i) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(i >> 1) + (1 << 20)) & 0x1FFFFF; };
+  for (std::size_t i = 0; i < map.cells.size(); ++i) {
+    const Eigen::Vector3i& v = map.cells[i].index;
+    coarse_.emplace_back(bits(v.x()) << 42 | bits(v.y()) << 21 | bits(v.z()), static_cast<std::uint32_t>(i));
+  }
+  std::sort(coarse_.begin(), coarse_.end());
+  int coarse = 0;
+  for (std::size_t b = 0; b < coarse_.size();) {
+    std::size_t e = b;
+    double n = 0.0;
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d second = Eigen::Matrix3d::Zero();  // sum of p p^T over the points
+    for (; e < coarse_.size() && coarse_[e].first == coarse_[b].first; ++e) {
+      const NdtCell& c = map.cells[coarse_[e].second];
+      const double k = c.points;
+      n += k;
+      sum += k * c.mean;
+      second += k * (c.covariance + c.mean * c.mean.transpose());
+    }
+    b = e;
+    if (!(n > 0.0)) continue;
+    const Eigen::Vector3d mean = sum / n;
+    coarse += add_cell_shape(second / n - mean * mean.transpose(), out.tail(half)) ? 1 : 0;
+  }
+  normalise(out.tail(half), coarse);
 }
 
 void ShapeExtractor::upright(const NdtMap& map, const Eigen::Vector3d& mu, const Eigen::Vector3d& up,

@@ -35,8 +35,20 @@
 //   [6, 11)  the share of cells in each of kBands equal height bands from the lowest cell up
 //   [11, 16) each band's horizontal RMS radius about its own centre / sqrt(s1^2 + s2^2)
 // They are invariant to translation and to a turn about the vertical axis.
+//
+// The cell shapes (ShapeConfig::cell_shapes; kCellShapes values after the others): with
+// l1 >= l2 >= l3 the eigenvalues of a cell's covariance, its linearity (l1 - l2) / l1, planarity
+// (l2 - l3) / l1 and scattering l3 / l1 (they sum to 1). Each in kShapeBins equal bins of [0, 1],
+// as fractions of the cells:
+//   [0, 15)   the map's cells: linearity, planarity, scattering histograms
+//   [15, 30)  the same of the cells of twice the edge, each the union of the map's cells in it
+// A bag of words counts local patterns, not how much of an object is thin, flat or round; a
+// bicycle and a person, a bin and a person, differ there. Invariant to rotation and translation
+// (the coarse cells are aligned to the grid, as the map's).
 #include <array>
+#include <cstdint>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "ironbag/core/config.hpp"
@@ -49,8 +61,13 @@ struct ShapeFeatures {
   static constexpr int kInvariant = 43;  ///< the rotation-invariant values
   static constexpr int kBands = 5;
   static constexpr int kUpright = 6 + 2 * kBands;  ///< the upright values
-  /// The number of values the extractor gives for `config`: kInvariant (+ kUpright when upright).
-  static int size(const ShapeConfig& config) { return kInvariant + (config.upright ? kUpright : 0); }
+  static constexpr int kShapeBins = 5;
+  static constexpr int kCellShapes = 2 * 3 * kShapeBins;  ///< the cell shapes' values
+  /// The number of values the extractor gives for `config`: kInvariant (+ kUpright when upright,
+  /// + kCellShapes when cell_shapes).
+  static int size(const ShapeConfig& config) {
+    return kInvariant + (config.upright ? kUpright : 0) + (config.cell_shapes ? kCellShapes : 0);
+  }
   static constexpr double kLogFloorM = 0.01;
   static constexpr std::array<double, 11> kPairEdgesM{0.0, 0.1, 0.2, 0.3, 0.45, 0.6, 0.8, 1.0, 1.3, 1.7, 2.2};
   static constexpr int kRelativeBins = 10;
@@ -71,7 +88,10 @@ class ShapeExtractor {
  private:
   void pair_histograms(Eigen::Ref<VectorXf> out);
   void upright(const NdtMap& map, const Eigen::Vector3d& mu, const Eigen::Vector3d& up, Eigen::Ref<VectorXf> out) const;
+  void cell_shapes(const NdtMap& map, Eigen::Ref<VectorXf> out);
   ShapeConfig config_;
+  // The coarse cells: each map cell's coarse key and index, sorted by key.
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> coarse_;
   std::vector<float> x_, y_, z_;  // the strided cells' means, relative to their mean
   std::vector<float> sq_;         // every pair's squared distance
 };

@@ -162,6 +162,7 @@ void for_each_field(C& c, F&& f) {
   f("shape", "enabled", c.shape.enabled);
   f("shape", "max_pair_cells", c.shape.max_pair_cells);
   f("shape", "upright", c.shape.upright);
+  f("shape", "cell_shapes", c.shape.cell_shapes);
   f("classifier", "method", c.classifier.method);
   f("classifier", "l2", c.classifier.l2);
   f("classifier", "max_iterations", c.classifier.max_iterations);
@@ -212,6 +213,7 @@ Config preset_config(const std::string& name) {
   if (name != "paper") throw ConfigError("unknown preset \"" + name + "\" (default or paper)");
   c.shape.enabled = false;
   c.shape.upright = false;
+  c.shape.cell_shapes = false;
   c.classifier.method = "knn";
   c.classifier.recall = 0.0;
   c.outlier.method = "chi_squared";

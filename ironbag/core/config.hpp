@@ -77,6 +77,10 @@ struct ShapeConfig {
   /// Also the upright features (bag/shape.hpp): height and vertical profile along "up", the
   /// scan's own when known (ClassifyOptions::up, TrainingSource::up), else the camera's -y.
   bool upright = true;
+  /// Also the cell shapes (bag/shape.hpp): how many of the NDT cells, and of the cells of twice
+  /// the size, are linear (a leg, a frame tube), planar (a panel, a seat) or scattered (a
+  /// curved body, a bush), from their covariances' eigenvalues.
+  bool cell_shapes = true;
 };
 
 /// The classifier on a scan's features.

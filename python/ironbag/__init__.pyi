@@ -157,7 +157,7 @@ class Classification:
         """(K,) the cloud's signature (read-only)."""
     @property
     def shape(self) -> npt.NDArray[np.float32]:
-        """(S,) the cloud's shape features (S = 59 by default; read-only; empty without them)."""
+        """(S,) the cloud's shape features (S = 89 by default; read-only; empty without them)."""
     def to_dict(self) -> dict[str, Any]:
         """The ``classify --json`` fields; ``label`` is ``"unknown"`` when rejected."""
 

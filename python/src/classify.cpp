@@ -206,8 +206,8 @@ outlier test (docs/method.md §7-8). Compare with ``ironbag classify --json``: t
             const VectorXf& s = self.cast<const Result&>().c.shape;
             return read_only(py::array_t<float>({s.size()}, {py::ssize_t{sizeof(float)}}, s.data(), self));
           },
-          "numpy.ndarray: (S,) float32, the cloud's shape features (docs/method.md §10; S = 59 for the "
-          "default method, 43 without the upright ones), a read-only view; empty for a model without them.")
+          "numpy.ndarray: (S,) float32, the cloud's shape features (docs/method.md §10; S = 89 for the "
+          "default method: 43, 16 upright ones and 30 cell shapes), a read-only view; empty for a model without them.")
       .def(
           "to_dict",
           [](const Result& r) {

@@ -43,8 +43,9 @@
 //   [0, 15)   the map's cells: linearity, planarity, scattering histograms
 //   [15, 30)  the same of the cells of twice the edge, each the union of the map's cells in it
 // A bag of words counts local patterns, not how much of an object is thin, flat or round; a
-// bicycle and a person, a bin and a person, differ there. Invariant to rotation and translation
-// (the coarse cells are aligned to the grid, as the map's).
+// bicycle and a person, a bin and a person, differ there. The coarse cells are aligned to the
+// grid, as the map's, so these values are invariant to rotation and translation only up to how
+// the grid cuts the surface.
 #include <array>
 #include <cstdint>
 #include <optional>

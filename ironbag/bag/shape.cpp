@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <numeric>
 #include <string>
+#include <utility>
 
 #include "ironbag/core/error.hpp"
 #include "ironbag/core/simd.hpp"
@@ -146,23 +148,27 @@ void ShapeExtractor::cell_shapes(const NdtMap& map, Eigen::Ref<VectorXf> out) {
   int fine = 0;
   for (const NdtCell& c : map.cells) fine += add_cell_shape(c.covariance, out.head(half)) ? 1 : 0;
   normalise(out.head(half), fine);
-  // Cells of twice the edge: the map's cells grouped by their index halved (floor), and each
-  // group's points' covariance from its cells' counts, means and covariances.
-  coarse_.clear();
-  auto bits = [](int i) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(i >> 1) + (1 << 20)) & 0x1FFFFF; };
-  for (std::size_t i = 0; i < map.cells.size(); ++i) {
+  // Cells of twice the edge: the map's cells grouped by their index halved (floor: an
+  // arithmetic shift), and each group's points' covariance from its cells' counts, means and
+  // covariances.
+  auto coarse_index = [&](std::uint32_t i) {
     const Eigen::Vector3i& v = map.cells[i].index;
-    coarse_.emplace_back(bits(v.x()) << 42 | bits(v.y()) << 21 | bits(v.z()), static_cast<std::uint32_t>(i));
-  }
-  std::sort(coarse_.begin(), coarse_.end());
+    return std::array<int, 3>{v.x() >> 1, v.y() >> 1, v.z() >> 1};
+  };
+  coarse_.resize(map.cells.size());
+  std::iota(coarse_.begin(), coarse_.end(), 0u);
+  // Ties in map order: each group's sums run in a fixed order.
+  std::sort(coarse_.begin(), coarse_.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return std::pair(coarse_index(a), a) < std::pair(coarse_index(b), b);
+  });
   int coarse = 0;
   for (std::size_t b = 0; b < coarse_.size();) {
     std::size_t e = b;
     double n = 0.0;
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     Eigen::Matrix3d second = Eigen::Matrix3d::Zero();  // sum of p p^T over the points
-    for (; e < coarse_.size() && coarse_[e].first == coarse_[b].first; ++e) {
-      const NdtCell& c = map.cells[coarse_[e].second];
+    for (; e < coarse_.size() && coarse_index(coarse_[e]) == coarse_index(coarse_[b]); ++e) {
+      const NdtCell& c = map.cells[coarse_[e]];
       const double k = c.points;
       n += k;
       sum += k * c.mean;

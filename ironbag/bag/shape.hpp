@@ -49,7 +49,6 @@
 #include <array>
 #include <cstdint>
 #include <optional>
-#include <utility>
 #include <vector>
 
 #include "ironbag/core/config.hpp"
@@ -91,8 +90,7 @@ class ShapeExtractor {
   void upright(const NdtMap& map, const Eigen::Vector3d& mu, const Eigen::Vector3d& up, Eigen::Ref<VectorXf> out) const;
   void cell_shapes(const NdtMap& map, Eigen::Ref<VectorXf> out);
   ShapeConfig config_;
-  // The coarse cells: each map cell's coarse key and index, sorted by key.
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> coarse_;
+  std::vector<std::uint32_t> coarse_;  // the map's cells in order of their coarse cell
   std::vector<float> x_, y_, z_;  // the strided cells' means, relative to their mean
   std::vector<float> sq_;         // every pair's squared distance
 };

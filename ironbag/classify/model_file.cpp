@@ -381,9 +381,9 @@ Config read_config(const HeaderReader& h, std::uint32_t version) {
       config.whitening.epsilon = 0.0;
     // Versions before 3 had no recall and no upright shape features: they stay off, whatever
     // today's defaults.
-    if (version < 3) config.classifier.recall = 0.0, config.shape.upright = false, config.shape.cell_shapes = false;
-    // Version 3 files of writers before shape.cell_shapes existed have no such key and no such
-    // features.
+    if (version < 3) config.classifier.recall = 0.0, config.shape.upright = false;
+    // Files of writers before shape.cell_shapes existed (every version 1 and 2 file, and the
+    // earlier version 3 ones) have no such key and no such features.
     const auto shape = node.find("shape");
     if (shape == node.end() || (shape->is_object() && !shape->contains("cell_shapes"))) config.shape.cell_shapes = false;
     return config;

@@ -164,11 +164,15 @@ py::array read_only(py::array a) {
   return a;
 }
 
-std::optional<Eigen::Vector3d> up_argument(const std::optional<std::vector<double>>& up) {
+std::optional<Eigen::Vector3d> up_argument(const std::optional<std::vector<double>>& up, const std::string& what) {
   if (!up) return std::nullopt;
   if (up->size() != 3)
-    throw py::value_error("up must be a sequence of 3 numbers (x, y, z), got " + std::to_string(up->size()));
+    throw py::value_error(what + " must be a sequence of 3 numbers (x, y, z), got " + std::to_string(up->size()));
   return Eigen::Vector3d((*up)[0], (*up)[1], (*up)[2]);
+}
+
+void check_direction(const Eigen::Vector3d& v, const std::string& what) {
+  if (!(v.allFinite() && v.norm() > 0.0)) throw py::value_error(what + " must be a finite non-zero vector");
 }
 
 }  // namespace ironbag::python

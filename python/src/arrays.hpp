@@ -83,8 +83,13 @@ py::array_t<float> matrix_array(RowMatrixf&& m);
 /// Marks an array read-only (views of a shared Model or of a result object).
 py::array read_only(py::array a);
 
-/// An `up` argument (a sequence of 3 numbers, or None) as a vector; ValueError for another length.
-std::optional<Eigen::Vector3d> up_argument(const std::optional<std::vector<double>>& up);
+/// An `up` argument (a sequence of 3 numbers, or None) as a vector; ValueError for another length,
+/// naming the argument `what`.
+std::optional<Eigen::Vector3d> up_argument(const std::optional<std::vector<double>>& up,
+                                           const std::string& what = "up");
+
+/// ValueError "<what> must be a finite non-zero vector" unless `v` is one.
+void check_direction(const Eigen::Vector3d& v, const std::string& what);
 
 }  // namespace ironbag::python
 

@@ -56,8 +56,7 @@ Result classify_one(ModelHandle& h, const PointsView& view, bool reject,
   ClassifyOptions options;
   options.reject = reject;
   options.up = up_argument(up);
-  if (options.up && !(options.up->allFinite() && options.up->norm() > 0.0))
-    throw py::value_error("up must be a finite non-zero vector");
+  if (options.up) check_direction(*options.up, "up");
   py::gil_scoped_release release;
   ModelHandle::Worker& w = h.worker();
   return Result{w.classifier.classify(point_span(view, w.cloud), options), h.class_names()};

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <map>
 
+#include "arrays.hpp"
 #include "bindings.hpp"
 #include "config.hpp"
 #include "ironbag/io/cloud_io.hpp"
@@ -40,11 +41,11 @@ class ArraySource : public TrainingSource {
   const std::vector<std::optional<Eigen::Vector3d>>& ups_;
 };
 
-// The optional per-cloud arguments of train(): `what` names them in messages.
+// The per-cloud arguments of train(): one value per cloud, `what` naming them in the message.
 void check_count(const py::sequence& values, std::size_t clouds, const char* what) {
   if (values.size() != clouds)
-    throw py::value_error(std::string(what) + " and clouds differ in number (" + std::to_string(values.size()) +
-                          " and " + std::to_string(clouds) + ")");
+    throw py::value_error("clouds and " + std::string(what) + " differ in number (" + std::to_string(clouds) +
+                          " and " + std::to_string(values.size()) + ")");
 }
 
 // Every item of `values` as a string; TypeError "what[i] must be <noun> (str), got <type>".
@@ -73,20 +74,16 @@ std::vector<std::optional<Eigen::Vector3d>> ups_argument(const std::optional<py:
   for (std::size_t i = 0; i < clouds; ++i) {
     const py::object up = (*ups)[i];
     if (up.is_none()) continue;
+    const std::string what = "ups[" + std::to_string(i) + "]";
     std::vector<double> xyz;
     try {
       xyz = up.cast<std::vector<double>>();
     } catch (const py::cast_error&) {
-      throw py::type_error("ups[" + std::to_string(i) + "] must be None or 3 numbers (x, y, z), got " +
+      throw py::type_error(what + " must be None or 3 numbers (x, y, z), got " +
                            py::str(py::type::of(up).attr("__name__")).cast<std::string>());
     }
-    if (xyz.size() != 3)
-      throw py::value_error("ups[" + std::to_string(i) + "] must be 3 numbers (x, y, z), got " +
-                            std::to_string(xyz.size()));
-    const Eigen::Vector3d v(xyz[0], xyz[1], xyz[2]);
-    if (!v.allFinite() || v.norm() == 0.0)
-      throw py::value_error("ups[" + std::to_string(i) + "] must be a finite non-zero vector");
-    out[i] = v;
+    out[i] = up_argument(xyz, what);
+    check_direction(*out[i], what);
   }
   return out;
 }
@@ -118,9 +115,7 @@ ModelPtr train_on(const TrainingSource& source, const std::vector<std::string>& 
 ModelPtr train_arrays(const py::sequence& clouds, const py::sequence& labels, const ConfigArg& config, int threads,
                       const std::optional<py::function>& progress, const std::optional<py::sequence>& objects,
                       const std::optional<py::sequence>& ups) {
-  if (clouds.size() != labels.size())
-    throw py::value_error("clouds and labels differ in number (" + std::to_string(clouds.size()) + " and " +
-                          std::to_string(labels.size()) + ")");
+  check_count(labels, clouds.size(), "labels");
   const std::vector<std::string> names = str_items(labels, "labels", "a class name");
   std::vector<std::string> classes = names;  // sorted by code point, as Python's sorted()
   std::sort(classes.begin(), classes.end());

@@ -109,13 +109,13 @@ def test_train_checks_objects_and_ups(data):
     dataset = ironbag.list_dataset(data["shapes"])
     clouds = [ironbag.read_cloud(path) for path, _, _ in dataset.scans[:4]]
     labels = ["a", "a", "b", "b"]
-    with pytest.raises(ValueError, match=r"objects and clouds differ in number \(3 and 4\)"):
+    with pytest.raises(ValueError, match=r"clouds and objects differ in number \(4 and 3\)"):
         ironbag.train(clouds, labels, objects=["o", "o", "p"])
     with pytest.raises(TypeError, match=r"objects\[1\] must be an object name"):
         ironbag.train(clouds, labels, objects=["o", 2, "p", "p"])
-    with pytest.raises(ValueError, match=r"ups and clouds differ in number \(1 and 4\)"):
+    with pytest.raises(ValueError, match=r"clouds and ups differ in number \(4 and 1\)"):
         ironbag.train(clouds, labels, ups=[(0, 0, 1)])
-    with pytest.raises(ValueError, match=r"ups\[2\] must be 3 numbers"):
+    with pytest.raises(ValueError, match=r"ups\[2\] must be a sequence of 3 numbers \(x, y, z\), got 2"):
         ironbag.train(clouds, labels, ups=[None, None, (0, 1), None])
     with pytest.raises(ValueError, match=r"ups\[0\] must be a finite non-zero vector"):
         ironbag.train(clouds, labels, ups=[(0, 0, 0), None, None, None])

@@ -164,6 +164,10 @@ py::array read_only(py::array a) {
   return a;
 }
 
+std::string type_name(const py::handle& object) {
+  return py::str(py::type::of(object).attr("__name__")).cast<std::string>();
+}
+
 std::optional<Eigen::Vector3d> up_argument(const std::optional<std::vector<double>>& up, const std::string& what) {
   if (!up) return std::nullopt;
   if (up->size() != 3)

@@ -50,6 +50,9 @@ inline PointsView points_view(const PointsArg& points) { return points_view(poin
 /// "(5, 2) int64": an array's shape and dtype, for error messages.
 std::string describe(const py::array& a);
 
+/// The name of an object's type ("int", "str"), for error messages.
+std::string type_name(const py::handle& object);
+
 /// The finite points of `view` as floats (a point with a NaN or infinite coordinate, after the
 /// conversion to float, is skipped, as the file readers skip it), into `out` (its storage reused).
 /// Needs no GIL.

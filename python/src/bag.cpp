@@ -19,7 +19,7 @@ FloatArray descriptor_array(const py::handle& descriptors, Eigen::Index cols) {
   const std::string expected = cols >= 0 ? std::to_string(cols) : std::string("dim");
   if (!a || a.ndim() != 2 || (cols >= 0 && a.shape(1) != cols))
     throw py::value_error("descriptors must be a (D, " + expected + ") float32 array, got " +
-                          (a ? describe(a) : py::str(py::type::of(descriptors).attr("__name__")).cast<std::string>()));
+                          (a ? describe(a) : type_name(descriptors)));
   return FloatArray::ensure(a);
 }
 

@@ -55,7 +55,7 @@ std::vector<std::string> str_items(const py::sequence& values, const char* what,
     const py::object item = values[i];
     if (!py::isinstance<py::str>(item))
       throw py::type_error(std::string(what) + "[" + std::to_string(i) + "] must be " + noun + " (str), got " +
-                           py::str(py::type::of(item).attr("__name__")).cast<std::string>());
+                           type_name(item));
     out[i] = item.cast<std::string>();
   }
   return out;
@@ -80,7 +80,7 @@ std::vector<std::optional<Eigen::Vector3d>> ups_argument(const std::optional<py:
       xyz = up.cast<std::vector<double>>();
     } catch (const py::cast_error&) {
       throw py::type_error(what + " must be None or 3 numbers (x, y, z), got " +
-                           py::str(py::type::of(up).attr("__name__")).cast<std::string>());
+                           type_name(up));
     }
     out[i] = up_argument(xyz, what);
     check_direction(*out[i], what);

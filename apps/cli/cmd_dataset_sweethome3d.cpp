@@ -88,8 +88,9 @@ void add_dataset_sweethome3d(CLI::App& dataset) {
   cmd->add_option("--catalog", opt->catalog, "Catalog TSV (e.g. ../shared/data/sweethome3d-classes.tsv)")->required();
   cmd->add_option("--out", opt->out, "Folder for the known classes: OUT/<class>/<object>/<scan>")->required();
   cmd->add_option("--unknown-out", opt->unknown_out, "Folder for the unknown classes (not rendered without it)");
-  cmd->add_option("--preset", opt->preset, "quick (~300 scans per class, views, PCD) or paper (5000 per known "
-                                           "class, 4000 per unknown class, 30 Hz walks, PNG); both VGA")
+  cmd->add_option("--preset", opt->preset, "quick (~300 scans per class, views, PCD), paper (5000 per known "
+                                           "class, 4000 per unknown class, 30 Hz walks, PNG) or views (1000 per "
+                                           "class, views, PNG: training for new objects); all VGA")
       ->capture_default_str();
   cmd->add_option("--scans-per-class", opt->scans_per_class, "Scans per class, known and unknown (overrides the preset)")
       ->check(CLI::PositiveNumber);
@@ -99,12 +100,12 @@ void add_dataset_sweethome3d(CLI::App& dataset) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--unknown-classes", opt->unknown_classes, "Classes written to --unknown-out")->capture_default_str();
   cmd->add_option("--format", opt->format, "pcd (binary, float x y z; quick's choice) or png (16-bit mm + JSON "
-                                           "intrinsics, a seventh of the size; paper's choice)")
+                                           "intrinsics, a seventh of the size; paper's and views' choice)")
       ->check(CLI::IsMember({"pcd", "png"}));
-  cmd->add_option("--resolution", opt->resolution, "vga (640x480, both presets' choice) or qvga (320x240, the "
+  cmd->add_option("--resolution", opt->resolution, "vga (640x480, every preset's choice) or qvga (320x240, the "
                                                    "sensor's other mode, a quarter of the points; see docs/sim.md)")
       ->check(CLI::IsMember({"vga", "qvga"}));
-  cmd->add_option("--capture", opt->capture, "views (independent random poses; quick's choice) or walk (each object's "
+  cmd->add_option("--capture", opt->capture, "views (independent random poses; quick's and views' choice) or walk (each object's "
                                              "scans one walk around it, as the paper recorded; paper's choice)")
       ->check(CLI::IsMember({"views", "walk"}));
   cmd->add_option("--frame-rate", opt->frame_rate_hz, "Frames per second of a walk [Hz] (default 30, the Xtion's; "

@@ -23,6 +23,9 @@ namespace {
 constexpr int kQuickScans = 300;
 constexpr int kPaperKnownScans = 5000;      // paper section III: 2,000-5,000 images per category
 constexpr int kPaperUnknownScans = 4000;    // 3 unknown classes: about 12,000 unknown scans
+// Views of every object from every side, distance and height: a model trained on them knows new
+// objects better than one trained on the paper preset's walks, even on walks (docs/studies.md).
+constexpr int kViewsScans = 1000;
 // The Xtion's depth frame rate in VGA, the mode the paper recorded and the presets render.
 constexpr double kXtionFrameRateHz = 30.0;
 
@@ -125,25 +128,31 @@ void summarise(DatasetSummary& s, const std::vector<Job>& jobs, std::vector<std:
 DatasetPreset preset_from_string(const std::string& name) {
   if (name == "quick") return DatasetPreset::Quick;
   if (name == "paper") return DatasetPreset::Paper;
-  throw InputError("preset must be quick or paper, not '" + name + "'");
+  if (name == "views") return DatasetPreset::Views;
+  throw InputError("preset must be quick, paper or views, not '" + name + "'");
 }
 
 DatasetOptions DatasetOptions::from_preset(DatasetPreset preset) {
   DatasetOptions o;
-  o.scans_per_class = preset == DatasetPreset::Paper ? kPaperKnownScans : kQuickScans;
-  o.unknown_scans_per_class = preset == DatasetPreset::Paper ? kPaperUnknownScans : kQuickScans;
-  // Both: the sensor's VGA mode (640 x 480), as the paper recorded; it is 7 points more accurate
+  o.scans_per_class = preset == DatasetPreset::Paper ? kPaperKnownScans
+                      : preset == DatasetPreset::Views ? kViewsScans
+                                                       : kQuickScans;
+  o.unknown_scans_per_class = preset == DatasetPreset::Paper ? kPaperUnknownScans
+                              : preset == DatasetPreset::Views ? kViewsScans
+                                                               : kQuickScans;
+  // All: the sensor's VGA mode (640 x 480), as the paper recorded; it is 7 points more accurate
   // than QVGA on the quick set and 10 on the paper-scale one (docs/evaluation.md). Quick:
   // independent views (Capture::Views), so no two scans nearly coincide, written as PCD. Paper
   // scale: recorded as the paper recorded (section III: moving around the object, over 1,000
   // depth images a minute): each object's scans are the consecutive frames of one walk at the
   // Xtion's 30 Hz (Capture::Walk, docs/sim.md "Capture modes"); written as 16-bit depth PNG in
   // mm, the Xtion's own output, so the 37,000 scans take under 3 GB (as PCD they take 7.8 GB).
+  // Views: independent views as quick, in PNG for the disk (8,000 scans: 0.2 GB, 2.4 GB as PCD).
   if (preset == DatasetPreset::Paper) {
     o.scan.views.capture = Capture::Walk;
     o.scan.views.frame_rate_hz = kXtionFrameRateHz;
-    o.format = ScanFormat::Png;
   }
+  if (preset != DatasetPreset::Quick) o.format = ScanFormat::Png;
   return o;
 }
 

@@ -19,10 +19,12 @@ namespace ironbag::sim {
 
 enum class DatasetPreset {
   Quick,  ///< about 300 scans per class (tests, CI, the README's demo), independent views
-  Paper   ///< about 5,000 scans per known class and 12,000 unknown scans, as in the paper,
+  Paper,  ///< about 5,000 scans per known class and 12,000 unknown scans, as in the paper,
           ///< each object's scans the consecutive 30 Hz frames of one walk around it
+  Views   ///< 1,000 independent views per class: the training set for objects never seen
+          ///< (every object from every side, distance and height; docs/studies.md)
 };
-/// Throws InputError unless `name` is "quick" or "paper".
+/// Throws InputError unless `name` is "quick", "paper" or "views".
 DatasetPreset preset_from_string(const std::string& name);
 
 struct DatasetOptions {
@@ -44,11 +46,11 @@ struct DatasetOptions {
   ScanFormat format = ScanFormat::Pcd;
   std::uint64_t seed = 1;
   int threads = 0;                 ///< 0: all cores
-  /// The preset's scan counts, capture and format, both at the sensor's VGA mode 640 x 480
+  /// The preset's scan counts, capture and format, all at the sensor's VGA mode 640 x 480
   /// (quick: 300 per class, independent views, PCD; paper: 5000 per known class, 4000 per
   /// unknown class, recorded as the paper recorded: Capture::Walk at 30 Hz, every object's scans
   /// one continuous walk around it, written as 16-bit depth PNG to meet the disk budget of
-  /// docs/sim.md).
+  /// docs/sim.md; views: 1000 per class, independent views, PNG).
   static DatasetOptions from_preset(DatasetPreset preset);
 };
 

@@ -222,7 +222,7 @@ TEST(SimWalk, RejectsBadConfigAndNames) {
   EXPECT_THROW(capture_from_string("run"), InputError);
 }
 
-TEST(SimWalk, ThePaperPresetWalksAtThirtyHertzInPngAndTheQuickOneDrawsViewsInPcdBothAtVga) {
+TEST(SimWalk, ThePaperPresetWalksAtThirtyHertzInPngTheQuickAndViewsOnesDrawViewsAllAtVga) {
   const DatasetOptions paper = DatasetOptions::from_preset(DatasetPreset::Paper);
   EXPECT_EQ(paper.scan.views.capture, Capture::Walk);
   EXPECT_EQ(paper.scan.views.frame_rate_hz, 30.0);
@@ -235,6 +235,14 @@ TEST(SimWalk, ThePaperPresetWalksAtThirtyHertzInPngAndTheQuickOneDrawsViewsInPcd
   EXPECT_EQ(quick.scan.views.capture, Capture::Views);
   EXPECT_EQ(quick.scan.sensor.intrinsics.width, CameraIntrinsics::vga().width);
   EXPECT_EQ(quick.format, ScanFormat::Pcd);
+  EXPECT_EQ(quick.scans_per_class, 300);
+  const DatasetOptions views = DatasetOptions::from_preset(preset_from_string("views"));
+  EXPECT_EQ(views.scan.views.capture, Capture::Views);
+  EXPECT_EQ(views.scan.sensor.intrinsics.width, CameraIntrinsics::vga().width);
+  EXPECT_EQ(views.format, ScanFormat::Png);
+  EXPECT_EQ(views.scans_per_class, 1000);
+  EXPECT_EQ(views.unknown_scans_per_class, 1000);
+  EXPECT_THROW(preset_from_string("video"), InputError);
 }
 
 // A box on the floor, scanned at QVGA (fast).

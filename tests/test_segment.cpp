@@ -533,10 +533,32 @@ TEST(StackJoin, ATableTopIsJoinedWithTheLegsItHides) {
   EXPECT_EQ(clusters_after_stacking(table), 1);
 }
 
+TEST(StackJoin, ALegUnderATableTopHeldUpByAnotherLegIsJoinedAndABoxUnderItIsNot) {
+  Points table;
+  add_block(table, -0.5, 0.5, 0.7, 0.75, 2.0, 2.6);   // a table top ...
+  add_block(table, 0.45, 0.45, 0.05, 0.65, 2.55, 2.55);  // ... with a far leg in its cluster: it does not float
+  add_block(table, -0.45, -0.45, 0.05, 0.55, 2.05, 2.05);  // a near leg whose top 15 cm the sensor missed
+  ASSERT_EQ(Dbscan(DbscanConfig{0.125, 4}).run(table).count, 2);
+  EXPECT_EQ(clusters_after_stacking(table), 1) << "the near leg stands under the top's lifted squares";
+  StackingConfig plain;
+  plain.overhang = false;
+  EXPECT_EQ(clusters_after_stacking(table, plain), 2) << "the top's cluster reaches the floor";
+
+  Points box_under = table;
+  box_under.resize(box_under.size() - 11);  // the near leg's 11 cell means out
+  add_block(box_under, -0.1, 0.1, 0.05, 0.35, 2.2, 2.4);  // a box under the top, 35 cm below it
+  ASSERT_EQ(Dbscan(DbscanConfig{0.125, 4}).run(box_under).count, 2);
+  EXPECT_EQ(clusters_after_stacking(box_under), 2);
+  StackingConfig wider;
+  wider.overhang_gap_m = 0.4;
+  EXPECT_EQ(clusters_after_stacking(box_under, wider), 1) << "the gap is the only reason they stayed apart";
+}
+
 TEST(StackJoin, BadConfigIsRefused) {
   for (auto change : std::vector<void (*)(StackingConfig&)>{
            [](StackingConfig& c) { c.max_gap_m = -1; }, [](StackingConfig& c) { c.footprint_cell_m = 0; },
-           [](StackingConfig& c) { c.min_under_share = 0; }, [](StackingConfig& c) { c.min_lift_m = NAN; }}) {
+           [](StackingConfig& c) { c.min_under_share = 0; }, [](StackingConfig& c) { c.min_lift_m = NAN; },
+           [](StackingConfig& c) { c.overhang_gap_m = -0.1; }}) {
     StackingConfig c;
     change(c);
     EXPECT_THROW(StackJoin{c}, ConfigError);

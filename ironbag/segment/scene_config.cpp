@@ -48,6 +48,8 @@ void for_each_field(C& c, F&& f) {
   f("stacking", "tolerance_m", c.stacking.tolerance_m);
   f("stacking", "footprint_cell_m", c.stacking.footprint_cell_m);
   f("stacking", "min_under_share", c.stacking.min_under_share);
+  f("stacking", "overhang", c.stacking.overhang);
+  f("stacking", "overhang_gap_m", c.stacking.overhang_gap_m);
   f("", "min_object_cells", c.min_object_cells);
   f("", "min_object_height_m", c.min_object_height_m);
   f("", "max_range_m", c.max_range_m);

@@ -34,6 +34,7 @@ void StackingConfig::validate() const {
   require(std::isfinite(footprint_cell_m) && footprint_cell_m >= 0.01, "stacking.footprint_cell_m must be >= 0.01");
   require(std::isfinite(min_under_share) && min_under_share > 0.0 && min_under_share <= 1.0,
           "stacking.min_under_share must be in (0, 1]");
+  require(std::isfinite(overhang_gap_m) && overhang_gap_m >= 0.0, "stacking.overhang_gap_m must be >= 0");
 }
 
 StackJoin::StackJoin(StackingConfig config) : config_(config) { config_.validate(); }
@@ -46,11 +47,10 @@ int StackJoin::find(int i) {
   return i;
 }
 
-// Whether `lower` stands under the floating `upper` (the header's rule).
-bool StackJoin::under(const Extent& lower, const Extent& upper) const {
-  if (upper.bottom < config_.min_lift_m) return false;
-  if (lower.top > upper.bottom + config_.tolerance_m || lower.bottom > upper.bottom - config_.tolerance_m) return false;
-  if (upper.bottom - lower.top > config_.max_gap_m) return false;
+// The share of `lower`'s squares next to one of `upper`'s that passes `over` (given that square's
+// lowest height).
+template <class Over>
+double StackJoin::share_under(const Extent& lower, const Extent& upper, Over over) const {
   const auto begin = squares_.begin() + static_cast<std::ptrdiff_t>(upper.first);
   const auto end = squares_.begin() + static_cast<std::ptrdiff_t>(upper.last);
   const std::uint64_t upper_tag = *begin & ~kSquareMask;
@@ -62,11 +62,27 @@ bool StackJoin::under(const Extent& lower, const Extent& upper) const {
       for (std::uint64_t db = 0; db < 3 && !found; ++db) {
         // The neighbour (a + da - 1, b + db - 1); coordinates stay inside their 21 bits (clamped).
         const std::uint64_t key = upper_tag | (square + ((da << kSquareBits) + db) - ((1ull << kSquareBits) + 1));
-        found = std::binary_search(begin, end, key);
+        const auto it = std::lower_bound(begin, end, key);
+        found = it != end && *it == key && over(square_bottom_[static_cast<std::size_t>(it - squares_.begin())]);
       }
     near += found ? 1 : 0;
   }
-  return static_cast<double>(near) >= config_.min_under_share * static_cast<double>(lower.last - lower.first);
+  return static_cast<double>(near) / static_cast<double>(lower.last - lower.first);
+}
+
+// Whether `lower` stands under the floating `upper` (the header's rule), or with `overhang` under
+// the squares of `upper` whose lowest point is lifted, just above `lower`'s top.
+bool StackJoin::under(const Extent& lower, const Extent& upper) const {
+  const bool floats = upper.bottom >= config_.min_lift_m && lower.top <= upper.bottom + config_.tolerance_m &&
+                      lower.bottom <= upper.bottom - config_.tolerance_m &&
+                      upper.bottom - lower.top <= config_.max_gap_m;
+  if (floats && share_under(lower, upper, [](double) { return true; }) >= config_.min_under_share) return true;
+  if (!config_.overhang) return false;
+  auto over = [&](double bottom) {
+    return bottom >= config_.min_lift_m && lower.top <= bottom + config_.tolerance_m &&
+           lower.bottom <= bottom - config_.tolerance_m && bottom - lower.top <= config_.overhang_gap_m;
+  };
+  return share_under(lower, upper, over) >= config_.min_under_share;
 }
 
 int StackJoin::run(std::span<const Eigen::Vector3d> points, const Plane& floor, Clusters& clusters) {
@@ -78,7 +94,7 @@ int StackJoin::run(std::span<const Eigen::Vector3d> points, const Plane& floor, 
   const auto k = static_cast<std::size_t>(count);
   constexpr double kInf = std::numeric_limits<double>::infinity();
   extent_.assign(k, Extent{kInf, -kInf, 0, 0});
-  squares_.clear();
+  keyed_.clear();
   for (std::size_t i = 0; i < points.size() && i < clusters.label.size(); ++i) {
     const int label = clusters.label[i];
     if (label < 0) continue;
@@ -88,10 +104,13 @@ int StackJoin::run(std::span<const Eigen::Vector3d> points, const Plane& floor, 
     e.bottom = std::min(e.bottom, h), e.top = std::max(e.top, h);
     const auto a = static_cast<std::int64_t>(std::floor(u.dot(p) / config_.footprint_cell_m));
     const auto b = static_cast<std::int64_t>(std::floor(v.dot(p) / config_.footprint_cell_m));
-    squares_.push_back((static_cast<std::uint64_t>(label) << (2 * kSquareBits)) | pack_square(a, b));
+    keyed_.emplace_back((static_cast<std::uint64_t>(label) << (2 * kSquareBits)) | pack_square(a, b), h);
   }
-  std::sort(squares_.begin(), squares_.end());
-  squares_.erase(std::unique(squares_.begin(), squares_.end()), squares_.end());
+  // One entry per (cluster, square), with its lowest height.
+  std::sort(keyed_.begin(), keyed_.end());
+  squares_.clear(), square_bottom_.clear();
+  for (const auto& [key, h] : keyed_)
+    if (squares_.empty() || squares_.back() != key) squares_.push_back(key), square_bottom_.push_back(h);
   for (std::size_t s = 0; s < squares_.size();) {
     const std::size_t label = static_cast<std::size_t>(squares_[s] >> (2 * kSquareBits));
     std::size_t end = s;

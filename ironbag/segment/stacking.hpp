@@ -6,9 +6,11 @@
 // than A, B's top lies at most max_gap_m below A's bottom, and most of B's footprint on the floor
 // lies under A's. Objects standing side by side on the floor float nowhere and are never joined
 // this way; nor is a thing on a table with the table: most of the table's footprint lies outside
-// the thing's.
+// the thing's. An A that reaches the floor elsewhere (a table top with one of its legs) is joined
+// with a B that ends just under the part of A that overhangs it (another leg).
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -26,6 +28,11 @@ struct StackingConfig {
   double tolerance_m = 0.1;
   double footprint_cell_m = 0.1;   ///< footprints are sets of squares of this edge on the floor [m]
   double min_under_share = 0.6;    ///< share of B's squares next to (within one square of) one of A's
+  /// Also join B with an A that does not float as a whole when B stands under the squares where
+  /// A's lowest point is at least min_lift_m high (A overhangs B: a table top with one of its legs
+  /// in A), B's top at most overhang_gap_m below A's lowest point there
+  bool overhang = true;
+  double overhang_gap_m = 0.2;     ///< [m]
   /// Throws ConfigError naming the first field out of range.
   void validate() const;
 };
@@ -47,11 +54,15 @@ class StackJoin {
     std::size_t first, last;  // the cluster's squares in squares_[first, last)
   };
   bool under(const Extent& lower, const Extent& upper) const;
+  template <class Over>
+  double share_under(const Extent& lower, const Extent& upper, Over over) const;
   int find(int i);
 
   StackingConfig config_;
   std::vector<Extent> extent_;
   std::vector<std::uint64_t> squares_;  // (cluster << 42) | packed square, sorted
+  std::vector<double> square_bottom_;   // the lowest height of the cluster's points in each square
+  std::vector<std::pair<std::uint64_t, double>> keyed_;
   std::vector<int> parent_, renumber_;
 };
 

@@ -62,7 +62,7 @@ class StackJoin {
   std::vector<Extent> extent_;
   std::vector<std::uint64_t> squares_;  // (cluster << 42) | packed square, sorted
   std::vector<double> square_bottom_;   // the lowest height of the cluster's points in each square
-  std::vector<std::pair<std::uint64_t, double>> keyed_;
+  std::vector<std::pair<std::uint64_t, double>> keyed_;  // (square key, height) of every clustered point
   std::vector<int> parent_, renumber_;
 };
 

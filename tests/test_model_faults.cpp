@@ -51,9 +51,16 @@ Model model_of(int signatures, int words, unsigned seed) {
   return m;
 }
 
+// Eigen's == asserts equal sizes (a build with assertions aborts): compare the sizes first.
+template <class M>
+bool same_matrix(const M& a, const M& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() && a == b;
+}
+
 bool same(const Model& a, const Model& b) {
-  return a.class_names == b.class_names && a.signatures == b.signatures && a.labels == b.labels &&
-         a.codebook == b.codebook && a.whitening.transform == b.whitening.transform && a.threshold == b.threshold;
+  return a.class_names == b.class_names && same_matrix(a.signatures, b.signatures) && a.labels == b.labels &&
+         same_matrix(a.codebook, b.codebook) && same_matrix(a.whitening.transform, b.whitening.transform) &&
+         a.threshold == b.threshold;
 }
 
 /// The temporary files of `target` (`<target>.tmp-<pid>-<n>`, docs/model-format.md) in its folder.

@@ -374,18 +374,20 @@ Config read_config(const HeaderReader& h, std::uint32_t version) {
     // values (kNN, chi-squared, no shape features), not today's defaults.
     const Config base = version < 2 ? preset_config("paper") : Config{};
     Config config = config_from_json(node.dump(), "invalid config in the header", base);
-    // Writers before whitening.epsilon existed whitened exactly (epsilon 0); a missing key
-    // must not take today's default, or the model would misreport how it was trained.
-    const auto whitening = node.find("whitening");
-    if (whitening == node.end() || (whitening->is_object() && !whitening->contains("epsilon")))
-      config.whitening.epsilon = 0.0;
+    // Whether the writer knew no `section`.`key` (it came later): such a key must not take
+    // today's default, or the model would misreport how it was trained.
+    auto lacks = [&](const char* section, const char* key) {
+      const auto s = node.find(section);
+      return s == node.end() || (s->is_object() && !s->contains(key));
+    };
+    // Writers before whitening.epsilon existed whitened exactly (epsilon 0).
+    if (lacks("whitening", "epsilon")) config.whitening.epsilon = 0.0;
     // Versions before 3 had no recall and no upright shape features: they stay off, whatever
     // today's defaults.
     if (version < 3) config.classifier.recall = 0.0, config.shape.upright = false;
     // Files of writers before shape.cell_shapes existed (every version 1 and 2 file, and the
-    // earlier version 3 ones) have no such key and no such features.
-    const auto shape = node.find("shape");
-    if (shape == node.end() || (shape->is_object() && !shape->contains("cell_shapes"))) config.shape.cell_shapes = false;
+    // earlier version 3 ones) have no such features.
+    if (lacks("shape", "cell_shapes")) config.shape.cell_shapes = false;
     return config;
   } catch (const ConfigError& e) {
     throw ModelFileError(h.path(), e.what());

@@ -134,12 +134,6 @@ DatasetPreset preset_from_string(const std::string& name) {
 
 DatasetOptions DatasetOptions::from_preset(DatasetPreset preset) {
   DatasetOptions o;
-  o.scans_per_class = preset == DatasetPreset::Paper ? kPaperKnownScans
-                      : preset == DatasetPreset::Views ? kViewsScans
-                                                       : kQuickScans;
-  o.unknown_scans_per_class = preset == DatasetPreset::Paper ? kPaperUnknownScans
-                              : preset == DatasetPreset::Views ? kViewsScans
-                                                               : kQuickScans;
   // All: the sensor's VGA mode (640 x 480), as the paper recorded; it is 7 points more accurate
   // than QVGA on the quick set and 10 on the paper-scale one (docs/evaluation.md). Quick:
   // independent views (Capture::Views), so no two scans nearly coincide, written as PCD. Paper
@@ -148,11 +142,21 @@ DatasetOptions DatasetOptions::from_preset(DatasetPreset preset) {
   // Xtion's 30 Hz (Capture::Walk, docs/sim.md "Capture modes"); written as 16-bit depth PNG in
   // mm, the Xtion's own output, so the 37,000 scans take under 3 GB (as PCD they take 7.8 GB).
   // Views: independent views as quick, in PNG for the disk (8,000 scans: 0.2 GB, 2.4 GB as PCD).
-  if (preset == DatasetPreset::Paper) {
-    o.scan.views.capture = Capture::Walk;
-    o.scan.views.frame_rate_hz = kXtionFrameRateHz;
+  switch (preset) {
+    case DatasetPreset::Quick:
+      o.scans_per_class = o.unknown_scans_per_class = kQuickScans;
+      break;
+    case DatasetPreset::Paper:
+      o.scans_per_class = kPaperKnownScans, o.unknown_scans_per_class = kPaperUnknownScans;
+      o.scan.views.capture = Capture::Walk;
+      o.scan.views.frame_rate_hz = kXtionFrameRateHz;
+      o.format = ScanFormat::Png;
+      break;
+    case DatasetPreset::Views:
+      o.scans_per_class = o.unknown_scans_per_class = kViewsScans;
+      o.format = ScanFormat::Png;
+      break;
   }
-  if (preset != DatasetPreset::Quick) o.format = ScanFormat::Png;
   return o;
 }
 

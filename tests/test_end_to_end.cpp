@@ -3,6 +3,7 @@
 // paper's method (the "paper" preset) and the default one.
 #include <gtest/gtest.h>
 
+#include "ironbag/classify/features.hpp"
 #include "ironbag/ironbag.hpp"
 #include "ironbag/sim/shapes.hpp"
 #include "support/shapes_data.hpp"
@@ -259,6 +260,50 @@ TEST(EndToEndDefault, RecallGivesTrainingScansTheirClassAndLeavesFarScansToTheLi
     }
   }
   EXPECT_GT(far, 0) << "some test scans must be far, or the second case is never tested";
+}
+
+// classifier.grid_copies: the linear fit also learns every training cloud translated by half a
+// cell along every axis; the code book, the stored signatures, the rejection and the recall stay
+// those of the clouds as given.
+TEST(EndToEndDefault, GridCopiesAddTranslatedCloudsToTheLinearFitOnly) {
+  const TrainedDefault& t = trained_default();
+  InMemorySource source(t.train_set.clouds, t.train_set.labels, &t.objects);
+  Config config = small_config("default");
+  config.classifier.grid_copies = 1;
+  const Model plain = train(source, t.train_set.names, config);
+  config.classifier.grid_copies = 2;
+  TrainReport report;
+  const Model copies = train(source, t.train_set.names, config, {}, &report);
+  const auto used = static_cast<std::size_t>(copies.signatures.rows());
+  EXPECT_EQ(report.grid_copy_clouds, used);
+  EXPECT_EQ(copies.codebook, plain.codebook);
+  EXPECT_EQ(copies.signatures, plain.signatures);
+  EXPECT_EQ(copies.labels, plain.labels);
+  EXPECT_EQ(copies.threshold, plain.threshold);
+  EXPECT_EQ(copies.rejection_quantiles, plain.rejection_quantiles);
+  EXPECT_EQ(copies.recall_distance, plain.recall_distance);
+  EXPECT_NE(copies.linear.weights, plain.linear.weights);
+
+  // The scaler's mean is that of the features of every cloud and of its translated copy, as the
+  // classifier computes them from the clouds themselves.
+  ASSERT_EQ(used, t.train_set.clouds.size());  // every generated scan gives descriptors
+  Classifier classifier(copies);
+  const auto half = static_cast<float>(0.5 * config.ndt.cell_size_m);
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(linear_feature_count(config));
+  VectorXf features(linear_feature_count(config));
+  for (const Cloud& cloud : t.train_set.clouds) {
+    Cloud shifted = cloud;
+    for (Point& p : shifted) p += Point(half, half, half);
+    for (const Cloud* c : {&cloud, static_cast<const Cloud*>(&shifted)}) {
+      const Classification r = classifier.classify(*c, {.reject = false});
+      assemble_features(r.signature, r.shape, config, features);
+      sum += features.cast<double>();
+    }
+  }
+  const Eigen::VectorXd mean = sum / static_cast<double>(2 * used);
+  ASSERT_EQ(copies.scaler.mean.size(), mean.size());
+  for (Eigen::Index d = 0; d < mean.size(); ++d)
+    EXPECT_NEAR(copies.scaler.mean[d], mean[d], 1e-4 * std::max(1.0, std::abs(mean[d]))) << "feature " << d;
 }
 
 TEST(EndToEndDefault, TrainingIsDeterministicForSeedAndThreadCount) {

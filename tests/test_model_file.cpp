@@ -419,6 +419,24 @@ TEST(ModelFile, AVersion3FileWithoutCellShapesLoadsWithoutThem) {
   expect_same_model(load_model(old_path.string()), model);
 }
 
+TEST(ModelFile, AFileWithoutGridCopiesLoadsAsFittedOnTheCloudsAlone) {
+  TempDir dir;
+  Model model = small_model(9);
+  model.config.classifier.grid_copies = 3;
+  const fs::path path = dir / "model.ibm";
+  save_model(model, path.string());
+  expect_same_model(load_model(path.string()), model);
+  // A writer before grid_copies existed: the key is missing, and the model was fitted on the
+  // clouds alone, whatever today's default.
+  Parts p = split(test::read_file(path));
+  p.header["config"]["classifier"].erase("grid_copies");
+  const fs::path old_path = dir / "old.ibm";
+  test::write_file(old_path, assemble(p));
+  Model expected = model;
+  expected.config.classifier.grid_copies = 1;
+  expect_same_model(load_model(old_path.string()), expected);
+}
+
 TEST(ModelFile, RecallDistanceRoundTripsAndOlderVersionsLoadWithoutRecall) {
   TempDir dir;
   Model model = small_model(9, "default", false);  // version 2 had no upright shape features

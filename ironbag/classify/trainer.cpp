@@ -3,6 +3,7 @@
 #include <tbb/enumerable_thread_specific.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <numeric>
@@ -39,8 +40,28 @@ struct DescriptorWorker {
   ShapeExtractor shape;
   NdtMap map;
   Descriptors descriptors;
-  DescriptorWorker(const Config& c) : ndt(c.ndt), iron(c.iron), shape(c.shape) {}
+  int shape_size;
+  DescriptorWorker(const Config& c) : ndt(c.ndt), iron(c.iron), shape(c.shape), shape_size(ShapeFeatures::size(c.shape)) {}
 };
+
+// One cloud's NDT map, IRON descriptors (standardised, into w.descriptors) and, when `shape` is
+// given, shape features.
+void describe(DescriptorWorker& w, const Cloud& cloud, std::uint64_t seed, const TrainingSource& source,
+              std::size_t i, float* shape) {
+  try {
+    w.ndt.build(cloud, w.map, seed);
+    w.iron.compute(w.map, w.descriptors);
+  } catch (const InputError& refused) {  // a cloud the stages refuse (its extent): name it
+    throw InputError(source.name(i) + ": " + refused.what());
+  }
+  standardise_rows(w.descriptors.values);
+  if (shape) w.shape.compute(w.map, w.descriptors.rows(), Eigen::Map<VectorXf>(shape, w.shape_size), source.up(i));
+}
+
+// The translations of ClassifierConfig::grid_copies, in cells: none, then half a cell along every
+// axis (where the grid cuts farthest from the first), then steps of a quarter and three quarters.
+constexpr std::array<std::array<float, 3>, kMaxGridCopies> kGridShifts{
+    {{0.0f, 0.0f, 0.0f}, {0.5f, 0.5f, 0.5f}, {0.25f, 0.75f, 0.5f}, {0.75f, 0.25f, 0.25f}, {0.5f, 0.25f, 0.75f}}};
 
 // Stage 1 (docs/method.md §1-3): read, NDT map, IRON, standardise; one matrix per cloud; and the
 // shape features of each map (bag/shape.hpp) into the rows of `shapes` when they are used.
@@ -56,23 +77,62 @@ std::vector<RowMatrixf> compute_descriptors(const TrainingSource& source, const 
     for_each_block(end - chunk, kCloudsPerBlock, [&](std::size_t, std::size_t b, std::size_t e) {
       DescriptorWorker& w = workers.local();
       for (std::size_t i = chunk + b; i < chunk + e; ++i) {
-        const Cloud cloud = source.cloud(i);
-        try {
-          w.ndt.build(cloud, w.map, mix64(config.seed ^ i));
-          w.iron.compute(w.map, w.descriptors);
-        } catch (const InputError& refused) {  // a cloud the stages refuse (its extent): name it
-          throw InputError(source.name(i) + ": " + refused.what());
-        }
-        standardise_rows(w.descriptors.values);
+        describe(w, source.cloud(i), mix64(config.seed ^ i), source, i,
+                 with_shape ? shapes.row(static_cast<Eigen::Index>(i)).data() : nullptr);
         per_cloud[i] = w.descriptors.values;
-        if (with_shape)
-          w.shape.compute(w.map, w.descriptors.rows(), shapes.row(static_cast<Eigen::Index>(i)).transpose(),
-                          source.up(i));
       }
     });
     notify(options, TrainStage::Descriptors, end, n);
   }
   return per_cloud;
+}
+
+// The linear features of the translated copies 1..copies-1 of every used cloud (kGridShifts), in
+// the rows of `features` after the first used.size(), copy by copy; their labels into `labels`.
+// The clouds are read again: keeping their descriptors from stage 1 would take copies times the
+// memory of the largest matrix of training.
+void copy_features(const TrainingSource& source, const Config& config, const Model& model,
+                   const std::vector<std::size_t>& used, int copies, const TrainOptions& options,
+                   RowMatrixf& features, std::vector<int>& labels) {
+  const bool with_shape = config.shape.enabled;
+  const auto cell = static_cast<float>(config.ndt.cell_size_m);
+  const std::size_t n = used.size();
+  struct Worker {
+    DescriptorWorker describe;
+    SignatureEncoder encoder;
+    Cloud shifted;
+    VectorXf signature, shape;
+  };
+  tbb::enumerable_thread_specific<Worker> workers([&] {
+    return Worker{DescriptorWorker(config), SignatureEncoder(model.whitening, model.codebook, config.signature), {},
+                  VectorXf(config.codebook.words), VectorXf(ShapeFeatures::size(config.shape))};
+  });
+  for (std::size_t chunk = 0; chunk < n; chunk += kCloudsPerChunk) {
+    const std::size_t end = std::min(n, chunk + kCloudsPerChunk);
+    for_each_block(end - chunk, kCloudsPerBlock, [&](std::size_t, std::size_t b, std::size_t e) {
+      Worker& w = workers.local();
+      for (std::size_t u = chunk + b; u < chunk + e; ++u) {
+        const std::size_t i = used[u];
+        const Cloud cloud = source.cloud(i);
+        for (int j = 1; j < copies; ++j) {
+          const auto& f = kGridShifts[static_cast<std::size_t>(j)];
+          const Point shift(f[0] * cell, f[1] * cell, f[2] * cell);
+          w.shifted.resize(cloud.size());
+          for (std::size_t p = 0; p < cloud.size(); ++p) w.shifted[p] = cloud[p] + shift;
+          describe(w.describe, w.shifted, mix64(config.seed ^ i), source, i, with_shape ? w.shape.data() : nullptr);
+          const auto row = static_cast<Eigen::Index>(static_cast<std::size_t>(j) * n + u);
+          labels[static_cast<std::size_t>(row)] = source.label(i);
+          if (w.describe.descriptors.rows() == 0) {  // the copy lost the cloud's few cells: repeat the cloud
+            features.row(row) = features.row(static_cast<Eigen::Index>(u));
+            continue;
+          }
+          w.encoder.encode(w.describe.descriptors.values, w.signature);
+          assemble_features(w.signature, with_shape ? w.shape : VectorXf(), config, features.row(row).transpose());
+        }
+      }
+    });
+    notify(options, TrainStage::Copies, end, n);
+  }
 }
 
 }  // namespace
@@ -84,6 +144,7 @@ const char* to_string(TrainStage stage) {
     case TrainStage::Whitening: return "whitening";
     case TrainStage::KMeans: return "kmeans";
     case TrainStage::Signatures: return "signatures";
+    case TrainStage::Copies: return "copies";
     case TrainStage::Classifier: return "classifier";
     case TrainStage::Outliers: return "outliers";
   }
@@ -194,16 +255,24 @@ Model train(const TrainingSource& source, const std::vector<std::string>& class_
     if (config.uses_linear()) {
       t = Clock::now();
       notify(options, TrainStage::Classifier, 0, 1);
-      RowMatrixf features(static_cast<Eigen::Index>(used.size()), linear_feature_count(config));
+      const int copies = config.classifier.grid_copies;
+      RowMatrixf features(static_cast<Eigen::Index>(used.size() * static_cast<std::size_t>(copies)),
+                          linear_feature_count(config));
       for (std::size_t u = 0; u < used.size(); ++u) {
         const auto row = static_cast<Eigen::Index>(u);
         const VectorXf shape = shapes.rows() > 0 ? VectorXf(shapes.row(static_cast<Eigen::Index>(used[u])).transpose())
                                                  : VectorXf();
         assemble_features(model.signatures.row(row).transpose(), shape, config, features.row(row).transpose());
       }
+      std::vector<int> labels = model.labels;
+      if (copies > 1) {
+        labels.resize(static_cast<std::size_t>(features.rows()));
+        copy_features(source, config, model, used, copies, options, features, labels);
+        report.grid_copy_clouds = used.size() * static_cast<std::size_t>(copies - 1);
+      }
       model.scaler = fit_feature_scaler(features);
       apply_feature_scaler(model.scaler, features);
-      model.linear = fit_logistic(features, model.labels, classes, config.classifier, &report.linear);
+      model.linear = fit_logistic(features, labels, classes, config.classifier, &report.linear);
       report.seconds_classifier = seconds_since(t);
       notify(options, TrainStage::Classifier, 1, 1);
     }

@@ -73,6 +73,10 @@ void require_at_least(std::string_view field, long long value, long long minimum
   if (value < minimum) fail(field, ">= " + format_value(minimum), format_value(value));
 }
 
+void require_at_most(std::string_view field, long long value, long long maximum) {
+  if (value > maximum) fail(field, "<= " + format_value(maximum), format_value(value));
+}
+
 /// Products that the library stores in an int (descriptor length, seed count) must fit.
 void require_int_product(std::string_view what, long long a, long long b) {
   constexpr long long kMax = std::numeric_limits<int>::max();
@@ -121,6 +125,8 @@ void validate_classifier(const ClassifierConfig& c) {
   require_at_least("classifier.max_iterations", c.max_iterations, 1);
   require_unit_interval("classifier.tolerance", c.tolerance, End::Open, End::Open);
   require_unit_interval("classifier.recall", c.recall, End::Closed, End::Open);
+  require_at_least("classifier.grid_copies", c.grid_copies, 1);
+  require_at_most("classifier.grid_copies", c.grid_copies, kMaxGridCopies);
 }
 
 void validate_codebook(const CodebookConfig& c) {
@@ -168,6 +174,7 @@ void for_each_field(C& c, F&& f) {
   f("classifier", "max_iterations", c.classifier.max_iterations);
   f("classifier", "tolerance", c.classifier.tolerance);
   f("classifier", "recall", c.classifier.recall);
+  f("classifier", "grid_copies", c.classifier.grid_copies);
   f("knn", "neighbours", c.knn.neighbours);
   f("knn", "gamma", c.knn.gamma);
   f("outlier", "method", c.outlier.method);
@@ -216,6 +223,7 @@ Config preset_config(const std::string& name) {
   c.shape.cell_shapes = false;
   c.classifier.method = "knn";
   c.classifier.recall = 0.0;
+  c.classifier.grid_copies = 1;
   c.outlier.method = "chi_squared";
   return c;
 }

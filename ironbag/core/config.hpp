@@ -83,6 +83,9 @@ struct ShapeConfig {
   bool cell_shapes = true;
 };
 
+/// The most copies ClassifierConfig::grid_copies allows (the translations trainer.cpp defines).
+inline constexpr int kMaxGridCopies = 5;
+
 /// The classifier on a scan's features.
 struct ClassifierConfig {
   /// "knn": the paper's weighted kNN on the signatures (paper V-F, docs/method.md §7, KnnConfig).
@@ -105,6 +108,14 @@ struct ClassifierConfig {
   /// share of its scans. 0: off. 0.1 keeps the paper's Table I (scans of the training objects'
   /// own walks) at the cost of half a point on new objects (docs/studies.md).
   double recall = 0.1;
+  /// "linear" only: the linear fit learns every training cloud this many times, each copy
+  /// translated by a fixed fraction of a cell (the first by none, the second by half a cell
+  /// along every axis, then kGridShifts in trainer.cpp): the NDT grid cuts an object differently
+  /// at every position, and a new object's scan is cut at a position of its own. The code book,
+  /// the stored signatures, the rejection and the recall use the clouds as given. 1: off. 2
+  /// gains 1.2 points on new objects of the paper preset; 3 and 5 no more there, at up to twice
+  /// the training time (docs/studies.md).
+  int grid_copies = 2;
 };
 
 /// Weighted nearest neighbours (docs/method.md §7).

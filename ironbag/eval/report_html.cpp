@@ -185,12 +185,12 @@ void timing_section(std::ostringstream& o, const EvalResult& r) {
   o << "<h2>Classification time per stage</h2><p>Mean over " << r.timing.samples
     << " classifications, one thread, loading excluded.</p>";
   bars(o, labels, ms, "ms", "%.3f");
-  const char* stages[] = {"descriptors", "whitening", "k-means", "signatures", "outliers", "total"};
+  const char* stages[] = {"descriptors", "whitening", "k-means", "signatures", "classifier", "outliers", "total"};
   std::vector<double> train(std::size(stages), 0.0);
   for (const RoundResult& round : r.rounds) {
     const TrainReport& t = round.training;
     const double v[] = {t.seconds_descriptors, t.seconds_whitening, t.seconds_kmeans, t.seconds_signatures,
-                        t.seconds_outliers, t.seconds_total};
+                        t.seconds_classifier, t.seconds_outliers, t.seconds_total};
     for (std::size_t i = 0; i < train.size(); ++i) train[i] += v[i] / static_cast<double>(r.rounds.size());
   }
   o << "<h2>Training time per stage</h2><p>Mean wall time per round (" << r.machine.threads_used

@@ -63,10 +63,12 @@ json training_json(const TrainReport& r) {
           {"kmeans_iterations", r.kmeans.iterations},
           {"kmeans_converged", r.kmeans.converged},
           {"kmeans_samples", r.kmeans.samples},
+          {"grid_copy_clouds", r.grid_copy_clouds},
           {"seconds", {{"descriptors", r.seconds_descriptors},
                        {"whitening", r.seconds_whitening},
                        {"kmeans", r.seconds_kmeans},
                        {"signatures", r.seconds_signatures},
+                       {"classifier", r.seconds_classifier},
                        {"outliers", r.seconds_outliers},
                        {"total", r.seconds_total}}}};
 }

@@ -73,16 +73,18 @@ double StackJoin::share_under(const Extent& lower, const Extent& upper, Over ove
 // Whether `lower` stands under the floating `upper` (the header's rule), or with `overhang` under
 // the squares of `upper` whose lowest point is lifted, just above `lower`'s top.
 bool StackJoin::under(const Extent& lower, const Extent& upper) const {
-  const bool floats = upper.bottom >= config_.min_lift_m && lower.top <= upper.bottom + config_.tolerance_m &&
-                      lower.bottom <= upper.bottom - config_.tolerance_m &&
-                      upper.bottom - lower.top <= config_.max_gap_m;
-  if (floats && share_under(lower, upper, [](double) { return true; }) >= config_.min_under_share) return true;
-  if (!config_.overhang) return false;
-  auto over = [&](double bottom) {
+  // `lower` ends just under a part of `upper` whose lowest point is `bottom` high: that part is
+  // lifted, `lower` reaches below it and its top lies at most `gap` under it.
+  const auto ends_under = [&](double bottom, double gap) {
     return bottom >= config_.min_lift_m && lower.top <= bottom + config_.tolerance_m &&
-           lower.bottom <= bottom - config_.tolerance_m && bottom - lower.top <= config_.overhang_gap_m;
+           lower.bottom <= bottom - config_.tolerance_m && bottom - lower.top <= gap;
   };
-  return share_under(lower, upper, over) >= config_.min_under_share;
+  if (ends_under(upper.bottom, config_.max_gap_m) &&
+      share_under(lower, upper, [](double) { return true; }) >= config_.min_under_share)
+    return true;
+  if (!config_.overhang) return false;
+  const auto overhangs = [&](double bottom) { return ends_under(bottom, config_.overhang_gap_m); };
+  return share_under(lower, upper, overhangs) >= config_.min_under_share;
 }
 
 int StackJoin::run(std::span<const Eigen::Vector3d> points, const Plane& floor, Clusters& clusters) {

@@ -88,12 +88,12 @@ std::vector<RowMatrixf> compute_descriptors(const TrainingSource& source, const 
 }
 
 // The linear features of the translated copies 1..copies-1 of every used cloud (kGridShifts), in
-// the rows of `features` after the first used.size(), copy by copy; their labels into `labels`.
+// the rows of `features` after the first used.size(), copy by copy.
 // The clouds are read again: keeping their descriptors from stage 1 would take copies times the
 // memory of the largest matrix of training.
 void copy_features(const TrainingSource& source, const Config& config, const Model& model,
                    const std::vector<std::size_t>& used, int copies, const TrainOptions& options,
-                   RowMatrixf& features, std::vector<int>& labels) {
+                   RowMatrixf& features) {
   const bool with_shape = config.shape.enabled;
   const auto cell = static_cast<float>(config.ndt.cell_size_m);
   const std::size_t n = used.size();
@@ -121,7 +121,6 @@ void copy_features(const TrainingSource& source, const Config& config, const Mod
           for (std::size_t p = 0; p < cloud.size(); ++p) w.shifted[p] = cloud[p] + shift;
           describe(w.describe, w.shifted, mix64(config.seed ^ i), source, i, with_shape ? w.shape.data() : nullptr);
           const auto row = static_cast<Eigen::Index>(static_cast<std::size_t>(j) * n + u);
-          labels[static_cast<std::size_t>(row)] = source.label(i);
           if (w.describe.descriptors.rows() == 0) {  // the copy lost the cloud's few cells: repeat the cloud
             features.row(row) = features.row(static_cast<Eigen::Index>(u));
             continue;
@@ -264,10 +263,10 @@ Model train(const TrainingSource& source, const std::vector<std::string>& class_
                                                  : VectorXf();
         assemble_features(model.signatures.row(row).transpose(), shape, config, features.row(row).transpose());
       }
-      std::vector<int> labels = model.labels;
+      std::vector<int> labels;  // every copy has its cloud's label
+      for (int j = 0; j < copies; ++j) labels.insert(labels.end(), model.labels.begin(), model.labels.end());
       if (copies > 1) {
-        labels.resize(static_cast<std::size_t>(features.rows()));
-        copy_features(source, config, model, used, copies, options, features, labels);
+        copy_features(source, config, model, used, copies, options, features);
         report.grid_copy_clouds = used.size() * static_cast<std::size_t>(copies - 1);
       }
       model.scaler = fit_feature_scaler(features);

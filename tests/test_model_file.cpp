@@ -377,6 +377,18 @@ TEST(ModelFile, FutureVersionAsksForAnUpgrade) {
   EXPECT_TRUE(contains(load_error_of(dir, bytes), "unknown model format version 0"));
 }
 
+// `model` as a writer that did not know `section`.`key` yet saved it (the key missing from the
+// header's config), loaded again.
+Model loaded_without_key(const TempDir& dir, const Model& model, const std::string& section, const std::string& key) {
+  const fs::path path = dir / "with-key.ibm";
+  save_model(model, path.string());
+  Parts p = split(test::read_file(path));
+  p.header["config"][section].erase(key);
+  const fs::path old_path = dir / "without-key.ibm";
+  test::write_file(old_path, assemble(p));
+  return load_model(old_path.string());
+}
+
 TEST(ModelFile, ModelsWrittenBeforeWhiteningEpsilonReadAsExactWhitening) {
   // Files written before whitening.epsilon existed were whitened exactly; the loader must not
   // give them today's default, while a file that names the value keeps it.
@@ -385,14 +397,10 @@ TEST(ModelFile, ModelsWrittenBeforeWhiteningEpsilonReadAsExactWhitening) {
   model.config.whitening.epsilon = 0.75;
   const fs::path path = dir / "model.ibm";
   save_model(model, path.string());
-  Parts p = split(test::read_file(path));
-  ASSERT_EQ(p.header["config"]["whitening"]["epsilon"], 0.75);
+  ASSERT_EQ(split(test::read_file(path)).header["config"]["whitening"]["epsilon"], 0.75);
   EXPECT_EQ(load_model(path.string()).config.whitening.epsilon, 0.75);
 
-  p.header["config"]["whitening"].erase("epsilon");
-  const fs::path old_path = dir / "old.ibm";
-  test::write_file(old_path, assemble(p));
-  const Model old = load_model(old_path.string());
+  const Model old = loaded_without_key(dir, model, "whitening", "epsilon");
   EXPECT_EQ(old.config.whitening.epsilon, 0.0);
   Model expected = model;
   expected.config.whitening.epsilon = 0.0;
@@ -408,15 +416,9 @@ TEST(ModelFile, AVersion3FileWithoutCellShapesLoadsWithoutThem) {
   model.scaler.mean = model.scaler.mean.head(f).eval();
   model.scaler.scale = model.scaler.scale.head(f).eval();
   model.linear.weights = model.linear.weights.leftCols(f).eval();
-  const fs::path path = dir / "model.ibm";
-  save_model(model, path.string());
   // That writer's header had no cell_shapes key: today's default (on) must not be taken.
-  Parts p = split(test::read_file(path));
-  p.header["config"]["shape"].erase("cell_shapes");
-  const fs::path old_path = dir / "v3.ibm";
-  test::write_file(old_path, assemble(p));
   ASSERT_TRUE(Config{}.shape.cell_shapes);
-  expect_same_model(load_model(old_path.string()), model);
+  expect_same_model(loaded_without_key(dir, model, "shape", "cell_shapes"), model);
 }
 
 TEST(ModelFile, AFileWithoutGridCopiesLoadsAsFittedOnTheCloudsAlone) {
@@ -428,13 +430,9 @@ TEST(ModelFile, AFileWithoutGridCopiesLoadsAsFittedOnTheCloudsAlone) {
   expect_same_model(load_model(path.string()), model);
   // A writer before grid_copies existed: the key is missing, and the model was fitted on the
   // clouds alone, whatever today's default.
-  Parts p = split(test::read_file(path));
-  p.header["config"]["classifier"].erase("grid_copies");
-  const fs::path old_path = dir / "old.ibm";
-  test::write_file(old_path, assemble(p));
   Model expected = model;
   expected.config.classifier.grid_copies = 1;
-  expect_same_model(load_model(old_path.string()), expected);
+  expect_same_model(loaded_without_key(dir, model, "classifier", "grid_copies"), expected);
 }
 
 TEST(ModelFile, RecallDistanceRoundTripsAndOlderVersionsLoadWithoutRecall) {

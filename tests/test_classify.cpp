@@ -1,6 +1,7 @@
 // Classification stages (paper V-F, V-G; docs/method.md §7, §8): the exact neighbour index (k-d tree
-// and scan against a brute-force sort), the weighted vote on hand-computed cases, and the
-// chi-squared outlier test against a direct inverse over K-1 coordinates.
+// and scan against a brute-force sort), the weighted vote on hand-computed cases, the
+// chi-squared outlier test against a direct inverse over K-1 coordinates, and the training
+// copies of the linear classifier (docs/method.md §10).
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "ironbag/bag/signature.hpp"
+#include "ironbag/classify/copies.hpp"
 #include "ironbag/classify/knn.hpp"
 #include "ironbag/classify/neighbour_index.hpp"
 #include "ironbag/classify/outlier.hpp"
@@ -382,6 +384,73 @@ TEST(Outlier, ClassWithOneSignatureThrowsInputError) {
   EXPECT_THROW(fit_class_gaussians(s, {0, 0, 0, 1}, 2, OutlierConfig{}), InputError);  // class 1: one
   EXPECT_THROW(fit_class_gaussians(s, {0, 0, 0, 0}, 2, OutlierConfig{}), InputError);  // class 1: none
   EXPECT_NO_THROW(fit_class_gaussians(s, {0, 1, 0, 1}, 2, OutlierConfig{}));
+}
+
+// ---- training copies (docs/method.md §10) --------------------------------------------------------
+
+TEST(TrainingCopies, GridCopiesShiftByTheirFractionOfACell) {
+  const Cloud cloud{Point(0.0f, 1.0f, 2.0f), Point(-1.0f, 0.5f, 3.0f)};
+  Cloud out;
+  grid_copy(cloud, 1, 0.05, out);  // half of 5 cm along every axis
+  ASSERT_EQ(out.size(), cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    EXPECT_FLOAT_EQ(out[i].x(), cloud[i].x() + 0.025f);
+    EXPECT_FLOAT_EQ(out[i].y(), cloud[i].y() + 0.025f);
+    EXPECT_FLOAT_EQ(out[i].z(), cloud[i].z() + 0.025f);
+  }
+  grid_copy(cloud, 2, 0.1, out);  // (1/4, 3/4, 1/2) of 10 cm
+  EXPECT_FLOAT_EQ(out[0].x(), 0.025f);
+  EXPECT_FLOAT_EQ(out[0].y(), 1.075f);
+  EXPECT_FLOAT_EQ(out[0].z(), 2.05f);
+  EXPECT_THROW(grid_copy(cloud, 0, 0.05, out), InputError);  // copy 0 is the cloud itself
+  EXPECT_THROW(grid_copy(cloud, kMaxGridCopies, 0.05, out), InputError);
+}
+
+// Points at x = 0, 1, ..., 10: a cut keeps 50-95% of the extent from one end, so the points from
+// that end up to floor(10 * share), 6 to 10 of them, in their order.
+TEST(TrainingCopies, CutCopiesKeepOneEndOfTheXExtent) {
+  Cloud cloud;
+  for (int k = 10; k >= 0; --k) cloud.emplace_back(static_cast<float>(k), 0.1f * static_cast<float>(k % 3), 2.0f);
+  int lower = 0, upper = 0;
+  std::vector<int> kept_counts(12, 0);
+  Cloud out, again;
+  for (std::size_t index = 0; index < 400; ++index) {
+    cut_copy(cloud, 7, index, 0, out);
+    ASSERT_GE(out.size(), 6u) << index;
+    ASSERT_LE(out.size(), 10u) << index;
+    ++kept_counts[out.size()];
+    // One end: every kept x is a run of consecutive values from 0 up or from 10 down, kept in
+    // the cloud's (descending) order.
+    const bool from_lower = out.back().x() == 0.0f;
+    (from_lower ? lower : upper) += 1;
+    for (std::size_t p = 0; p < out.size(); ++p) {
+      const float expected = from_lower ? static_cast<float>(out.size() - 1 - p) : static_cast<float>(10 - p);
+      ASSERT_EQ(out[p].x(), expected) << index << " point " << p;
+      ASSERT_EQ(out[p].y(), 0.1f * static_cast<float>(static_cast<int>(expected) % 3));
+    }
+    cut_copy(cloud, 7, index, 0, again);
+    ASSERT_EQ(again, out) << "the same copy every time";
+  }
+  // Both ends, and every count from 6 to 10 as often as its share of [0.5, 0.95]: 6 to 9 points
+  // for a tenth of it each (89 of 400 expected), 10 for [0.9, 0.95] (44).
+  EXPECT_GT(lower, 150);
+  EXPECT_GT(upper, 150);
+  for (int k = 6; k <= 9; ++k) {
+    EXPECT_GT(kept_counts[static_cast<std::size_t>(k)], 55) << k;
+    EXPECT_LT(kept_counts[static_cast<std::size_t>(k)], 125) << k;
+  }
+  EXPECT_GT(kept_counts[10], 20);
+  EXPECT_LT(kept_counts[10], 70);
+  // Another copy number or seed draws anew.
+  int differ = 0;
+  for (std::size_t index = 0; index < 50; ++index) {
+    cut_copy(cloud, 7, index, 0, out);
+    cut_copy(cloud, 7, index, 1, again);
+    differ += out != again ? 1 : 0;
+  }
+  EXPECT_GT(differ, 25);
+  cut_copy(Cloud{}, 7, 0, 0, out);
+  EXPECT_TRUE(out.empty());
 }
 
 }  // namespace

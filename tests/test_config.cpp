@@ -74,6 +74,7 @@ Config changed_config() {
   c.classifier.tolerance = 2.5e-6;
   c.classifier.recall = 0.125;
   c.classifier.grid_copies = 3;
+  c.classifier.cut_copies = 2;
   c.knn.neighbours = 9;
   c.knn.gamma = std::exp(1.0);
   c.outlier.method = "chi_squared";
@@ -113,7 +114,7 @@ TEST(Config, JsonKeysAreExactlyTheFieldNames) {
       {"codebook", {"words", "seed_factor", "max_iterations", "tolerance", "max_descriptors"}},
       {"signature", {"gamma"}},
       {"shape", {"enabled", "max_pair_cells", "upright", "cell_shapes"}},
-      {"classifier", {"method", "l2", "max_iterations", "tolerance", "recall", "grid_copies"}},
+      {"classifier", {"method", "l2", "max_iterations", "tolerance", "recall", "grid_copies", "cut_copies"}},
       {"knn", {"neighbours", "gamma"}},
       {"outlier", {"method", "neighbour_rank", "acceptance", "p", "relative_eigenvalue_floor", "shrinkage"}},
   };
@@ -249,6 +250,7 @@ TEST(Config, ValuesFromJsonAreValidated) {
   EXPECT_EQ(from_json_error(R"({"ndt": {"cell_size_m": -1}})"), "my.json: ndt.cell_size_m must be > 0 (got -1)");
   EXPECT_EQ(from_json_error(R"({"codebook": {"words": 1}})"), "my.json: codebook.words must be >= 2 (got 1)");
   EXPECT_EQ(from_json_error(R"({"classifier": {"grid_copies": 6}})"), "my.json: classifier.grid_copies must be <= 5 (got 6)");
+  EXPECT_EQ(from_json_error(R"({"classifier": {"cut_copies": -1}})"), "my.json: classifier.cut_copies must be >= 0 (got -1)");
   // JSON has no infinity; a number beyond double is a JSON error, not a silent inf.
   const std::string overflow = from_json_error(R"({"ndt": {"cell_size_m": 1e999}})");
   EXPECT_EQ(overflow.rfind("my.json: invalid JSON: ", 0), 0u) << overflow;
@@ -308,6 +310,8 @@ TEST(Config, ValidateNamesTheFieldOutOfRange) {
       {"classifier.tolerance", [](Config& c) { c.classifier.tolerance = 0.0; }},
       {"classifier.grid_copies", [](Config& c) { c.classifier.grid_copies = 0; }},
       {"classifier.grid_copies", [](Config& c) { c.classifier.grid_copies = kMaxGridCopies + 1; }},
+      {"classifier.cut_copies", [](Config& c) { c.classifier.cut_copies = -1; }},
+      {"classifier.cut_copies", [](Config& c) { c.classifier.cut_copies = kMaxCutCopies + 1; }},
       {"outlier.method", [](Config& c) { c.outlier.method = "Chi_Squared"; }},
       {"outlier.neighbour_rank", [](Config& c) { c.outlier.neighbour_rank = 0; }},
       {"outlier.acceptance", [](Config& c) { c.outlier.acceptance = 0.0; }},

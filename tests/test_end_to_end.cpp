@@ -3,6 +3,7 @@
 // paper's method (the "paper" preset) and the default one.
 #include <gtest/gtest.h>
 
+#include "ironbag/classify/copies.hpp"
 #include "ironbag/classify/features.hpp"
 #include "ironbag/ironbag.hpp"
 #include "ironbag/sim/shapes.hpp"
@@ -270,6 +271,7 @@ TEST(EndToEndDefault, GridCopiesAddTranslatedCloudsToTheLinearFitOnly) {
   InMemorySource source(t.train_set.clouds, t.train_set.labels, &t.objects);
   Config config = small_config("default");
   config.classifier.grid_copies = 1;
+  config.classifier.cut_copies = 0;
   const Model plain = train(source, t.train_set.names, config);
   config.classifier.grid_copies = 2;
   TrainReport report;
@@ -304,6 +306,54 @@ TEST(EndToEndDefault, GridCopiesAddTranslatedCloudsToTheLinearFitOnly) {
   ASSERT_EQ(copies.scaler.mean.size(), mean.size());
   for (Eigen::Index d = 0; d < mean.size(); ++d)
     EXPECT_NEAR(copies.scaler.mean[d], mean[d], 1e-4 * std::max(1.0, std::abs(mean[d]))) << "feature " << d;
+}
+
+// classifier.cut_copies: the linear fit also learns every training cloud with one side cut away
+// (classify/copies.hpp); as with the grid copies, everything but the linear fit stays.
+TEST(EndToEndDefault, CutCopiesAddCutCloudsToTheLinearFitOnly) {
+  const TrainedDefault& t = trained_default();
+  InMemorySource source(t.train_set.clouds, t.train_set.labels, &t.objects);
+  Config config = small_config("default");
+  config.classifier.grid_copies = 1;
+  config.classifier.cut_copies = 0;
+  const Model plain = train(source, t.train_set.names, config);
+  config.classifier.cut_copies = 1;
+  TrainReport report;
+  const Model cut = train(source, t.train_set.names, config, {}, &report);
+  const auto used = static_cast<std::size_t>(cut.signatures.rows());
+  EXPECT_EQ(report.cut_copy_clouds, used);
+  EXPECT_EQ(report.grid_copy_clouds, 0u);
+  EXPECT_EQ(cut.codebook, plain.codebook);
+  EXPECT_EQ(cut.signatures, plain.signatures);
+  EXPECT_EQ(cut.threshold, plain.threshold);
+  EXPECT_EQ(cut.rejection_quantiles, plain.rejection_quantiles);
+  EXPECT_EQ(cut.recall_distance, plain.recall_distance);
+  EXPECT_NE(cut.linear.weights, plain.linear.weights);
+
+  // The scaler's mean is that of the features of every cloud and of its cut copy, computed by the
+  // classifier from the clouds (a copy too small for a descriptor repeats its cloud).
+  ASSERT_EQ(used, t.train_set.clouds.size());
+  Classifier classifier(cut);
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(linear_feature_count(config));
+  VectorXf features(linear_feature_count(config));
+  Cloud copy;
+  int smaller = 0;
+  for (std::size_t i = 0; i < used; ++i) {
+    const Cloud& cloud = t.train_set.clouds[i];
+    cut_copy(cloud, config.seed, i, 0, copy);
+    smaller += copy.size() < cloud.size() ? 1 : 0;
+    const Classification whole = classifier.classify(cloud, {.reject = false});
+    const Classification part = classifier.classify(copy, {.reject = false});
+    for (const Classification* r : {&whole, part.descriptors > 0 ? &part : &whole}) {
+      assemble_features(r->signature, r->shape, config, features);
+      sum += features.cast<double>();
+    }
+  }
+  EXPECT_EQ(smaller, static_cast<int>(used)) << "every copy loses a side";
+  const Eigen::VectorXd mean = sum / static_cast<double>(2 * used);
+  ASSERT_EQ(cut.scaler.mean.size(), mean.size());
+  for (Eigen::Index d = 0; d < mean.size(); ++d)
+    EXPECT_NEAR(cut.scaler.mean[d], mean[d], 1e-4 * std::max(1.0, std::abs(mean[d]))) << "feature " << d;
 }
 
 TEST(EndToEndDefault, TrainingIsDeterministicForSeedAndThreadCount) {

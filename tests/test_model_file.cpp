@@ -435,6 +435,18 @@ TEST(ModelFile, AFileWithoutGridCopiesLoadsAsFittedOnTheCloudsAlone) {
   expect_same_model(loaded_without_key(dir, model, "classifier", "grid_copies"), expected);
 }
 
+TEST(ModelFile, AFileWithoutCutCopiesLoadsAsFittedWithoutThem) {
+  TempDir dir;
+  Model model = small_model(9);
+  model.config.classifier.cut_copies = 2;
+  const fs::path path = dir / "model.ibm";
+  save_model(model, path.string());
+  expect_same_model(load_model(path.string()), model);
+  Model expected = model;
+  expected.config.classifier.cut_copies = 0;
+  expect_same_model(loaded_without_key(dir, model, "classifier", "cut_copies"), expected);
+}
+
 TEST(ModelFile, RecallDistanceRoundTripsAndOlderVersionsLoadWithoutRecall) {
   TempDir dir;
   Model model = small_model(9, "default", false);  // version 2 had no upright shape features

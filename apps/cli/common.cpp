@@ -114,9 +114,10 @@ void print_train_summary(const TrainReport& r, const std::vector<std::string>& c
   std::printf("k-means: %d iterations on %lld descriptors, %s\n", r.kmeans.iterations, r.kmeans.samples,
               r.kmeans.converged ? "converged" : "stopped at the iteration limit");
   if (r.linear.iterations > 0)
-    std::printf("linear classifier: %d L-BFGS iterations, %s, loss %.4f, on %zu scans and %zu translated copies\n",
+    std::printf("linear classifier: %d L-BFGS iterations, %s, loss %.4f, on %zu scans, %zu translated copies and "
+                "%zu cut copies\n",
                 r.linear.iterations, r.linear.converged ? "converged" : "stopped at the iteration limit", r.linear.loss,
-                r.clouds - r.skipped_clouds, r.grid_copy_clouds);
+                r.clouds - r.skipped_clouds, r.grid_copy_clouds, r.cut_copy_clouds);
   std::printf("time: descriptors %.2f s, whitening %.2f s, k-means %.2f s, signatures %.2f s, classifier %.2f s, "
               "outliers %.2f s, total %.2f s\n",
               r.seconds_descriptors, r.seconds_whitening, r.seconds_kmeans, r.seconds_signatures, r.seconds_classifier,

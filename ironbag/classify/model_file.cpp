@@ -390,6 +390,7 @@ Config read_config(const HeaderReader& h, std::uint32_t version) {
     if (lacks("shape", "cell_shapes")) config.shape.cell_shapes = false;
     // Writers before classifier.grid_copies existed fitted the linear classifier on the clouds alone.
     if (lacks("classifier", "grid_copies")) config.classifier.grid_copies = 1;
+    if (lacks("classifier", "cut_copies")) config.classifier.cut_copies = 0;
     return config;
   } catch (const ConfigError& e) {
     throw ModelFileError(h.path(), e.what());

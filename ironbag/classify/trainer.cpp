@@ -3,18 +3,20 @@
 #include <tbb/enumerable_thread_specific.h>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
+#include <cstdint>
 #include <map>
 #include <numeric>
 
 #include "ironbag/bag/shape.hpp"
 #include "ironbag/bag/signature.hpp"
 #include "ironbag/bag/standardise.hpp"
+#include "ironbag/classify/copies.hpp"
 #include "ironbag/classify/features.hpp"
 #include "ironbag/classify/novelty.hpp"
 #include "ironbag/core/error.hpp"
 #include "ironbag/core/parallel.hpp"
+#include "ironbag/core/random.hpp"
 #include "ironbag/iron/descriptor.hpp"
 #include "ironbag/ndt/ndt_map.hpp"
 
@@ -58,11 +60,6 @@ void describe(DescriptorWorker& w, const Cloud& cloud, std::uint64_t seed, const
   if (shape) w.shape.compute(w.map, w.descriptors.rows(), Eigen::Map<VectorXf>(shape, w.shape_size), source.up(i));
 }
 
-// The translations of ClassifierConfig::grid_copies, in cells: none, then half a cell along every
-// axis (where the grid cuts farthest from the first), then steps of a quarter and three quarters.
-constexpr std::array<std::array<float, 3>, kMaxGridCopies> kGridShifts{
-    {{0.0f, 0.0f, 0.0f}, {0.5f, 0.5f, 0.5f}, {0.25f, 0.75f, 0.5f}, {0.75f, 0.25f, 0.25f}, {0.5f, 0.25f, 0.75f}}};
-
 // Stage 1 (docs/method.md §1-3): read, NDT map, IRON, standardise; one matrix per cloud; and the
 // shape features of each map (bag/shape.hpp) into the rows of `shapes` when they are used.
 std::vector<RowMatrixf> compute_descriptors(const TrainingSource& source, const Config& config,
@@ -87,20 +84,20 @@ std::vector<RowMatrixf> compute_descriptors(const TrainingSource& source, const 
   return per_cloud;
 }
 
-// The linear features of the translated copies 1..copies-1 of every used cloud (kGridShifts), in
-// the rows of `features` after the first used.size(), copy by copy.
+// The linear features of the copies of every used cloud, in the rows of `features` after the
+// first used.size(), copy by copy: the translated ones 1..grid_copies-1, then the cut ones
+// (classify/copies.hpp).
 // The clouds are read again: keeping their descriptors from stage 1 would take copies times the
 // memory of the largest matrix of training.
 void copy_features(const TrainingSource& source, const Config& config, const Model& model,
-                   const std::vector<std::size_t>& used, int copies, const TrainOptions& options,
-                   RowMatrixf& features) {
+                   const std::vector<std::size_t>& used, const TrainOptions& options, RowMatrixf& features) {
   const bool with_shape = config.shape.enabled;
-  const auto cell = static_cast<float>(config.ndt.cell_size_m);
+  const int grid = config.classifier.grid_copies, copies = grid + config.classifier.cut_copies;
   const std::size_t n = used.size();
   struct Worker {
     DescriptorWorker describe;
     SignatureEncoder encoder;
-    Cloud shifted;
+    Cloud copy;
     VectorXf signature, shape;
   };
   tbb::enumerable_thread_specific<Worker> workers([&] {
@@ -115,11 +112,9 @@ void copy_features(const TrainingSource& source, const Config& config, const Mod
         const std::size_t i = used[u];
         const Cloud cloud = source.cloud(i);
         for (int j = 1; j < copies; ++j) {
-          const auto& f = kGridShifts[static_cast<std::size_t>(j)];
-          const Point shift(f[0] * cell, f[1] * cell, f[2] * cell);
-          w.shifted.resize(cloud.size());
-          for (std::size_t p = 0; p < cloud.size(); ++p) w.shifted[p] = cloud[p] + shift;
-          describe(w.describe, w.shifted, mix64(config.seed ^ i), source, i, with_shape ? w.shape.data() : nullptr);
+          if (j < grid) grid_copy(cloud, j, config.ndt.cell_size_m, w.copy);
+          else cut_copy(cloud, config.seed, i, j - grid, w.copy);
+          describe(w.describe, w.copy, mix64(config.seed ^ i), source, i, with_shape ? w.shape.data() : nullptr);
           const auto row = static_cast<Eigen::Index>(static_cast<std::size_t>(j) * n + u);
           if (w.describe.descriptors.rows() == 0) {  // the copy lost the cloud's few cells: repeat the cloud
             features.row(row) = features.row(static_cast<Eigen::Index>(u));
@@ -254,7 +249,7 @@ Model train(const TrainingSource& source, const std::vector<std::string>& class_
     if (config.uses_linear()) {
       t = Clock::now();
       notify(options, TrainStage::Classifier, 0, 1);
-      const int copies = config.classifier.grid_copies;
+      const int copies = config.classifier.grid_copies + config.classifier.cut_copies;
       RowMatrixf features(static_cast<Eigen::Index>(used.size() * static_cast<std::size_t>(copies)),
                           linear_feature_count(config));
       for (std::size_t u = 0; u < used.size(); ++u) {
@@ -266,8 +261,9 @@ Model train(const TrainingSource& source, const std::vector<std::string>& class_
       std::vector<int> labels;  // every copy has its cloud's label
       for (int j = 0; j < copies; ++j) labels.insert(labels.end(), model.labels.begin(), model.labels.end());
       if (copies > 1) {
-        copy_features(source, config, model, used, copies, options, features);
-        report.grid_copy_clouds = used.size() * static_cast<std::size_t>(copies - 1);
+        copy_features(source, config, model, used, options, features);
+        report.grid_copy_clouds = used.size() * static_cast<std::size_t>(config.classifier.grid_copies - 1);
+        report.cut_copy_clouds = used.size() * static_cast<std::size_t>(config.classifier.cut_copies);
       }
       model.scaler = fit_feature_scaler(features);
       apply_feature_scaler(model.scaler, features);

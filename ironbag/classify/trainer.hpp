@@ -15,7 +15,8 @@ namespace ironbag {
 
 /// Where training clouds come from. cloud(i) may be called from several threads at once and
 /// must be thread-safe; each index is asked for once, or twice when the linear classifier also
-/// learns translated copies (ClassifierConfig::grid_copies > 1: they are read again, not kept).
+/// learns translated or cut copies (ClassifierConfig::grid_copies > 1 or cut_copies > 0: they are
+/// read again, not kept).
 class TrainingSource {
  public:
   virtual ~TrainingSource() = default;
@@ -50,7 +51,8 @@ class InMemorySource : public TrainingSource {
   const std::vector<std::string>* objects_;
 };
 
-/// Copies: the translated copies of ClassifierConfig::grid_copies (done and total in clouds).
+/// Copies: the translated and cut copies of ClassifierConfig::grid_copies and cut_copies (done and
+/// total in clouds).
 enum class TrainStage { Read, Descriptors, Whitening, KMeans, Signatures, Copies, Classifier, Outliers };
 const char* to_string(TrainStage stage);
 
@@ -77,6 +79,7 @@ struct TrainReport {
   LinearFitReport linear;             ///< classifier.method "linear" only
   std::size_t objects = 0;            ///< distinct objects among the used clouds
   std::size_t grid_copy_clouds = 0;   ///< translated copies the linear fit learned too (classifier.grid_copies)
+  std::size_t cut_copy_clouds = 0;    ///< copies with one side cut away it learned too (classifier.cut_copies)
   /// Wall time per stage in seconds: descriptors (read + NDT + IRON + shape), whitening, kmeans,
   /// signatures, classifier (the linear fit), outliers (Gaussians and the rejection threshold);
   /// and the total.

@@ -127,6 +127,8 @@ void validate_classifier(const ClassifierConfig& c) {
   require_unit_interval("classifier.recall", c.recall, End::Closed, End::Open);
   require_at_least("classifier.grid_copies", c.grid_copies, 1);
   require_at_most("classifier.grid_copies", c.grid_copies, kMaxGridCopies);
+  require_at_least("classifier.cut_copies", c.cut_copies, 0);
+  require_at_most("classifier.cut_copies", c.cut_copies, kMaxCutCopies);
 }
 
 void validate_codebook(const CodebookConfig& c) {
@@ -175,6 +177,7 @@ void for_each_field(C& c, F&& f) {
   f("classifier", "tolerance", c.classifier.tolerance);
   f("classifier", "recall", c.classifier.recall);
   f("classifier", "grid_copies", c.classifier.grid_copies);
+  f("classifier", "cut_copies", c.classifier.cut_copies);
   f("knn", "neighbours", c.knn.neighbours);
   f("knn", "gamma", c.knn.gamma);
   f("outlier", "method", c.outlier.method);
@@ -224,6 +227,7 @@ Config preset_config(const std::string& name) {
   c.classifier.method = "knn";
   c.classifier.recall = 0.0;
   c.classifier.grid_copies = 1;
+  c.classifier.cut_copies = 0;
   c.outlier.method = "chi_squared";
   return c;
 }

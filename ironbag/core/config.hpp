@@ -85,6 +85,8 @@ struct ShapeConfig {
 
 /// The most copies ClassifierConfig::grid_copies allows (the translations trainer.cpp defines).
 inline constexpr int kMaxGridCopies = 5;
+/// The most copies ClassifierConfig::cut_copies allows.
+inline constexpr int kMaxCutCopies = 3;
 
 /// The classifier on a scan's features.
 struct ClassifierConfig {
@@ -116,6 +118,13 @@ struct ClassifierConfig {
   /// gains 1.2 points on new objects of the paper preset; 3 and 5 no more there, at up to twice
   /// the training time (docs/studies.md).
   int grid_copies = 2;
+  /// "linear" only: the linear fit also learns this many copies of every training cloud with
+  /// one side cut away, as an occluder beside the object or the image's edge cuts a scan: each
+  /// copy keeps the points within a seeded 50-95% of the cloud's extent along the camera's x
+  /// axis, measured from a seeded side. Like the grid copies, they stay out of the code book,
+  /// the stored signatures, the rejection and the recall. 0: off. 1 gains 0.2-1.5 points on
+  /// new objects of both presets, with two sets of objects held out (docs/studies.md).
+  int cut_copies = 1;
 };
 
 /// Weighted nearest neighbours (docs/method.md §7).

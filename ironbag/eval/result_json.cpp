@@ -64,6 +64,7 @@ json training_json(const TrainReport& r) {
           {"kmeans_converged", r.kmeans.converged},
           {"kmeans_samples", r.kmeans.samples},
           {"grid_copy_clouds", r.grid_copy_clouds},
+          {"cut_copy_clouds", r.cut_copy_clouds},
           {"seconds", {{"descriptors", r.seconds_descriptors},
                        {"whitening", r.seconds_whitening},
                        {"kmeans", r.seconds_kmeans},

@@ -33,6 +33,12 @@ elseif(IRONBAG_SANITIZE)
   endif()
   add_compile_options(-fsanitize=${IRONBAG_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=${IRONBAG_SANITIZE})
+  # GCC's manual (Instrumentation Options): sanitizers raise the rate of false -Wmaybe-uninitialized
+  # warnings. GCC 12 gives them inside libstdc++'s std::regex and std::optional<Eigen::Vector3d>
+  # copies here; the normal build keeps the warning, where it is reliable.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
   if(IRONBAG_SANITIZE STREQUAL "thread")
     # The ifunc resolvers of IRONBAG_HOT_LOOP's target_clones run while the dynamic loader
     # relocates the program, before ThreadSanitizer's runtime is set up, and crash in its

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <string>
 
 #include "ironbag/core/config.hpp"
 #include "ironbag/core/error.hpp"

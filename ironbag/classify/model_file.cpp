@@ -388,7 +388,8 @@ Config read_config(const HeaderReader& h, std::uint32_t version) {
     // Files of writers before shape.cell_shapes existed (every version 1 and 2 file, and the
     // earlier version 3 ones) have no such features.
     if (lacks("shape", "cell_shapes")) config.shape.cell_shapes = false;
-    // Writers before classifier.grid_copies existed fitted the linear classifier on the clouds alone.
+    // Writers before classifier.grid_copies or cut_copies existed fitted the linear classifier
+    // without such copies.
     if (lacks("classifier", "grid_copies")) config.classifier.grid_copies = 1;
     if (lacks("classifier", "cut_copies")) config.classifier.cut_copies = 0;
     return config;

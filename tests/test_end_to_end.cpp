@@ -3,6 +3,11 @@
 // paper's method (the "paper" preset) and the default one.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+
 #include "ironbag/classify/copies.hpp"
 #include "ironbag/classify/features.hpp"
 #include "ironbag/ironbag.hpp"
@@ -263,21 +268,23 @@ TEST(EndToEndDefault, RecallGivesTrainingScansTheirClassAndLeavesFarScansToTheLi
   EXPECT_GT(far, 0) << "some test scans must be far, or the second case is never tested";
 }
 
-// classifier.grid_copies: the linear fit also learns every training cloud translated by half a
-// cell along every axis; the code book, the stored signatures, the rejection and the recall stay
-// those of the clouds as given.
-TEST(EndToEndDefault, GridCopiesAddTranslatedCloudsToTheLinearFitOnly) {
+// Trains the clouds of trained_default() without copies and with one copy per cloud (`with` sets
+// classifier.grid_copies or cut_copies) and checks what the copies must leave alone: the code
+// book, the stored signatures, the rejection and the recall stay those of the clouds as given, bit
+// for bit, and only the linear fit differs. The scaler's mean must then be that of the features of
+// every cloud and of its copy `copy_of(i, cloud)`, as the classifier computes them from the clouds
+// (a copy that gives no descriptor repeats its cloud, as in training).
+TrainReport expect_one_copy_changes_only_the_linear_fit(const std::function<void(Config&)>& with,
+                                                         const std::function<Cloud(std::size_t, const Cloud&)>& copy_of) {
   const TrainedDefault& t = trained_default();
   InMemorySource source(t.train_set.clouds, t.train_set.labels, &t.objects);
   Config config = small_config("default");
   config.classifier.grid_copies = 1;
   config.classifier.cut_copies = 0;
   const Model plain = train(source, t.train_set.names, config);
-  config.classifier.grid_copies = 2;
+  with(config);
   TrainReport report;
   const Model copies = train(source, t.train_set.names, config, {}, &report);
-  const auto used = static_cast<std::size_t>(copies.signatures.rows());
-  EXPECT_EQ(report.grid_copy_clouds, used);
   EXPECT_EQ(copies.codebook, plain.codebook);
   EXPECT_EQ(copies.signatures, plain.signatures);
   EXPECT_EQ(copies.labels, plain.labels);
@@ -286,74 +293,58 @@ TEST(EndToEndDefault, GridCopiesAddTranslatedCloudsToTheLinearFitOnly) {
   EXPECT_EQ(copies.recall_distance, plain.recall_distance);
   EXPECT_NE(copies.linear.weights, plain.linear.weights);
 
-  // The scaler's mean is that of the features of every cloud and of its translated copy, as the
-  // classifier computes them from the clouds themselves.
-  ASSERT_EQ(used, t.train_set.clouds.size());  // every generated scan gives descriptors
+  const auto used = static_cast<std::size_t>(copies.signatures.rows());
+  EXPECT_EQ(used, t.train_set.clouds.size());  // every generated scan gives descriptors
   Classifier classifier(copies);
-  const auto half = static_cast<float>(0.5 * config.ndt.cell_size_m);
   Eigen::VectorXd sum = Eigen::VectorXd::Zero(linear_feature_count(config));
   VectorXf features(linear_feature_count(config));
-  for (const Cloud& cloud : t.train_set.clouds) {
-    Cloud shifted = cloud;
-    for (Point& p : shifted) p += Point(half, half, half);
-    for (const Cloud* c : {&cloud, static_cast<const Cloud*>(&shifted)}) {
-      const Classification r = classifier.classify(*c, {.reject = false});
-      assemble_features(r.signature, r.shape, config, features);
-      sum += features.cast<double>();
-    }
-  }
-  const Eigen::VectorXd mean = sum / static_cast<double>(2 * used);
-  ASSERT_EQ(copies.scaler.mean.size(), mean.size());
-  for (Eigen::Index d = 0; d < mean.size(); ++d)
-    EXPECT_NEAR(copies.scaler.mean[d], mean[d], 1e-4 * std::max(1.0, std::abs(mean[d]))) << "feature " << d;
-}
-
-// classifier.cut_copies: the linear fit also learns every training cloud with one side cut away
-// (classify/copies.hpp); as with the grid copies, everything but the linear fit stays.
-TEST(EndToEndDefault, CutCopiesAddCutCloudsToTheLinearFitOnly) {
-  const TrainedDefault& t = trained_default();
-  InMemorySource source(t.train_set.clouds, t.train_set.labels, &t.objects);
-  Config config = small_config("default");
-  config.classifier.grid_copies = 1;
-  config.classifier.cut_copies = 0;
-  const Model plain = train(source, t.train_set.names, config);
-  config.classifier.cut_copies = 1;
-  TrainReport report;
-  const Model cut = train(source, t.train_set.names, config, {}, &report);
-  const auto used = static_cast<std::size_t>(cut.signatures.rows());
-  EXPECT_EQ(report.cut_copy_clouds, used);
-  EXPECT_EQ(report.grid_copy_clouds, 0u);
-  EXPECT_EQ(cut.codebook, plain.codebook);
-  EXPECT_EQ(cut.signatures, plain.signatures);
-  EXPECT_EQ(cut.threshold, plain.threshold);
-  EXPECT_EQ(cut.rejection_quantiles, plain.rejection_quantiles);
-  EXPECT_EQ(cut.recall_distance, plain.recall_distance);
-  EXPECT_NE(cut.linear.weights, plain.linear.weights);
-
-  // The scaler's mean is that of the features of every cloud and of its cut copy, computed by the
-  // classifier from the clouds (a copy too small for a descriptor repeats its cloud).
-  ASSERT_EQ(used, t.train_set.clouds.size());
-  Classifier classifier(cut);
-  Eigen::VectorXd sum = Eigen::VectorXd::Zero(linear_feature_count(config));
-  VectorXf features(linear_feature_count(config));
-  Cloud copy;
-  int smaller = 0;
-  for (std::size_t i = 0; i < used; ++i) {
+  for (std::size_t i = 0; i < t.train_set.clouds.size(); ++i) {
     const Cloud& cloud = t.train_set.clouds[i];
-    cut_copy(cloud, config.seed, i, 0, copy);
-    smaller += copy.size() < cloud.size() ? 1 : 0;
     const Classification whole = classifier.classify(cloud, {.reject = false});
-    const Classification part = classifier.classify(copy, {.reject = false});
+    const Classification part = classifier.classify(copy_of(i, cloud), {.reject = false});
     for (const Classification* r : {&whole, part.descriptors > 0 ? &part : &whole}) {
       assemble_features(r->signature, r->shape, config, features);
       sum += features.cast<double>();
     }
   }
-  EXPECT_EQ(smaller, static_cast<int>(used)) << "every copy loses a side";
-  const Eigen::VectorXd mean = sum / static_cast<double>(2 * used);
-  ASSERT_EQ(cut.scaler.mean.size(), mean.size());
-  for (Eigen::Index d = 0; d < mean.size(); ++d)
-    EXPECT_NEAR(cut.scaler.mean[d], mean[d], 1e-4 * std::max(1.0, std::abs(mean[d]))) << "feature " << d;
+  const Eigen::VectorXd mean = sum / static_cast<double>(2 * t.train_set.clouds.size());
+  EXPECT_EQ(copies.scaler.mean.size(), mean.size());
+  for (Eigen::Index d = 0; d < std::min(mean.size(), copies.scaler.mean.size()); ++d)
+    EXPECT_NEAR(copies.scaler.mean[d], mean[d], 1e-4 * std::max(1.0, std::abs(mean[d]))) << "feature " << d;
+  return report;
+}
+
+// classifier.grid_copies: the linear fit also learns every training cloud translated by half a
+// cell along every axis.
+TEST(EndToEndDefault, GridCopiesAddTranslatedCloudsToTheLinearFitOnly) {
+  const auto half = static_cast<float>(0.5 * small_config("default").ndt.cell_size_m);
+  const TrainReport report = expect_one_copy_changes_only_the_linear_fit(
+      [](Config& c) { c.classifier.grid_copies = 2; },
+      [half](std::size_t, const Cloud& cloud) {
+        Cloud shifted = cloud;
+        for (Point& p : shifted) p += Point(half, half, half);
+        return shifted;
+      });
+  EXPECT_EQ(report.grid_copy_clouds, trained_default().train_set.clouds.size());
+  EXPECT_EQ(report.cut_copy_clouds, 0u);
+}
+
+// classifier.cut_copies: the linear fit also learns every training cloud with one side cut away
+// (classify/copies.hpp).
+TEST(EndToEndDefault, CutCopiesAddCutCloudsToTheLinearFitOnly) {
+  const std::uint64_t seed = small_config("default").seed;
+  std::size_t smaller = 0;
+  const TrainReport report = expect_one_copy_changes_only_the_linear_fit(
+      [](Config& c) { c.classifier.cut_copies = 1; },
+      [seed, &smaller](std::size_t i, const Cloud& cloud) {
+        Cloud copy;
+        cut_copy(cloud, seed, i, 0, copy);
+        smaller += copy.size() < cloud.size() ? 1 : 0;
+        return copy;
+      });
+  EXPECT_EQ(report.cut_copy_clouds, trained_default().train_set.clouds.size());
+  EXPECT_EQ(report.grid_copy_clouds, 0u);
+  EXPECT_EQ(smaller, trained_default().train_set.clouds.size()) << "every copy loses a side";
 }
 
 TEST(EndToEndDefault, TrainingIsDeterministicForSeedAndThreadCount) {

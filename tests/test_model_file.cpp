@@ -421,30 +421,21 @@ TEST(ModelFile, AVersion3FileWithoutCellShapesLoadsWithoutThem) {
   expect_same_model(loaded_without_key(dir, model, "shape", "cell_shapes"), model);
 }
 
-TEST(ModelFile, AFileWithoutGridCopiesLoadsAsFittedOnTheCloudsAlone) {
+// Writers before classifier.grid_copies and cut_copies existed fitted the linear classifier on the
+// clouds alone: a file without either key loads as such, whatever today's defaults.
+TEST(ModelFile, AFileWithoutACopyKeyLoadsAsFittedWithoutThoseCopies) {
   TempDir dir;
   Model model = small_model(9);
   model.config.classifier.grid_copies = 3;
-  const fs::path path = dir / "model.ibm";
-  save_model(model, path.string());
-  expect_same_model(load_model(path.string()), model);
-  // A writer before grid_copies existed: the key is missing, and the model was fitted on the
-  // clouds alone, whatever today's default.
-  Model expected = model;
-  expected.config.classifier.grid_copies = 1;
-  expect_same_model(loaded_without_key(dir, model, "classifier", "grid_copies"), expected);
-}
-
-TEST(ModelFile, AFileWithoutCutCopiesLoadsAsFittedWithoutThem) {
-  TempDir dir;
-  Model model = small_model(9);
   model.config.classifier.cut_copies = 2;
   const fs::path path = dir / "model.ibm";
   save_model(model, path.string());
   expect_same_model(load_model(path.string()), model);
-  Model expected = model;
-  expected.config.classifier.cut_copies = 0;
-  expect_same_model(loaded_without_key(dir, model, "classifier", "cut_copies"), expected);
+  Model no_grid = model, no_cut = model;
+  no_grid.config.classifier.grid_copies = 1;
+  no_cut.config.classifier.cut_copies = 0;
+  expect_same_model(loaded_without_key(dir, model, "classifier", "grid_copies"), no_grid);
+  expect_same_model(loaded_without_key(dir, model, "classifier", "cut_copies"), no_cut);
 }
 
 TEST(ModelFile, RecallDistanceRoundTripsAndOlderVersionsLoadWithoutRecall) {

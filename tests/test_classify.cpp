@@ -406,8 +406,8 @@ TEST(TrainingCopies, GridCopiesShiftByTheirFractionOfACell) {
   EXPECT_THROW(grid_copy(cloud, kMaxGridCopies, 0.05, out), InputError);
 }
 
-// Points at x = 0, 1, ..., 10: a cut keeps 50-95% of the extent from one end, so the points from
-// that end up to floor(10 * share), 6 to 10 of them, in their order.
+// Points at x = 0, 1, ..., 10: a cut keeps 30-95% of the extent from one end, so the points from
+// that end up to floor(10 * share), 4 to 10 of them, in their order.
 TEST(TrainingCopies, CutCopiesKeepOneEndOfTheXExtent) {
   Cloud cloud;
   for (int k = 10; k >= 0; --k) cloud.emplace_back(static_cast<float>(k), 0.1f * static_cast<float>(k % 3), 2.0f);
@@ -416,7 +416,7 @@ TEST(TrainingCopies, CutCopiesKeepOneEndOfTheXExtent) {
   Cloud out, again;
   for (std::size_t index = 0; index < 400; ++index) {
     cut_copy(cloud, 7, index, 0, out);
-    ASSERT_GE(out.size(), 6u) << index;
+    ASSERT_GE(out.size(), 4u) << index;
     ASSERT_LE(out.size(), 10u) << index;
     ++kept_counts[out.size()];
     // One end: every kept x is a run of consecutive values from 0 up or from 10 down, kept in
@@ -431,17 +431,17 @@ TEST(TrainingCopies, CutCopiesKeepOneEndOfTheXExtent) {
     cut_copy(cloud, 7, index, 0, again);
     ASSERT_EQ(again, out) << "the same copy every time";
   }
-  // Both ends, and every count from 6 to 10 as often as its share of [0.5, 0.95]: 6 to 9 points
-  // for a tenth of it each (89 of 400 expected), 10 for [0.9, 0.95] (44).
+  // Both ends, and every count from 4 to 10 as often as its share of [0.3, 0.95]: 4 to 9 points
+  // for a tenth of the share each (400 * 0.1 / 0.65 = 62 expected), 10 for [0.9, 0.95] (31).
   EXPECT_GT(lower, 150);
   EXPECT_GT(upper, 150);
-  for (int k = 6; k <= 9; ++k) {
-    EXPECT_GT(kept_counts[static_cast<std::size_t>(k)], 55) << k;
-    EXPECT_LT(kept_counts[static_cast<std::size_t>(k)], 125) << k;
+  for (int k = 4; k <= 9; ++k) {
+    EXPECT_GT(kept_counts[static_cast<std::size_t>(k)], 35) << k;
+    EXPECT_LT(kept_counts[static_cast<std::size_t>(k)], 90) << k;
   }
-  EXPECT_GT(kept_counts[10], 20);
-  EXPECT_LT(kept_counts[10], 70);
-  // Another copy number or seed draws anew.
+  EXPECT_GT(kept_counts[10], 12);
+  EXPECT_LT(kept_counts[10], 52);
+  // Another copy number draws anew.
   int differ = 0;
   for (std::size_t index = 0; index < 50; ++index) {
     cut_copy(cloud, 7, index, 0, out);

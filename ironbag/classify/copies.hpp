@@ -15,10 +15,10 @@ namespace ironbag {
 /// from the cloud as given), then steps of a quarter and three quarters. Copy 0 is the cloud.
 void grid_copy(const Cloud& cloud, int copy, double cell_m, Cloud& out);
 
-/// The share of the x extent a cut copy keeps is uniform in [kCutKeepMin, kCutKeepMax]: below
-/// half, a person's or a chair's scan loses what tells its class; above 95%, the cut hardly
-/// changes the cells.
-inline constexpr double kCutKeepMin = 0.5, kCutKeepMax = 0.95;
+/// The share of the x extent a cut copy keeps is uniform in [kCutKeepMin, kCutKeepMax]: a room's
+/// objects are often more than half hidden, and 0.3 gained over 0.5 and 0.7 on new objects
+/// (docs/studies.md); above 95%, the cut hardly changes the cells.
+inline constexpr double kCutKeepMin = 0.3, kCutKeepMax = 0.95;
 
 /// Cut copy `copy` (0-based) of cloud number `index` of a training set: the points of `cloud`
 /// within a share of its extent along the camera's x axis (left-right in the image), measured

@@ -120,9 +120,9 @@ struct ClassifierConfig {
   int grid_copies = 2;
   /// "linear" only: the linear fit also learns this many copies of every training cloud with
   /// one side cut away, as an occluder beside the object or the image's edge cuts a scan: each
-  /// copy keeps the points within a seeded 50-95% of the cloud's extent along the camera's x
-  /// axis, measured from a seeded side. Like the grid copies, they stay out of the code book,
-  /// the stored signatures, the rejection and the recall. 0: off. 1 gains 0.2-1.5 points on
+  /// copy keeps the points within a seeded 30-95% of the cloud's extent along the camera's x
+  /// axis, measured from a seeded side (classify/copies.hpp). Like the grid copies, they stay out of the code book,
+  /// the stored signatures, the rejection and the recall. 0: off. 1 gains 0.5-2.0 points on
   /// new objects of both presets, with two sets of objects held out (docs/studies.md).
   int cut_copies = 1;
 };

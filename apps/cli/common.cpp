@@ -92,7 +92,7 @@ std::function<void(const TrainProgress&)> progress_printer(bool quiet) {
         std::fprintf(stderr, "%ssignatures: %zu done\n", tty ? "\n" : "", p.done);
         break;
       case TrainStage::Copies:
-        std::fprintf(stderr, "grid copies: %zu/%zu clouds translated and described%s", p.done, p.total,
+        std::fprintf(stderr, "copies: %zu/%zu clouds translated or cut and described%s", p.done, p.total,
                      p.done == p.total ? "\n" : end);
         break;
       case TrainStage::Classifier:

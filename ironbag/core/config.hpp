@@ -83,7 +83,7 @@ struct ShapeConfig {
   bool cell_shapes = true;
 };
 
-/// The most copies ClassifierConfig::grid_copies allows (the translations trainer.cpp defines).
+/// The most copies ClassifierConfig::grid_copies allows (the translations of classify/copies.cpp).
 inline constexpr int kMaxGridCopies = 5;
 /// The most copies ClassifierConfig::cut_copies allows.
 inline constexpr int kMaxCutCopies = 3;
@@ -112,18 +112,19 @@ struct ClassifierConfig {
   double recall = 0.1;
   /// "linear" only: the linear fit learns every training cloud this many times, each copy
   /// translated by a fixed fraction of a cell (the first by none, the second by half a cell
-  /// along every axis, then kGridShifts in trainer.cpp): the NDT grid cuts an object differently
-  /// at every position, and a new object's scan is cut at a position of its own. The code book,
-  /// the stored signatures, the rejection and the recall use the clouds as given. 1: off. 2
-  /// gains 1.2 points on new objects of the paper preset; 3 and 5 no more there, at up to twice
-  /// the training time (docs/studies.md).
+  /// along every axis, then the steps of classify/copies.hpp): the NDT grid cuts an object
+  /// differently at every position, and a new object's scan is cut at a position of its own.
+  /// The code book, the stored signatures, the rejection and the recall use the clouds as given.
+  /// 1: off. 2 gains 1.2 points on new objects of the paper preset; 3 and 5 no more there, at up
+  /// to twice the training time (docs/studies.md).
   int grid_copies = 2;
   /// "linear" only: the linear fit also learns this many copies of every training cloud with
   /// one side cut away, as an occluder beside the object or the image's edge cuts a scan: each
   /// copy keeps the points within a seeded 30-95% of the cloud's extent along the camera's x
-  /// axis, measured from a seeded side (classify/copies.hpp). Like the grid copies, they stay out of the code book,
-  /// the stored signatures, the rejection and the recall. 0: off. 1 gains 0.5-2.0 points on
-  /// new objects of both presets, with two sets of objects held out (docs/studies.md).
+  /// axis, measured from a seeded side (classify/copies.hpp). Like the grid copies, they stay
+  /// out of the code book, the stored signatures, the rejection and the recall. 0: off. 1 gains
+  /// 0.5-2.0 points on new objects of both presets, with two sets of objects held out
+  /// (docs/studies.md).
   int cut_copies = 1;
 };
 

@@ -156,8 +156,9 @@ progress : callable, optional
     Called as ``progress(stage, done, total)`` between steps of training, with ``stage`` one of
     ``"descriptors"``, ``"whitening"``, ``"kmeans"`` (done = iteration, total = the limit),
     ``"signatures"``, ``"copies"`` (the translated and cut copies of ``classifier.grid_copies``
-    and ``classifier.cut_copies``, in clouds), ``"classifier"`` (the linear fit), ``"outliers"``. An exception it raises stops
-    training. Ctrl-C stops training too (at the next step).)doc";
+    and ``classifier.cut_copies``, in clouds), ``"classifier"`` (the linear fit),
+    ``"outliers"``. An exception it raises stops training. Ctrl-C stops training too (at the
+    next step).)doc";
 
 }  // namespace
 

@@ -92,7 +92,7 @@ std::vector<RowMatrixf> compute_descriptors(const TrainingSource& source, const 
 void copy_features(const TrainingSource& source, const Config& config, const Model& model,
                    const std::vector<std::size_t>& used, const TrainOptions& options, RowMatrixf& features) {
   const bool with_shape = config.shape.enabled;
-  const int grid = config.classifier.grid_copies, copies = grid + config.classifier.cut_copies;
+  const int grid = config.classifier.grid_copies, copies = config.classifier.fitted_copies();
   const std::size_t n = used.size();
   struct Worker {
     DescriptorWorker describe;
@@ -249,7 +249,7 @@ Model train(const TrainingSource& source, const std::vector<std::string>& class_
     if (config.uses_linear()) {
       t = Clock::now();
       notify(options, TrainStage::Classifier, 0, 1);
-      const int copies = config.classifier.grid_copies + config.classifier.cut_copies;
+      const int copies = config.classifier.fitted_copies();
       RowMatrixf features(static_cast<Eigen::Index>(used.size() * static_cast<std::size_t>(copies)),
                           linear_feature_count(config));
       for (std::size_t u = 0; u < used.size(); ++u) {

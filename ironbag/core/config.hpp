@@ -126,6 +126,8 @@ struct ClassifierConfig {
   /// 0.5-2.0 points on new objects of both presets, with two sets of objects held out
   /// (docs/studies.md).
   int cut_copies = 1;
+  /// How many times the linear fit sees each training cloud: as given, then its grid and cut copies.
+  int fitted_copies() const { return grid_copies + cut_copies; }
 };
 
 /// Weighted nearest neighbours (docs/method.md §7).

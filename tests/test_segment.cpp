@@ -16,6 +16,7 @@
 #include "ironbag/core/error.hpp"
 #include "ironbag/ndt/ndt_map.hpp"
 #include "ironbag/segment/dbscan.hpp"
+#include "ironbag/segment/fragments.hpp"
 #include "ironbag/segment/scene.hpp"
 #include "ironbag/segment/scene_config.hpp"
 #include "ironbag/segment/stacking.hpp"
@@ -565,6 +566,87 @@ TEST(StackJoin, BadConfigIsRefused) {
   }
 }
 
+// ---- Fragments (segment/fragments.hpp) ----------------------------------------------------------
+
+/// Every point is one described cell; clusters of at least 12 are objects.
+int clusters_after_fragments(const Points& p, FragmentConfig config, Clusters& c, std::uint8_t first_is_object = 1) {
+  c = Dbscan(DbscanConfig{0.125, 4}).run(p);
+  std::vector<int> cells(static_cast<std::size_t>(c.count), 0);
+  for (const int label : c.label)
+    if (label >= 0) ++cells[static_cast<std::size_t>(label)];
+  std::vector<std::uint8_t> object(cells.size());
+  for (std::size_t k = 0; k < cells.size(); ++k) object[k] = cells[k] >= 12 ? 1 : 0;
+  if (!object.empty()) object[0] = object[0] && first_is_object;
+  return FragmentJoin(config).run(p, cells, object, c);
+}
+
+TEST(FragmentJoin, AFragmentJoinsItsNearestObjectAndObjectsStayApart) {
+  Points p;
+  add_block(p, -0.2, 0.2, 0.4, 0.45, 2.0, 2.4);    // A: a seat, 162 cell means
+  add_block(p, 0.35, 0.75, 0.4, 0.45, 2.0, 2.4);   // B: another object 15 cm beside it
+  add_block(p, -0.2, 0.2, 0.6, 0.65, 2.4, 2.4);    // F1: 18 means, 15 cm above A's rear edge
+  add_block(p, 0.45, 0.65, 0.6, 0.65, 2.4, 2.4);   // F2: 10 means, 15 cm above B, 25 cm from F1
+  const std::size_t a = 0, b = 162, f1 = 2 * 162, f2 = f1 + 18;
+  Clusters c;
+  ASSERT_EQ(Dbscan(DbscanConfig{0.125, 4}).run(p).count, 4);
+  EXPECT_EQ(clusters_after_fragments(p, FragmentConfig{}, c), 1) << "F2 (10 means) is no object, so it joins nothing";
+  ASSERT_EQ(c.count, 3);
+  EXPECT_EQ(c.label[f1], c.label[a]) << "F1 is nearer to A (15 cm) than to B (21 cm) or F2 (25 cm)";
+  EXPECT_NE(c.label[a], c.label[b]) << "two objects of more than max_cells never join";
+  EXPECT_EQ(c.label[a], 0);
+  EXPECT_EQ(c.label[b], 1);
+  EXPECT_EQ(c.label[f2], 2);
+
+  add_block(p, 0.45, 0.45, 0.6, 0.65, 2.35, 2.35);  // F2 grows to 12 means: an object, and a fragment
+  EXPECT_EQ(clusters_after_fragments(p, FragmentConfig{}, c), 2);
+  EXPECT_EQ(c.count, 2);
+  EXPECT_EQ(c.label[f2], c.label[b]);
+  EXPECT_EQ(c.label[f1], c.label[a]);
+
+  FragmentConfig narrow;
+  narrow.max_gap_m = 0.14;
+  EXPECT_EQ(clusters_after_fragments(p, narrow, c), 0) << "the gap is the only reason they joined";
+  EXPECT_EQ(c.count, 4);
+  FragmentConfig small;
+  small.max_cells = 11;
+  EXPECT_EQ(clusters_after_fragments(p, small, c), 0) << "the size is the only reason they joined";
+  FragmentConfig off;
+  off.enabled = false;
+  EXPECT_EQ(clusters_after_fragments(p, off, c), 0);
+  EXPECT_EQ(c.count, 4);
+  // Within the gap of two objects, a fragment joins the nearer, whatever their order.
+  Points q;
+  add_block(q, -0.6, -0.2, 0.4, 0.6, 2.0, 2.2);    // label 0, 18 cm from the fragment
+  add_block(q, 0.23, 0.63, 0.4, 0.6, 2.0, 2.2);    // label 1, 15 cm from it
+  add_block(q, -0.02, 0.08, 0.4, 0.45, 2.0, 2.05);  // the fragment: 12 means
+  ASSERT_EQ(Dbscan(DbscanConfig{0.125, 4}).run(q).count, 3);
+  EXPECT_EQ(clusters_after_fragments(q, FragmentConfig{}, c), 1);
+  EXPECT_EQ(c.label[q.size() - 1], 1);
+  EXPECT_EQ(c.label[0], 0);
+  // A is no object (floor the RANSAC left, say): F1 finds no object within 20 cm, F2 still joins B.
+  EXPECT_EQ(clusters_after_fragments(p, FragmentConfig{}, c, 0), 1);
+  EXPECT_EQ(c.count, 3);
+  EXPECT_NE(c.label[f1], c.label[a]);
+  EXPECT_EQ(c.label[f2], c.label[b]);
+}
+
+TEST(FragmentJoin, BadConfigAndCountsAreRefused) {
+  FragmentConfig c;
+  c.max_cells = -1;
+  EXPECT_THROW(FragmentJoin{c}, ConfigError);
+  c = FragmentConfig{};
+  c.max_gap_m = NAN;
+  EXPECT_THROW(FragmentJoin{c}, ConfigError);
+  Points p;
+  add_block(p, 0.0, 0.3, 0.4, 0.45, 2.0, 2.0);
+  add_block(p, 0.0, 0.3, 0.6, 0.65, 2.0, 2.0);
+  Clusters clusters = Dbscan(DbscanConfig{0.125, 4}).run(p);
+  ASSERT_EQ(clusters.count, 2);
+  const std::vector<int> one_count{14};
+  const std::vector<std::uint8_t> objects{1, 1};
+  EXPECT_THROW(FragmentJoin().run(p, one_count, objects, clusters), InputError);
+}
+
 /// A wall facing the camera, 2 m away, 6 m wide and 2.5 m high, behind a strip of floor 1.5 m deep:
 /// the wall has 3.4 times the floor's points and nothing behind it either.
 TEST(ScenePipeline, AWallLargerThanTheFloorIsNotTakenForIt) {
@@ -606,10 +688,16 @@ TEST(SceneConfig, JsonRoundTripAndRefusals) {
   config.level_max_angle_deg = 30.0;
   config.stacking.max_gap_m = 0.4;
   config.stacking.enabled = false;
+  config.fragments.max_cells = 40;
+  config.fragments.max_gap_m = 0.3;
   const SceneConfig back = scene_config_from_json(scene_config_to_json(config));
   EXPECT_EQ(back.level_max_angle_deg, 30.0);
   EXPECT_EQ(back.stacking.max_gap_m, 0.4);
   EXPECT_FALSE(back.stacking.enabled);
+  EXPECT_EQ(back.fragments.max_cells, 40);
+  EXPECT_EQ(back.fragments.max_gap_m, 0.3);
+  EXPECT_TRUE(back.fragments.enabled);
+  EXPECT_FALSE(scene_config_from_json(R"({"fragments": {"enabled": false}})").fragments.enabled);
   ASSERT_TRUE(back.acceptance.has_value());
   EXPECT_EQ(*back.acceptance, 0.25);
   EXPECT_EQ(back.up, config.up);
@@ -639,6 +727,9 @@ TEST(ScenePipeline, BadConfigIsRefused) {
   EXPECT_THROW(ScenePipeline(shape_model(), config), ConfigError);
   config = SceneConfig{};
   config.dbscan.eps_m = -1.0;
+  EXPECT_THROW(ScenePipeline(shape_model(), config), ConfigError);
+  config = SceneConfig{};
+  config.fragments.max_gap_m = -0.1;
   EXPECT_THROW(ScenePipeline(shape_model(), config), ConfigError);
 }
 

@@ -202,7 +202,7 @@ void add_scene(CLI::App& app) {
                                      "<frame>.scene.png (a picture coloured by class)");
   cmd->add_option("--config", opt->config, "JSON file with the scene settings (floor, level_max_angle_deg, "
                                            "walls, noise, dbscan, cluster_min_points_per_cell, stacking, "
-                                           "min_object_cells, max_range_m, reject, acceptance, seed; "
+                                           "fragments, min_object_cells, max_range_m, reject, acceptance, seed; "
                                            "docs/method.md §9)")->check(CLI::ExistingFile);
   cmd->add_option("--up", opt->up, "Up direction in the camera frame (x right, y down, z forward), e.g. 0 -1 0: "
                                    "the floor's normal stays near it")->expected(3)->allow_extra_args(false);

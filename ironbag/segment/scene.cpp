@@ -64,7 +64,8 @@ ScenePipeline::ScenePipeline(const Model& model, SceneConfig config)
       described_min_points_(model.config.ndt.min_points_per_cell),
       ndt_(frame_grid(model.config.ndt, config_)),
       dbscan_(config_.dbscan),
-      stacking_(config_.stacking) {
+      stacking_(config_.stacking),
+      fragments_(config_.fragments) {
   if (config_.acceptance && model.config.uses_neighbour_rejection() && model.rejection_quantiles.size() >= 2)
     threshold_ = quantile_from_table(model.rejection_quantiles, *config_.acceptance);
 }
@@ -153,8 +154,8 @@ void ScenePipeline::keep(const std::vector<std::uint32_t>& kept) {
 }
 
 // DBSCAN on the means of every cell of the frame's grid (those with fewer points than the model's
-// cells too, config_.cluster_min_points_per_cell); clusters of at least min_object_cells described
-// cells become objects.
+// cells too, config_.cluster_min_points_per_cell), the stacked parts and the fragments joined;
+// clusters of at least min_object_cells described cells become objects.
 void ScenePipeline::cluster() {
   // A sparse cell less than min_object_height_m above the floor is the floor's own noise, which
   // the RANSAC's inlier distance left: kept, it would join objects to it.
@@ -168,30 +169,42 @@ void ScenePipeline::cluster() {
   }
   dbscan_.run(means_, mean_clusters_);
   if (result_.floor) stacking_.run(means_, *result_.floor, mean_clusters_);
+  tally_clusters();
+  if (config_.fragments.enabled && fragments_.run(means_, cells_of_, is_object_, mean_clusters_) > 0) tally_clusters();
   clusters_.count = mean_clusters_.count;
   clusters_.label.assign(map_.cells.size(), Clusters::kNoise);
   for (std::size_t m = 0; m < means_.size(); ++m)
     clusters_.label[static_cast<std::size_t>(cell_of_mean_[m])] = mean_clusters_.label[m];
   const auto clusters = static_cast<std::size_t>(clusters_.count);
-  std::vector<int> cells_of(clusters, 0);
-  std::vector<double> top(clusters, -std::numeric_limits<double>::infinity());  // above the floor
-  for (std::size_t cell = 0; cell < clusters_.label.size(); ++cell) {
-    const int label = clusters_.label[cell];
-    if (label == Clusters::kNoise) continue;
-    cells_of[static_cast<std::size_t>(label)] += described(map_.cells[cell]) ? 1 : 0;
-    if (result_.floor)
-      top[static_cast<std::size_t>(label)] = std::max(top[static_cast<std::size_t>(label)], result_.floor->distance(map_.cells[cell].mean));
-  }
   object_of_cluster_.assign(clusters, SceneResult::kNotObject);
-  for (int c = 0; c < clusters_.count; ++c) {
-    if (cells_of[static_cast<std::size_t>(c)] < config_.min_object_cells) continue;
-    if (result_.floor && top[static_cast<std::size_t>(c)] < config_.min_object_height_m) continue;
-    object_of_cluster_[static_cast<std::size_t>(c)] = static_cast<int>(result_.objects.size());
+  for (std::size_t c = 0; c < clusters; ++c) {
+    if (!is_object_[c]) continue;
+    object_of_cluster_[c] = static_cast<int>(result_.objects.size());
     SceneObject object;
     object.id = static_cast<int>(result_.objects.size());
-    object.cells = cells_of[static_cast<std::size_t>(c)];
+    object.cells = cells_of_[c];
     result_.objects.push_back(std::move(object));
   }
+}
+
+// Per cluster of mean_clusters_: its described cells, and whether it is an object: at least
+// min_object_cells of them, and with a floor some cell min_object_height_m above it (a cluster
+// lower than that is floor the RANSAC left).
+void ScenePipeline::tally_clusters() {
+  const auto clusters = static_cast<std::size_t>(mean_clusters_.count);
+  cells_of_.assign(clusters, 0);
+  top_.assign(clusters, -std::numeric_limits<double>::infinity());  // above the floor
+  for (std::size_t m = 0; m < means_.size(); ++m) {
+    const int label = mean_clusters_.label[m];
+    if (label == Clusters::kNoise) continue;
+    const NdtCell& cell = map_.cells[static_cast<std::size_t>(cell_of_mean_[m])];
+    cells_of_[static_cast<std::size_t>(label)] += described(cell) ? 1 : 0;
+    if (result_.floor)
+      top_[static_cast<std::size_t>(label)] = std::max(top_[static_cast<std::size_t>(label)], result_.floor->distance(cell.mean));
+  }
+  is_object_.assign(clusters, 0);
+  for (std::size_t c = 0; c < clusters; ++c)
+    is_object_[c] = cells_of_[c] >= config_.min_object_cells && !(result_.floor && top_[c] < config_.min_object_height_m);
 }
 
 // Each object's classification from its own cells with the model's point count, the cells the

@@ -13,6 +13,7 @@
 #include "ironbag/ndt/ndt_map.hpp"
 #include "ironbag/segment/dbscan.hpp"
 #include "ironbag/segment/floor.hpp"
+#include "ironbag/segment/fragments.hpp"
 #include "ironbag/segment/scene_config.hpp"
 #include "ironbag/segment/stacking.hpp"
 
@@ -80,6 +81,7 @@ class ScenePipeline {
   void remove_planes();
   void keep(const std::vector<std::uint32_t>& kept);
   void cluster();
+  void tally_clusters();
   void classify_objects();
   void collect_points();
   bool described(const NdtCell& cell) const { return cell.points >= described_min_points_; }
@@ -94,6 +96,7 @@ class ScenePipeline {
   WallRemoval walls_;
   Dbscan dbscan_;
   StackJoin stacking_;
+  FragmentJoin fragments_;
   SceneResult result_;
   Cloud points_;                        // the finite points kept, then those off the floor
   std::vector<std::uint32_t> input_of_; // index in the frame of each of points_
@@ -102,6 +105,9 @@ class ScenePipeline {
   std::vector<Eigen::Vector3d> means_;  // the cells DBSCAN clusters ...
   std::vector<std::int32_t> cell_of_mean_;  // ... and their index in map_
   Clusters mean_clusters_, clusters_;   // over means_, and over map_'s cells
+  std::vector<int> cells_of_;           // per cluster of mean_clusters_: its described cells ...
+  std::vector<double> top_;            // ... its highest cell mean above the floor ...
+  std::vector<std::uint8_t> is_object_;  // ... and whether it is an object
   std::vector<int> object_of_cluster_;
   std::vector<Eigen::Vector3d> sums_;   // per object: the sum of its points
 };

@@ -50,6 +50,9 @@ void for_each_field(C& c, F&& f) {
   f("stacking", "min_under_share", c.stacking.min_under_share);
   f("stacking", "overhang", c.stacking.overhang);
   f("stacking", "overhang_gap_m", c.stacking.overhang_gap_m);
+  f("fragments", "enabled", c.fragments.enabled);
+  f("fragments", "max_cells", c.fragments.max_cells);
+  f("fragments", "max_gap_m", c.fragments.max_gap_m);
   f("", "min_object_cells", c.min_object_cells);
   f("", "min_object_height_m", c.min_object_height_m);
   f("", "max_range_m", c.max_range_m);
@@ -100,6 +103,7 @@ void SceneConfig::validate() const {
   dbscan.validate();
   require(cluster_min_points_per_cell >= 1, "cluster_min_points_per_cell must be >= 1");
   stacking.validate();
+  fragments.validate();
   require(min_object_cells >= 1, "min_object_cells must be >= 1");
   require(std::isfinite(max_range_m) && max_range_m >= 0.0, "max_range_m must be finite and >= 0");
   if (acceptance) require(in_unit(*acceptance), "acceptance must be in [0, 1]");

@@ -10,6 +10,7 @@
 
 #include "ironbag/segment/dbscan.hpp"
 #include "ironbag/segment/floor.hpp"
+#include "ironbag/segment/fragments.hpp"
 #include "ironbag/segment/stacking.hpp"
 
 namespace ironbag {
@@ -43,6 +44,9 @@ struct SceneConfig {
   /// With a floor: clusters that float above another one, as the parts of an object that a nearer
   /// surface cuts apart, are joined (segment/stacking.hpp).
   StackingConfig stacking;
+  /// Clusters of few cells within a short gap of another object are parts of it that DBSCAN cut
+  /// off (segment/fragments.hpp).
+  FragmentConfig fragments;
   int min_object_cells = 12;           ///< smaller clusters are noise, not objects
   /// With a floor: a cluster whose cells' means all lie lower above it is floor the RANSAC left
   /// (a sensor's depth distortion bends the floor), not an object [m].
@@ -70,7 +74,8 @@ FloorRemovalConfig floor_search(const SceneConfig& config, std::optional<Eigen::
 /// min_inlier_fraction, min_inliers, min_width_m, min_height_m}, min_object_height_m,
 /// noise.{axial_a_m, axial_b_per_m, axial_z0_m, quantisation_k_per_m, lateral_rad}, up ([x, y, z]
 /// or null), dbscan.{eps_m, min_points}, cluster_min_points_per_cell, stacking.{enabled, min_lift_m, max_gap_m, tolerance_m,
-/// footprint_cell_m, min_under_share}, min_object_cells, max_range_m, reject, acceptance (a
+/// footprint_cell_m, min_under_share, overhang, overhang_gap_m}, fragments.{enabled, max_cells, max_gap_m},
+/// min_object_cells, max_range_m, reject, acceptance (a
 /// number or null), seed. Missing keys keep their defaults; an unknown key, a wrong type or a
 /// value out of range throws ConfigError naming it (`origin` starts the message).
 SceneConfig scene_config_from_json(const std::string& json_text, const std::string& origin = "scene config");

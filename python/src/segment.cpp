@@ -324,7 +324,7 @@ Returns
 dict
     Every field of the ``ironbag scene --config`` JSON: ``remove_floor``, ``floor``,
     ``level_max_angle_deg``, ``noise_model``, ``noise``, ``walls``, ``up``, ``dbscan``,
-    ``cluster_min_points_per_cell``, ``stacking``, ``min_object_cells``,
+    ``cluster_min_points_per_cell``, ``stacking``, ``fragments``, ``min_object_cells``,
     ``min_object_height_m``, ``max_range_m``, ``reject``, ``acceptance`` (0.7; ``None``: the
     model's own) and ``seed``. Any subset of it can be
     passed as ``config`` to :class:`ScenePipeline` and :func:`segment`.

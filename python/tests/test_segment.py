@@ -156,6 +156,7 @@ def test_config(model, frame):
     assert defaults["level_max_angle_deg"] == 50.0 and defaults["stacking"]["max_gap_m"] == 0.6
     with pytest.raises(ironbag.ConfigError, match="stacking.max_gap_m"):
         ironbag.ScenePipeline(model, {"stacking": {"max_gap_m": -1.0}})
+    assert defaults["fragments"] == {"enabled": True, "max_cells": 30, "max_gap_m": 0.2}
     pipeline = ironbag.ScenePipeline(model, {"min_object_cells": 20, "up": [0, -1, 0]})
     assert pipeline.config["min_object_cells"] == 20 and pipeline.config["up"] == [0, -1, 0]
     assert pipeline.model is model

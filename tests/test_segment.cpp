@@ -15,6 +15,7 @@
 #include "ironbag/classify/trainer.hpp"
 #include "ironbag/core/error.hpp"
 #include "ironbag/ndt/ndt_map.hpp"
+#include "ironbag/segment/cluster_union.hpp"
 #include "ironbag/segment/dbscan.hpp"
 #include "ironbag/segment/fragments.hpp"
 #include "ironbag/segment/scene.hpp"
@@ -564,6 +565,22 @@ TEST(StackJoin, BadConfigIsRefused) {
     change(c);
     EXPECT_THROW(StackJoin{c}, ConfigError);
   }
+}
+
+TEST(ClusterUnion, GroupsTakeTheOrderOfTheirLowestLabelAndNoiseStaysNoise) {
+  ClusterUnion groups;
+  groups.reset(5);
+  EXPECT_TRUE(groups.join(3, 4));
+  EXPECT_TRUE(groups.join(4, 1));
+  EXPECT_FALSE(groups.join(1, 3)) << "one group already";
+  EXPECT_EQ(groups.find(4), 1);
+  Clusters c;
+  c.label = {4, Clusters::kNoise, 0, 2, 3, 1};
+  c.count = 5;
+  groups.relabel(c);
+  // Groups {0}, {1, 3, 4}, {2}: numbered 0, 1, 2 by their lowest old label.
+  EXPECT_EQ(c.label, (std::vector<int>{1, Clusters::kNoise, 0, 2, 1, 1}));
+  EXPECT_EQ(c.count, 3);
 }
 
 // ---- Fragments (segment/fragments.hpp) ----------------------------------------------------------

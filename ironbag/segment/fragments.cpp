@@ -15,14 +15,6 @@ void FragmentConfig::validate() const {
 
 FragmentJoin::FragmentJoin(FragmentConfig config) : config_(config) { config_.validate(); }
 
-int FragmentJoin::find(int i) {
-  while (parent_[static_cast<std::size_t>(i)] != i) {
-    parent_[static_cast<std::size_t>(i)] = parent_[static_cast<std::size_t>(parent_[static_cast<std::size_t>(i)])];
-    i = parent_[static_cast<std::size_t>(i)];
-  }
-  return i;
-}
-
 int FragmentJoin::run(std::span<const Eigen::Vector3d> points, std::span<const int> cells,
                       std::span<const std::uint8_t> object, Clusters& clusters) {
   const int count = clusters.count;
@@ -79,25 +71,14 @@ int FragmentJoin::run(std::span<const Eigen::Vector3d> points, std::span<const i
     }
   }
 
-  parent_.resize(k);
-  for (int c = 0; c < count; ++c) parent_[static_cast<std::size_t>(c)] = c;
+  groups_.reset(count);
   int joins = 0;
   for (std::size_t f = 0; f < k; ++f) {
     if (target_[f] < 0) continue;
     ++joins;
-    const int a = find(static_cast<int>(f)), b = find(target_[f]);
-    if (a != b) parent_[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);  // the root: the lowest label
+    groups_.join(static_cast<int>(f), target_[f]);
   }
-  if (joins == 0) return 0;
-  renumber_.assign(k, -1);
-  int next = 0;
-  for (int c = 0; c < count; ++c) {
-    const int root = find(c);
-    if (renumber_[static_cast<std::size_t>(root)] < 0) renumber_[static_cast<std::size_t>(root)] = next++;
-  }
-  for (int& label : clusters.label)
-    if (label >= 0) label = renumber_[static_cast<std::size_t>(find(label))];
-  clusters.count = next;
+  if (joins > 0) groups_.relabel(clusters);
   return joins;
 }
 

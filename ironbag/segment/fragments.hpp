@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 
+#include "ironbag/segment/cluster_union.hpp"
 #include "ironbag/segment/dbscan.hpp"
 
 namespace ironbag {
@@ -39,12 +40,11 @@ class FragmentJoin {
   const FragmentConfig& config() const { return config_; }
 
  private:
-  int find(int i);
-
   FragmentConfig config_;
   std::vector<std::int32_t> start_, members_;  // each cluster's points, compressed rows
   std::vector<Eigen::Vector3d> low_, high_;    // each cluster's box
-  std::vector<int> target_, parent_, renumber_;
+  std::vector<int> target_;                    // each fragment's object, or -1
+  ClusterUnion groups_;
 };
 
 }  // namespace ironbag

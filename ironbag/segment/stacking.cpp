@@ -39,14 +39,6 @@ void StackingConfig::validate() const {
 
 StackJoin::StackJoin(StackingConfig config) : config_(config) { config_.validate(); }
 
-int StackJoin::find(int i) {
-  while (parent_[static_cast<std::size_t>(i)] != i) {
-    parent_[static_cast<std::size_t>(i)] = parent_[static_cast<std::size_t>(parent_[static_cast<std::size_t>(i)])];
-    i = parent_[static_cast<std::size_t>(i)];
-  }
-  return i;
-}
-
 // The share of `lower`'s squares next to one of `upper`'s that passes `over` (given that square's
 // lowest height).
 template <class Over>
@@ -120,28 +112,14 @@ int StackJoin::run(std::span<const Eigen::Vector3d> points, const Plane& floor, 
     extent_[label].first = s, extent_[label].last = end;
     s = end;
   }
-  parent_.resize(k);
-  for (int c = 0; c < count; ++c) parent_[static_cast<std::size_t>(c)] = c;
+  groups_.reset(count);
   int joins = 0;
   for (std::size_t a = 0; a < k; ++a)
     for (std::size_t b = 0; b < k; ++b) {
       if (a == b || extent_[a].first == extent_[a].last || extent_[b].first == extent_[b].last) continue;
-      if (!under(extent_[b], extent_[a])) continue;
-      const int ra = find(static_cast<int>(a)), rb = find(static_cast<int>(b));
-      if (ra == rb) continue;
-      parent_[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);  // the root: the lowest label
-      ++joins;
+      if (under(extent_[b], extent_[a]) && groups_.join(static_cast<int>(a), static_cast<int>(b))) ++joins;
     }
-  if (joins == 0) return 0;
-  renumber_.assign(k, -1);
-  int next = 0;
-  for (int c = 0; c < count; ++c) {
-    const int root = find(c);
-    if (renumber_[static_cast<std::size_t>(root)] < 0) renumber_[static_cast<std::size_t>(root)] = next++;
-  }
-  for (int& label : clusters.label)
-    if (label >= 0) label = renumber_[static_cast<std::size_t>(find(label))];
-  clusters.count = next;
+  if (joins > 0) groups_.relabel(clusters);
   return joins;
 }
 

@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 
+#include "ironbag/segment/cluster_union.hpp"
 #include "ironbag/segment/dbscan.hpp"
 #include "ironbag/segment/floor.hpp"
 
@@ -56,14 +57,13 @@ class StackJoin {
   bool under(const Extent& lower, const Extent& upper) const;
   template <class Over>
   double share_under(const Extent& lower, const Extent& upper, Over over) const;
-  int find(int i);
 
   StackingConfig config_;
   std::vector<Extent> extent_;
   std::vector<std::uint64_t> squares_;  // (cluster << 42) | packed square, sorted
   std::vector<double> square_bottom_;   // the lowest height of the cluster's points in each square
   std::vector<std::pair<std::uint64_t, double>> keyed_;  // (square key, height) of every clustered point
-  std::vector<int> parent_, renumber_;
+  ClusterUnion groups_;
 };
 
 }  // namespace ironbag

@@ -614,7 +614,7 @@ TEST(FragmentJoin, AFragmentJoinsItsNearestObjectAndObjectsStayApart) {
   EXPECT_EQ(c.label[b], 1);
   EXPECT_EQ(c.label[f2], 2);
 
-  add_block(p, 0.45, 0.45, 0.6, 0.65, 2.35, 2.35);  // F2 grows to 12 means: an object, and a fragment
+  add_block(p, 0.45, 0.45, 0.6, 0.65, 2.35, 2.35);  // F2 grows to 12 means: an object and a fragment
   EXPECT_EQ(clusters_after_fragments(p, FragmentConfig{}, c), 2);
   EXPECT_EQ(c.count, 2);
   EXPECT_EQ(c.label[f2], c.label[b]);

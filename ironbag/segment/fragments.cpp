@@ -65,7 +65,7 @@ int FragmentJoin::run(std::span<const Eigen::Vector3d> points, std::span<const i
           d = std::min(d, (points[static_cast<std::size_t>(members_[static_cast<std::size_t>(a)])] - q).squaredNorm());
       }
       if (d <= nearest) {
-        if (d < nearest || target_[f] < 0) target_[f] = static_cast<int>(o);  // ties: the lower label
+        if (d < nearest || target_[f] < 0) target_[f] = static_cast<int>(o);  // a tie keeps the lower label
         nearest = d;
       }
     }

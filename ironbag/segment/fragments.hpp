@@ -19,7 +19,7 @@ namespace ironbag {
 struct FragmentConfig {
   bool enabled = true;
   int max_cells = 30;       ///< a cluster of at most this many described cells is a fragment
-  double max_gap_m = 0.2;   ///< most distance between the nearest cell means of fragment and object [m]
+  double max_gap_m = 0.2;   ///< most distance of the nearest cell means of fragment and object [m]
   /// Throws ConfigError naming the first field out of range.
   void validate() const;
 };

@@ -199,12 +199,13 @@ void ScenePipeline::tally_clusters() {
     if (label == Clusters::kNoise) continue;
     const NdtCell& cell = map_.cells[static_cast<std::size_t>(cell_of_mean_[m])];
     cells_of_[static_cast<std::size_t>(label)] += described(cell) ? 1 : 0;
-    if (result_.floor)
-      top_[static_cast<std::size_t>(label)] = std::max(top_[static_cast<std::size_t>(label)], result_.floor->distance(cell.mean));
+    double& top = top_[static_cast<std::size_t>(label)];
+    if (result_.floor) top = std::max(top, result_.floor->distance(cell.mean));
   }
   is_object_.assign(clusters, 0);
   for (std::size_t c = 0; c < clusters; ++c)
-    is_object_[c] = cells_of_[c] >= config_.min_object_cells && !(result_.floor && top_[c] < config_.min_object_height_m);
+    is_object_[c] =
+        cells_of_[c] >= config_.min_object_cells && !(result_.floor && top_[c] < config_.min_object_height_m);
 }
 
 // Each object's classification from its own cells with the model's point count, the cells the

@@ -73,11 +73,12 @@ FloorRemovalConfig floor_search(const SceneConfig& config, std::optional<Eigen::
 /// level_max_angle_deg, noise_model, walls.{enabled, max_walls, max_normal_angle_deg,
 /// min_inlier_fraction, min_inliers, min_width_m, min_height_m}, min_object_height_m,
 /// noise.{axial_a_m, axial_b_per_m, axial_z0_m, quantisation_k_per_m, lateral_rad}, up ([x, y, z]
-/// or null), dbscan.{eps_m, min_points}, cluster_min_points_per_cell, stacking.{enabled, min_lift_m, max_gap_m, tolerance_m,
-/// footprint_cell_m, min_under_share, overhang, overhang_gap_m}, fragments.{enabled, max_cells, max_gap_m},
-/// min_object_cells, max_range_m, reject, acceptance (a
-/// number or null), seed. Missing keys keep their defaults; an unknown key, a wrong type or a
-/// value out of range throws ConfigError naming it (`origin` starts the message).
+/// or null), dbscan.{eps_m, min_points}, cluster_min_points_per_cell, stacking.{enabled,
+/// min_lift_m, max_gap_m, tolerance_m, footprint_cell_m, min_under_share, overhang,
+/// overhang_gap_m}, fragments.{enabled, max_cells, max_gap_m}, min_object_cells, max_range_m,
+/// reject, acceptance (a number or null), seed. Missing keys keep their defaults; an unknown
+/// key, a wrong type or a value out of range throws ConfigError naming it (`origin` starts the
+/// message).
 SceneConfig scene_config_from_json(const std::string& json_text, const std::string& origin = "scene config");
 std::string scene_config_to_json(const SceneConfig& config);
 

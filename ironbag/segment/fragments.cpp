@@ -33,7 +33,7 @@ int FragmentJoin::run(std::span<const Eigen::Vector3d> points, std::span<const i
     if (clusters.label[i] >= 0) ++start_[static_cast<std::size_t>(clusters.label[i]) + 1];
   for (std::size_t c = 0; c < k; ++c) start_[c + 1] += start_[c];
   members_.resize(static_cast<std::size_t>(start_[k]));
-  target_.assign(start_.begin(), start_.end() - 1);  // the next free slot of each cluster
+  next_.assign(start_.begin(), start_.end() - 1);
   constexpr double kInf = std::numeric_limits<double>::infinity();
   low_.assign(k, Eigen::Vector3d::Constant(kInf));
   high_.assign(k, Eigen::Vector3d::Constant(-kInf));
@@ -41,32 +41,34 @@ int FragmentJoin::run(std::span<const Eigen::Vector3d> points, std::span<const i
     const int label = clusters.label[i];
     if (label < 0) continue;
     const auto c = static_cast<std::size_t>(label);
-    members_[static_cast<std::size_t>(target_[c]++)] = static_cast<std::int32_t>(i);
+    members_[static_cast<std::size_t>(next_[c]++)] = static_cast<std::int32_t>(i);
     low_[c] = low_[c].cwiseMin(points[i]);
     high_[c] = high_[c].cwiseMax(points[i]);
   }
 
-  // Every fragment's nearest object within the gap, among the clusters as given.
+  // Every fragment's nearest object within the gap, among the clusters as given. Boxes (or a
+  // point and a box) farther apart than the gap along some axis hold no pair within it.
   const double gap = config_.max_gap_m, gap_sq = gap * gap;
+  const auto apart = [gap](const Eigen::Vector3d& low_a, const Eigen::Vector3d& high_a, const Eigen::Vector3d& low_b,
+                           const Eigen::Vector3d& high_b) {
+    return ((low_a.array() - gap) > high_b.array()).any() || ((high_a.array() + gap) < low_b.array()).any();
+  };
   target_.assign(k, -1);
   for (std::size_t f = 0; f < k; ++f) {
     if (!is_fragment(f)) continue;
-    double nearest = gap_sq;
+    double nearest = kInf;
     for (std::size_t o = 0; o < k; ++o) {
-      if (o == f || !object[o]) continue;
-      // Boxes farther apart than the gap along some axis hold no pair within it.
-      if (((low_[o].array() - gap) > high_[f].array()).any() || ((high_[o].array() + gap) < low_[f].array()).any())
-        continue;
+      if (o == f || !object[o] || apart(low_[o], high_[o], low_[f], high_[f])) continue;
       double d = kInf;
       for (std::int32_t b = start_[o]; b < start_[o + 1]; ++b) {
         const Eigen::Vector3d& q = points[static_cast<std::size_t>(members_[static_cast<std::size_t>(b)])];
-        if (((q.array() + gap) < low_[f].array()).any() || ((q.array() - gap) > high_[f].array()).any()) continue;
+        if (apart(q, q, low_[f], high_[f])) continue;
         for (std::int32_t a = start_[f]; a < start_[f + 1]; ++a)
           d = std::min(d, (points[static_cast<std::size_t>(members_[static_cast<std::size_t>(a)])] - q).squaredNorm());
       }
-      if (d <= nearest) {
-        if (d < nearest || target_[f] < 0) target_[f] = static_cast<int>(o);  // a tie keeps the lower label
+      if (d <= gap_sq && d < nearest) {  // strict: a tie keeps the lower label
         nearest = d;
+        target_[f] = static_cast<int>(o);
       }
     }
   }

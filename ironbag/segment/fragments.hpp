@@ -41,7 +41,8 @@ class FragmentJoin {
 
  private:
   FragmentConfig config_;
-  std::vector<std::int32_t> start_, members_;  // each cluster's points, compressed rows
+  std::vector<std::int32_t> start_, members_;  // each cluster's points, compressed rows ...
+  std::vector<std::int32_t> next_;             // ... and the next free slot of each while filling
   std::vector<Eigen::Vector3d> low_, high_;    // each cluster's box
   std::vector<int> target_;                    // each fragment's object, or -1
   ClusterUnion groups_;

@@ -170,7 +170,7 @@ void ScenePipeline::cluster() {
   dbscan_.run(means_, mean_clusters_);
   if (result_.floor) stacking_.run(means_, *result_.floor, mean_clusters_);
   tally_clusters();
-  if (config_.fragments.enabled && fragments_.run(means_, cells_of_, is_object_, mean_clusters_) > 0) tally_clusters();
+  if (fragments_.run(means_, cells_of_, is_object_, mean_clusters_) > 0) tally_clusters();  // 0 when disabled
   clusters_.count = mean_clusters_.count;
   clusters_.label.assign(map_.cells.size(), Clusters::kNoise);
   for (std::size_t m = 0; m < means_.size(); ++m)

@@ -1,14 +1,20 @@
 // The model catalog: columns by header name, every bad line reported with its number.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <filesystem>
+#include <set>
 #include <sstream>
 
 #include "ironbag/core/error.hpp"
 #include "ironbag/sim/catalog.hpp"
+#include "ironbag/sim/catalog_models.hpp"
 #include "support/paths.hpp"
 
 namespace ironbag::sim {
 namespace {
+
+namespace fs = std::filesystem;
 
 const std::string kHeader =
     "archive\tentry\tid\tname\tclass\tinstance\tmodel\twidth_cm\tdepth_cm\theight_cm\tmodel_rotation\tlicense_or_creator\n";
@@ -71,6 +77,36 @@ TEST(SimCatalog, SharedCatalogReads) {
   for (const auto& e : c) humans += e.class_name == "human" ? 1 : 0;
   EXPECT_EQ(humans, 19);
   EXPECT_THROW(read_catalog("/nonexistent/catalog.tsv"), IoError);
+}
+
+// data/beyond-catalog.tsv (scripts/beyond_catalog.py): floor-standing models the shared catalog
+// leaves out, none of its classes, sized by the script's rule; and the script writes it again.
+TEST(SimCatalog, BeyondCatalogHoldsOnlyModelsTheSharedCatalogLeavesOut) {
+  const fs::path committed = fs::path(IRONBAG_SOURCE_DIR) / "data" / "beyond-catalog.tsv";
+  const auto beyond = read_catalog(committed.string());
+  const auto shared = read_catalog((test::shared_dir() / "data" / "sweethome3d-classes.tsv").string());
+  EXPECT_EQ(beyond.size(), 47u);
+  std::set<std::string> shared_classes, shared_models;
+  for (const auto& e : shared) {
+    shared_classes.insert(e.class_name);
+    shared_models.insert(e.archive + "/" + e.model);
+  }
+  for (const auto& e : beyond) {
+    EXPECT_FALSE(shared_classes.contains(e.class_name)) << e.instance;
+    EXPECT_FALSE(shared_models.contains(e.archive + "/" + e.model)) << e.instance;
+    EXPECT_GE(e.size_cm.z(), 60.0) << e.instance;
+    EXPECT_LE(e.size_cm.z(), 200.0) << e.instance;
+    EXPECT_LE(std::max(e.size_cm.x(), e.size_cm.y()), 150.0) << e.instance;
+  }
+  if (!fs::exists(kDefaultFurnitureDir)) GTEST_SKIP() << "sweethome3d-furniture is not installed";
+  const test::TempDir dir;
+  const auto r = test::run_command("python3 " + (fs::path(IRONBAG_SOURCE_DIR) / "scripts" / "beyond_catalog.py").string() +
+                                   " --out " + (dir / "beyond.tsv").string() + " --catalog " +
+                                   (test::shared_dir() / "data" / "sweethome3d-classes.tsv").string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("47 objects"), std::string::npos) << r.out;
+  EXPECT_TRUE(test::read_file(dir / "beyond.tsv") == test::read_file(committed))
+      << "the script writes another catalog than " << committed << ": run scripts/beyond_catalog.py";
 }
 
 }  // namespace

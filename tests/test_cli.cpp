@@ -210,7 +210,8 @@ ScenePcd read_scene_pcd(const fs::path& path) {
 }
 
 TEST_F(CliTest, SceneFindsTheObjectsAndWritesTheFrameBackInOrder) {
-  const io::Frame frame = shapes_frame(first_scan(data(), "box"), first_scan(data(), "sphere"));
+  io::Frame frame = shapes_frame(first_scan(data(), "box"), first_scan(data(), "sphere"));
+  frame.viewpoint = {0.5, -1.25, 2.0, 0.5, 0.5, -0.5, 0.5};  // a recording's sensor pose, kept
   const fs::path in = *dir_ / "frames" / "room.pcd", out = *dir_ / "scene-out";
   fs::create_directories(in.parent_path());
   io::write_pcd(in.string(), frame, {});
@@ -234,9 +235,11 @@ TEST_F(CliTest, SceneFindsTheObjectsAndWritesTheFrameBackInOrder) {
   for (const char* stage : {"floor", "ndt_map", "dbscan", "descriptors", "classify"})
     EXPECT_TRUE(j["seconds"].contains(stage)) << stage;
 
-  // The frame comes back point for point (NaN stays NaN), organized as it was, with each point's
-  // cluster and label: the objects' points carry their cluster and class, every other point -2.
+  // The frame comes back point for point (NaN stays NaN), organized as it was, with its VIEWPOINT
+  // and each point's cluster and label: the objects' points carry their cluster and class, every
+  // other point -2.
   const io::Frame back = io::read_frame((out / "room.scene.pcd").string());  // the project's own reader
+  EXPECT_EQ(back.viewpoint, frame.viewpoint);
   EXPECT_EQ(back.width, frame.width);
   EXPECT_EQ(back.height, frame.height);
   ASSERT_EQ(back.points.size(), frame.points.size());

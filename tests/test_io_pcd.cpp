@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -126,6 +127,35 @@ TEST(Pcd, OrganizedCloudSkipsNonFinitePoints) {
   for (const Point& p : all)
     for (int axis = 0; axis < 3; ++axis) put<float>(binary, p[axis]);
   expect_points(read_pcd(write(dir, "o_binary.pcd", binary)), finite);
+}
+
+// A frame keeps its file's VIEWPOINT (the sensor's pose, not applied to the points) and
+// write_pcd writes it back to the digit; a frame of no PCD writes the identity.
+TEST(Pcd, FrameKeepsTheViewpointAndWritesItBack) {
+  TempDir dir;
+  std::string text = header("x y z", "4 4 4", "F F F", "1 1 1", 2, 2, "ascii");
+  const std::string pose = "-1.8392 0.1 1e-07 0.7071067811865476 0 -0.7071067811865476 0";
+  text.replace(text.find("VIEWPOINT 0 0 0 1 0 0 0"), 23, "VIEWPOINT " + pose);
+  text += "1 2 3\nnan nan nan\n4 5 6\n7 8 9\n";
+  const ironbag::io::Frame frame = ironbag::io::read_frame(write(dir, "pose.pcd", text));
+  const std::array<double, 7> expected = {-1.8392, 0.1, 1e-07, 0.7071067811865476, 0, -0.7071067811865476, 0};
+  EXPECT_EQ(frame.viewpoint, expected);
+  const std::vector<int> label = {0, -1, 2, 3};
+  const std::string out = (dir / "out.pcd").string();
+  write_pcd(out, frame, {{"label", &label}});
+  EXPECT_NE(ironbag::test::read_file(out).find("\nVIEWPOINT " + pose + "\n"), std::string::npos);
+  const ironbag::io::Frame back = ironbag::io::read_frame(out);
+  EXPECT_EQ(back.viewpoint, expected);
+  EXPECT_EQ(back.width, 2);
+  EXPECT_EQ(back.height, 2);
+  EXPECT_TRUE(std::isnan(back.points[1].x()));
+  EXPECT_EQ(back.points[3], Point(7, 8, 9));
+
+  ironbag::io::Frame plain;
+  plain.points = {Point(1, 2, 3)};
+  plain.width = plain.height = 1;
+  write_pcd(out, plain, {});
+  EXPECT_NE(ironbag::test::read_file(out).find("\nVIEWPOINT 0 0 0 1 0 0 0\n"), std::string::npos);
 }
 
 // LZF by hand (liblzf's stream format): a literal run is a control byte n-1 (n <= 32) and

@@ -78,6 +78,9 @@ Cloud read_cloud(const std::string& path, const CameraIntrinsics& png_defaults =
 struct Frame {
   Cloud points;
   int width = 0, height = 0;
+  /// A PCD's VIEWPOINT as read (sensor translation x y z, quaternion w x y z; not applied to
+  /// the points), identity for the other formats; write_pcd writes it back.
+  std::array<double, 7> viewpoint{0, 0, 0, 1, 0, 0, 0};
   bool organized() const { return height > 1; }
   /// Sets width x height (must equal points.size()); throws FormatError naming `name` when the
   /// size does not fit an int.

@@ -3,6 +3,7 @@
 // uncompressed size, then LZF data holding the fields one after the other: struct of arrays).
 #include <algorithm>
 #include <bit>
+#include <charconv>
 #include <cmath>
 #include <limits>
 #include <string_view>
@@ -160,6 +161,18 @@ std::string pcd_header_text(std::size_t points, PcdEncoding encoding) {
          "COUNT 1 1 1\nWIDTH " + n + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + n + "\nDATA " + data + "\n";
 }
 
+// The 7 VIEWPOINT numbers, each in the shortest form that reads back to the same double.
+std::string viewpoint_text(const std::array<double, 7>& viewpoint) {
+  std::string text;
+  for (const double v : viewpoint) {
+    char buffer[32];
+    const auto end = std::to_chars(buffer, buffer + sizeof buffer, v).ptr;
+    if (!text.empty()) text += ' ';
+    text.append(buffer, end);
+  }
+  return text;
+}
+
 void append_ascii(std::string& out, const Cloud& cloud) {
   for (const Point& p : cloud) {
     detail::append_number(out, p.x());
@@ -208,6 +221,7 @@ Frame detail::decode_pcd(std::string_view file, const std::string& name, bool al
   // data holds them all).
   if (all) frame.set_size(header.width, header.height, name);
   else frame.set_size(frame.points.size(), 1, name);
+  frame.viewpoint = header.viewpoint;
   return frame;
 }
 
@@ -236,8 +250,8 @@ void write_pcd(const std::string& path, const Frame& frame, const std::vector<Pc
   }
   std::string out = "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS " + names + "\nSIZE " + sizes +
                     "\nTYPE " + types + "\nCOUNT " + counts + "\nWIDTH " + std::to_string(frame.width) +
-                    "\nHEIGHT " + std::to_string(frame.height) + "\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " +
-                    std::to_string(n) + "\nDATA binary\n";
+                    "\nHEIGHT " + std::to_string(frame.height) + "\nVIEWPOINT " + viewpoint_text(frame.viewpoint) +
+                    "\nPOINTS " + std::to_string(n) + "\nDATA binary\n";
   out.reserve(out.size() + n * (kXyzBytes + 4 * fields.size()));
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t axis = 0; axis < 3; ++axis) detail::store(out, frame.points[i][static_cast<int>(axis)], kPcdByteOrder);

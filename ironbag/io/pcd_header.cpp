@@ -41,7 +41,7 @@ class HeaderParser {
   void parse_sizes();
   void parse_types();
   void parse_counts();
-  void parse_viewpoint() const;
+  void parse_viewpoint();
   void parse_data();
   void finish();
 
@@ -108,14 +108,15 @@ void HeaderParser::parse_counts() {
   }
 }
 
-void HeaderParser::parse_viewpoint() const {
-  // The sensor pose is not applied: like PCL, the points are returned as stored.
+void HeaderParser::parse_viewpoint() {
+  // The sensor pose is kept but not applied: like PCL, the points are returned as stored.
   if (tokens_.size() - 1 != kViewpointValues)
     fail("VIEWPOINT needs " + std::to_string(kViewpointValues) + " numbers, found " +
          std::to_string(tokens_.size() - 1));
   for (std::size_t i = 1; i < tokens_.size(); ++i) {
     double value = 0.0;
     if (!parse_number(tokens_[i], value)) fail("bad VIEWPOINT value '" + std::string(tokens_[i]) + "'");
+    header_.viewpoint[i - 1] = value;
   }
 }
 

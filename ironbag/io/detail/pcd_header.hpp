@@ -30,6 +30,8 @@ struct PcdHeader {
   std::array<std::size_t, 3> xyz{};    ///< indices into `fields` of x, y, z
   std::size_t point_bytes = 0;         ///< sum of field bytes (binary point step)
   std::size_t values_per_point = 0;    ///< sum of counts (ascii tokens per line)
+  /// VIEWPOINT: the sensor's translation x y z and orientation quaternion w x y z (PCL's meaning).
+  std::array<double, 7> viewpoint{0, 0, 0, 1, 0, 0, 0};
 };
 
 /// Parses and checks the header at the start of `file` (the whole file content). Throws

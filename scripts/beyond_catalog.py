@@ -56,9 +56,14 @@ def main():
     a = ap.parse_args()
     try:
         with open(a.catalog, newline="") as f:
-            listed = {(r["archive"], r["entry"]) for r in csv.DictReader(f, delimiter="\t")}
-    except (OSError, KeyError) as e:
+            reader = csv.DictReader(f, delimiter="\t")
+            if not {"archive", "entry"} <= set(reader.fieldnames or []):
+                sys.exit(f"beyond_catalog: {a.catalog}: the header lacks the columns archive and entry")
+            listed = {(r["archive"], r["entry"]) for r in reader}
+    except OSError as e:
         sys.exit(f"beyond_catalog: cannot read the catalog {a.catalog}: {e}")
+    if not listed:
+        sys.exit(f"beyond_catalog: {a.catalog}: the catalog lists no model")
     rows, count = [], collections.Counter()
     for name in ARCHIVES:
         path = Path(a.furniture_dir) / f"{name}.sh3f"
@@ -86,11 +91,14 @@ def main():
                          "width_cm": p["width"], "depth_cm": p["depth"], "height_cm": p["height"],
                          "model_rotation": " ".join(rotation) if len(rotation) == 9 else "",
                          "license_or_creator": "creator: " + p.get("creator", name)})
-    Path(a.out).parent.mkdir(parents=True, exist_ok=True)
-    with open(a.out, "w", newline="") as f:
-        w = csv.DictWriter(f, COLUMNS, delimiter="\t", lineterminator="\n")
-        w.writeheader()
-        w.writerows(rows)
+    try:
+        Path(a.out).parent.mkdir(parents=True, exist_ok=True)
+        with open(a.out, "w", newline="") as f:
+            w = csv.DictWriter(f, COLUMNS, delimiter="\t", lineterminator="\n")
+            w.writeheader()
+            w.writerows(rows)
+    except OSError as e:
+        sys.exit(f"beyond_catalog: cannot write {a.out}: {e}")
     print(f"{a.out}: {len(rows)} objects, " + ", ".join(f"{c} {n}" for c, n in sorted(count.items())))
 
 

@@ -98,10 +98,16 @@ TEST(SimCatalog, BeyondCatalogHoldsOnlyModelsTheSharedCatalogLeavesOut) {
     EXPECT_LE(e.size_cm.z(), 200.0) << e.instance;
     EXPECT_LE(std::max(e.size_cm.x(), e.size_cm.y()), 150.0) << e.instance;
   }
-  if (!fs::exists(kDefaultFurnitureDir)) GTEST_SKIP() << "sweethome3d-furniture is not installed";
   const test::TempDir dir;
-  const auto r = test::run_command("python3 " + (fs::path(IRONBAG_SOURCE_DIR) / "scripts" / "beyond_catalog.py").string() +
-                                   " --out " + (dir / "beyond.tsv").string() + " --catalog " +
+  const std::string script = "python3 " + (fs::path(IRONBAG_SOURCE_DIR) / "scripts" / "beyond_catalog.py").string();
+  test::write_file(dir / "bad.tsv", "name\tclass\nChair\tchair\n");  // a catalog it cannot exclude from
+  const auto bad =
+      test::run_command(script + " --out " + (dir / "x.tsv").string() + " --catalog " + (dir / "bad.tsv").string());
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.err.find("bad.tsv: the header lacks the columns archive and entry"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir / "x.tsv"));
+  if (!fs::exists(kDefaultFurnitureDir)) GTEST_SKIP() << "sweethome3d-furniture is not installed";
+  const auto r = test::run_command(script + " --out " + (dir / "beyond.tsv").string() + " --catalog " +
                                    (test::shared_dir() / "data" / "sweethome3d-classes.tsv").string());
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("47 objects"), std::string::npos) << r.out;

@@ -167,23 +167,34 @@ inline double signed_distance(const FloorView& s, const PlaneTerms& t, std::size
 
 struct Counts {
   std::size_t inliers = 0, below = 0;
+  bool complete = true;  ///< false: counting stopped, the hypothesis can no longer be chosen
 };
 
+/// Points a hypothesis is scored on between two checks whether it can still be chosen.
+constexpr std::size_t kCountBlock = 256;
+
 // Scoring of one hypothesis: its inliers, and the points below it by more than the margin
-// beyond their inlier distance (the floor supports everything).
+// beyond their inlier distance (the floor supports everything). Counting stops, block by block,
+// once the hypothesis cannot have more inliers than `must_beat` or has more points below than
+// `max_below`: it would be discarded either way, so the plane chosen is the same (a classic
+// RANSAC shortcut; most random hypotheses are far from the best one).
 IRONBAG_HOT_LOOP
-Counts count_plane(const FloorView& view, const PlaneTerms& plane) {
+Counts count_plane(const FloorView& view, const PlaneTerms& plane, std::size_t must_beat, double max_below) {
   const FloorView s = view;
   const PlaneTerms t = plane;
   std::size_t inliers = 0, below = 0;
   const std::size_t n = s.n;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double d = signed_distance(s, t, i);
-    const double t_sq = threshold_sq(s, t, i);
-    inliers += d * d <= t_sq ? 1 : 0;
-    below += ((d < -t.below_margin) & (d < -(std::sqrt(t_sq) + t.below_margin))) ? 1 : 0;
+  for (std::size_t start = 0; start < n; start += kCountBlock) {
+    const std::size_t end = std::min(n, start + kCountBlock);
+    for (std::size_t i = start; i < end; ++i) {
+      const double d = signed_distance(s, t, i);
+      const double t_sq = threshold_sq(s, t, i);
+      inliers += d * d <= t_sq ? 1 : 0;
+      below += ((d < -t.below_margin) & (d < -(std::sqrt(t_sq) + t.below_margin))) ? 1 : 0;
+    }
+    if (inliers + (n - end) <= must_beat || static_cast<double>(below) > max_below) return {inliers, below, false};
   }
-  return {inliers, below};
+  return {inliers, below, true};
 }
 
 // inlier[i] = 1 for the plane's inliers among all n points of `xyz`. Each point's arrays of
@@ -321,8 +332,9 @@ Hypothesis best_hypothesis(const FloorPoints& sample, const FloorRemovalConfig& 
     const auto plane = vertical ? vertical_plane_through(point(idx[0]), point(idx[1]), orientation.axis)
                                 : plane_through(point(idx[0]), point(idx[1]), point(idx[2]));
     if (!plane || !orientation.accepts(plane->normal)) continue;
-    const Counts c = count_plane(v, terms(*plane, config));
-    if (static_cast<double>(c.below) > config.max_below_fraction * static_cast<double>(n)) continue;
+    const double max_below = config.max_below_fraction * static_cast<double>(n);
+    const Counts c = count_plane(v, terms(*plane, config), best.inliers, max_below);
+    if (!c.complete || static_cast<double>(c.below) > max_below) continue;
     if (c.inliers > best.inliers) best = {plane, c.inliers};
   }
   return best;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <utility>
 
 #include <Eigen/Eigenvalues>
@@ -165,21 +166,17 @@ inline double signed_distance(const FloorView& s, const PlaneTerms& t, std::size
   return t.nx * s.x[i] + t.ny * s.y[i] + t.nz * s.z[i] + t.offset;
 }
 
-struct Counts {
-  std::size_t inliers = 0, below = 0;
-  bool complete = true;  ///< false: counting stopped, the hypothesis can no longer be chosen
-};
-
 /// Points a hypothesis is scored on between two checks whether it can still be chosen.
 constexpr std::size_t kCountBlock = 256;
 
-// Scoring of one hypothesis: its inliers, and the points below it by more than the margin
-// beyond their inlier distance (the floor supports everything). Counting stops, block by block,
-// once the hypothesis cannot have more inliers than `must_beat` or has more points below than
-// `max_below`: it would be discarded either way, so the plane chosen is the same (a classic
-// RANSAC shortcut; most random hypotheses are far from the best one).
+// Scoring of one hypothesis: its inliers, when it can be chosen, that is when they are more than
+// `must_beat` and at most `max_below` points lie below it by more than the margin beyond their
+// inlier distance (the floor supports everything). Counting stops, block by block, as soon as
+// either fails: the hypothesis is discarded either way (a classic RANSAC shortcut; most random
+// hypotheses are far from the best one).
 IRONBAG_HOT_LOOP
-Counts count_plane(const FloorView& view, const PlaneTerms& plane, std::size_t must_beat, double max_below) {
+std::optional<std::size_t> count_plane(const FloorView& view, const PlaneTerms& plane, std::size_t must_beat,
+                                       double max_below) {
   const FloorView s = view;
   const PlaneTerms t = plane;
   std::size_t inliers = 0, below = 0;
@@ -192,9 +189,9 @@ Counts count_plane(const FloorView& view, const PlaneTerms& plane, std::size_t m
       inliers += d * d <= t_sq ? 1 : 0;
       below += ((d < -t.below_margin) & (d < -(std::sqrt(t_sq) + t.below_margin))) ? 1 : 0;
     }
-    if (inliers + (n - end) <= must_beat || static_cast<double>(below) > max_below) return {inliers, below, false};
+    if (inliers + (n - end) <= must_beat || static_cast<double>(below) > max_below) return std::nullopt;
   }
-  return {inliers, below, true};
+  return inliers;
 }
 
 // inlier[i] = 1 for the plane's inliers among all n points of `xyz`. Each point's arrays of
@@ -324,6 +321,7 @@ Hypothesis best_hypothesis(const FloorPoints& sample, const FloorRemovalConfig& 
     const double draws = std::ceil(std::log(1.0 - config.confidence) / std::log(miss));
     return static_cast<int>(std::min<double>(config.max_iterations, draws));
   };
+  const double max_below = config.max_below_fraction * static_cast<double>(n);
   for (int h = 0; h < config.max_iterations && (h < config.iterations || h < needed()); ++h) {
     std::size_t idx[kPointsPerHypothesis];
     for (int k = 0; k < points; ++k)
@@ -332,10 +330,8 @@ Hypothesis best_hypothesis(const FloorPoints& sample, const FloorRemovalConfig& 
     const auto plane = vertical ? vertical_plane_through(point(idx[0]), point(idx[1]), orientation.axis)
                                 : plane_through(point(idx[0]), point(idx[1]), point(idx[2]));
     if (!plane || !orientation.accepts(plane->normal)) continue;
-    const double max_below = config.max_below_fraction * static_cast<double>(n);
-    const Counts c = count_plane(v, terms(*plane, config), best.inliers, max_below);
-    if (!c.complete || static_cast<double>(c.below) > max_below) continue;
-    if (c.inliers > best.inliers) best = {plane, c.inliers};
+    if (const auto inliers = count_plane(v, terms(*plane, config), best.inliers, max_below))
+      best = {plane, *inliers};
   }
   return best;
 }

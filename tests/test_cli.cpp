@@ -101,6 +101,32 @@ TEST_F(CliTest, ClassifyJsonHasTheDocumentedFields) {
   EXPECT_EQ(j["rejected"], false);
 }
 
+// train --background: the tori learned as background; classify then reports the background's
+// probability, and a torus it was trained on is refused as one.
+TEST_F(CliTest, TrainWithABackgroundRefusesThingsLikeIt) {
+  const fs::path with_background = *dir_ / "background.ibm";
+  const auto trained = run_command(cli() + " train --data " + data().string() + " --background " + unknown().string() +
+                                   " --out " + with_background.string() + " --config " + (*dir_ / "config.json").string());
+  ASSERT_EQ(trained.status, 0) << trained.err;
+  EXPECT_NE(trained.out.find("(background)"), std::string::npos) << trained.out;
+  EXPECT_NE(trained.err.find("background: "), std::string::npos) << "progress of the background stage";
+  const fs::path torus = first_scan(unknown(), "torus");
+  const auto r = run_command(cli() + " classify --json --model " + with_background.string() + " " + torus.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["label"], "unknown");
+  EXPECT_EQ(j["background_rejected"], true);
+  EXPECT_GE(j["background"].get<double>(), 0.5);
+  EXPECT_EQ(j["weights"].size(), 3u) << "the known classes' weights alone";
+  const auto plain = run_command(cli() + " classify --json --model " + model().string() + " " + torus.string());
+  ASSERT_EQ(plain.status, 0) << plain.err;
+  EXPECT_FALSE(nlohmann::json::parse(plain.out).contains("background")) << "a model without one reports none";
+  const auto paper = run_command(cli() + " train --preset paper --data " + data().string() + " --background " +
+                                 unknown().string() + " --out " + (*dir_ / "paper-background.ibm").string());
+  EXPECT_NE(paper.status, 0);
+  EXPECT_NE(paper.err.find("linear"), std::string::npos) << paper.err;
+}
+
 // Without --up, classify takes a scan's up from the manifest.json beside it, as list_dataset does.
 TEST_F(CliTest, ClassifyTakesTheUpOfTheManifestBesideTheFile) {
   const fs::path box = first_scan(data(), "box");

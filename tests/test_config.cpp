@@ -75,6 +75,8 @@ Config changed_config() {
   c.classifier.recall = 0.125;
   c.classifier.grid_copies = 3;
   c.classifier.cut_copies = 2;
+  c.classifier.background_weight = 0.75;
+  c.classifier.background_probability = 0.9;
   c.knn.neighbours = 9;
   c.knn.gamma = std::exp(1.0);
   c.outlier.method = "chi_squared";
@@ -114,7 +116,9 @@ TEST(Config, JsonKeysAreExactlyTheFieldNames) {
       {"codebook", {"words", "seed_factor", "max_iterations", "tolerance", "max_descriptors"}},
       {"signature", {"gamma"}},
       {"shape", {"enabled", "max_pair_cells", "upright", "cell_shapes"}},
-      {"classifier", {"method", "l2", "max_iterations", "tolerance", "recall", "grid_copies", "cut_copies"}},
+      {"classifier",
+       {"method", "l2", "max_iterations", "tolerance", "recall", "grid_copies", "cut_copies", "background_weight",
+        "background_probability"}},
       {"knn", {"neighbours", "gamma"}},
       {"outlier", {"method", "neighbour_rank", "acceptance", "p", "relative_eigenvalue_floor", "shrinkage"}},
   };
@@ -312,6 +316,9 @@ TEST(Config, ValidateNamesTheFieldOutOfRange) {
       {"classifier.grid_copies", [](Config& c) { c.classifier.grid_copies = kMaxGridCopies + 1; }},
       {"classifier.cut_copies", [](Config& c) { c.classifier.cut_copies = -1; }},
       {"classifier.cut_copies", [](Config& c) { c.classifier.cut_copies = kMaxCutCopies + 1; }},
+      {"classifier.background_weight", [](Config& c) { c.classifier.background_weight = 0.0; }},
+      {"classifier.background_probability", [](Config& c) { c.classifier.background_probability = 0.0; }},
+      {"classifier.background_probability", [](Config& c) { c.classifier.background_probability = 1.5; }},
       {"outlier.method", [](Config& c) { c.outlier.method = "Chi_Squared"; }},
       {"outlier.neighbour_rank", [](Config& c) { c.outlier.neighbour_rank = 0; }},
       {"outlier.acceptance", [](Config& c) { c.outlier.acceptance = 0.0; }},

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -345,6 +346,78 @@ TEST(EndToEndDefault, CutCopiesAddCutCloudsToTheLinearFitOnly) {
   EXPECT_EQ(report.cut_copy_clouds, trained_default().train_set.clouds.size());
   EXPECT_EQ(report.grid_copy_clouds, 0u);
   EXPECT_EQ(smaller, trained_default().train_set.clouds.size()) << "every copy loses a side";
+}
+
+// A background (train()'s `background`): scans of tori, which belong to no class, change the
+// linear fit alone; new tori are then refused far more often, the known shapes keep their
+// accuracy, and the model file keeps the background class.
+TEST(EndToEndDefault, BackgroundChangesOnlyTheLinearFitAndRefusesThingsLikeIt) {
+  const TrainedDefault& t = trained_default();
+  const test::ShapeSet torus = test::make_shape_set({Shape::Torus}, 60, 21);
+  std::vector<std::string> torus_objects;
+  for (std::size_t i = 0; i < torus.clouds.size(); ++i) torus_objects.push_back("torus-" + std::to_string(i % 3));
+  const InMemorySource source(t.train_set.clouds, t.train_set.labels, &t.objects);
+  const InMemorySource background(torus.clouds, torus.labels, &torus_objects);
+  TrainReport report;
+  const Model m = train(source, t.train_set.names, small_config("default"), {}, &report, &background);
+  ASSERT_TRUE(m.background);
+  EXPECT_FALSE(t.model.background);
+  EXPECT_EQ(report.background_clouds, torus.clouds.size());
+  EXPECT_EQ(m.linear.classes(), static_cast<int>(kKnown.size()) + 1);
+  // Everything but the linear fit is the model trained without it.
+  EXPECT_EQ(m.codebook, t.model.codebook);
+  EXPECT_EQ(m.signatures, t.model.signatures);
+  EXPECT_EQ(m.scaler.mean, t.model.scaler.mean);
+  EXPECT_EQ(m.threshold, t.model.threshold);
+  EXPECT_EQ(m.rejection_quantiles, t.model.rejection_quantiles);
+  EXPECT_EQ(m.recall_distance, t.model.recall_distance);
+
+  // The neighbour test alone already refuses every torus here: its threshold is lifted out of
+  // reach, so that only the background class refuses.
+  auto tally = [](const Model& model, const test::ShapeSet& set, bool reject) {
+    Classifier classifier(model);
+    int right = 0, refused = 0, by_background = 0;
+    for (std::size_t i = 0; i < set.clouds.size(); ++i) {
+      const Classification c = classifier.classify(set.clouds[i], {.reject = reject, .threshold = 1e9});
+      right += c.label == set.labels[i] ? 1 : 0;
+      refused += c.label < 0 ? 1 : 0;
+      by_background += c.background_rejected ? 1 : 0;
+      EXPECT_EQ(c.weights.size(), kKnown.size());  // the known classes' alone, renormalised
+      double sum = 0.0;
+      for (const double w : c.weights) sum += w;
+      EXPECT_NEAR(sum, 1.0, 1e-9);
+      EXPECT_GE(c.background, 0.0);
+      EXPECT_LE(c.background, 1.0);
+      EXPECT_EQ(c.background_rejected, c.background >= model.config.classifier.background_probability);
+      if (!reject) {
+        EXPECT_GE(c.label, 0);  // without rejection the answer is a known class
+      }
+    }
+    return std::array<int, 3>{right, refused, by_background};
+  };
+  const test::ShapeSet new_tori = test::make_shape_set({Shape::Torus}, 40, 5151);
+  const auto before = tally(t.model, new_tori, true), after = tally(m, new_tori, true);
+  EXPECT_EQ(before[1], 0);
+  EXPECT_EQ(after[1], after[2]);
+  // Measured: 40 of 40 new tori refused, and 160 of 160 known scans right, none called background.
+  EXPECT_GE(after[1], 36) << after[1] << " of 40 new tori refused as background";
+  // The known shapes: no fewer right without rejection, and few of them called background.
+  const test::ShapeSet known = test::make_shape_set(kKnown, 40, 999);
+  const auto closed = tally(m, known, false), open = tally(m, known, true);
+  EXPECT_GE(closed[0], 152) << closed[0] << " of 160";
+  EXPECT_LE(open[2], 8) << open[2] << " of 160 called background";
+
+  // The model file keeps the background: the same answers after a round trip.
+  const Model loaded = load_model_from_memory(save_model_to_memory(m));
+  EXPECT_TRUE(loaded.background);
+  Classifier a(m), b(loaded);
+  for (const Cloud& cloud : new_tori.clouds) {
+    const Classification ca = a.classify(cloud), cb = b.classify(cloud);
+    EXPECT_EQ(ca.label, cb.label);
+    EXPECT_EQ(ca.background, cb.background);
+  }
+  // The paper's kNN has no use for a background.
+  EXPECT_THROW(train(source, t.train_set.names, small_config("paper"), {}, nullptr, &background), InputError);
 }
 
 TEST(EndToEndDefault, TrainingIsDeterministicForSeedAndThreadCount) {

@@ -374,6 +374,44 @@ TEST(Evaluate, TrainDataTrainsOnItsScansOfTheTrainingObjectsAndTestsOnTheDataSet
   EXPECT_THROW(eval::evaluate(known, nullptr, config, options, {}, &renamed), InputError);
 }
 
+// A background data set: its objects are split every round, pooled over its classes (the cone
+// class holds one object); the training part trains, the held-out part is tested with
+// rejection on and counted apart from the unknowns.
+TEST(Evaluate, BackgroundTrainsOnPartOfItsObjectsAndTestsTheOthers) {
+  const io::Dataset known = io::list_dataset(data().known.string());
+  const io::Dataset unknown = io::list_dataset(data().unknown.string());
+  const fs::path dir = data().dir / "background";
+  write_shapes(dir, {sim::Shape::Cylinder}, 3, 6, 41);
+  write_shapes(dir, {sim::Shape::Cone}, 1, 6, 42);
+  const io::Dataset background = io::list_dataset(dir.string());
+  const eval::EvalOptions options = two_object_rounds();
+  const Config config = fast_config("default");
+  const eval::EvalResult r = eval::evaluate(known, &unknown, config, options, {}, nullptr, &background);
+  std::size_t tested = 0;
+  for (const eval::RoundResult& round : r.rounds) {
+    EXPECT_EQ(round.background_train_objects + round.background_test_objects, 4u);
+    EXPECT_GE(round.background_test_objects, 1u);
+    EXPECT_GE(round.background_train_objects, 1u);
+    EXPECT_EQ(round.background_train_scans + round.background_test_scans, 24u);
+    EXPECT_EQ(round.background.total(), round.background_test_scans);
+    EXPECT_EQ(round.training.background_clouds + round.training.skipped_background, round.background_train_scans);
+    EXPECT_EQ(round.unknown_scans, unknown.scans.size()) << "the unknowns are tested as without a background";
+    tested += round.background_test_scans;
+  }
+  EXPECT_EQ(r.background.total(), tested);
+  EXPECT_EQ(r.background_summary.unknown_scans + r.background_summary.failed, tested);
+  EXPECT_EQ(r.background_data.root, background.root);
+  EXPECT_EQ(r.background.row_names().back(), "cylinder");
+  const std::string json = eval::to_json(r);
+  EXPECT_NE(json.find("\"background\""), std::string::npos);
+
+  // Without rejection the held-out part is not tested; the paper's kNN refuses a background.
+  const eval::EvalResult closed = eval::evaluate(known, nullptr, config, options, {}, nullptr, &background);
+  EXPECT_EQ(closed.background.total(), 0u);
+  EXPECT_GT(closed.rounds[0].training.background_clouds, 0u);
+  EXPECT_THROW(eval::evaluate(known, &unknown, fast_config("paper"), options, {}, nullptr, &background), InputError);
+}
+
 TEST(Evaluate, OneAgainstTheRestCountsEveryOtherAnswerAsRight) {
   eval::ConfusionMatrix m({"a", "b", "c"}, {"u"}, true);
   for (int i = 0; i < 8; ++i) m.add(0, 0);  // a: 8 right, 1 called b, 1 rejected

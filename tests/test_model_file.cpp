@@ -512,6 +512,9 @@ TEST(ModelFile, ResealedButInconsistentFilesAreRejected) {
          p.header["recall_distance"] = 0.5;
          p.header["config"]["classifier"]["recall"] = 0.0;
        }},
+      {"background not a boolean", "'background' must be true or false",
+       [](Parts& p) { p.header["background"] = "yes"; }},
+      {"background without its row", "one for the background", [](Parts& p) { p.header["background"] = true; }},
       {"config invalid", "ndt.cell_size_m must be > 0",
        [](Parts& p) { p.header["config"]["ndt"]["cell_size_m"] = -1; }},
       {"config unknown key", "unknown key 'iron.radius'", [](Parts& p) { p.header["config"]["iron"]["radius"] = 1; }},

@@ -263,6 +263,43 @@ TEST(Linear, FitIsAStationaryPointAndSeparatesSeparableClasses) {
   EXPECT_THROW(fit_logistic(x, std::vector<int>(static_cast<std::size_t>(x.rows()), 5), classes, config), InputError);
 }
 
+// Sample weights: a weight of 2 counts a sample twice, weights of 1 are no weights at all, and
+// a weight of 0 drops the sample.
+TEST(Linear, WeightsCountSamplesAsOftenAsTheirWeight) {
+  std::mt19937 rng(5);
+  std::normal_distribution<float> n(0.0f, 1.0f);
+  RowMatrixf x(30, 3);
+  std::vector<int> y;
+  for (Eigen::Index i = 0; i < x.rows(); ++i) {
+    y.push_back(static_cast<int>(i % 3));
+    for (Eigen::Index j = 0; j < 3; ++j) x(i, j) = n(rng) + (j == i % 3 ? 1.5f : 0.0f);
+  }
+  ClassifierConfig config;
+  config.tolerance = 1e-10;
+  // Rows 0-4 twice, as copies and as weights of 2; row 5 dropped, by weight 0 and by leaving it out.
+  RowMatrixf doubled(x.rows() + 4, 3);
+  doubled << x.topRows(5), x.middleRows(6, x.rows() - 6), x.topRows(5);
+  std::vector<int> y_doubled(y.begin(), y.begin() + 5);
+  y_doubled.insert(y_doubled.end(), y.begin() + 6, y.end());
+  y_doubled.insert(y_doubled.end(), y.begin(), y.begin() + 5);
+  std::vector<double> w(static_cast<std::size_t>(x.rows()), 1.0);
+  std::fill(w.begin(), w.begin() + 5, 2.0);
+  w[5] = 0.0;
+  const LinearModel a = fit_logistic(doubled, y_doubled, 3, config);
+  const LinearModel b = fit_logistic(x, y, 3, config, nullptr, w);
+  EXPECT_LT((a.weights - b.weights).cwiseAbs().maxCoeff(), 1e-4);
+  EXPECT_LT((a.bias - b.bias).cwiseAbs().maxCoeff(), 1e-4);
+  EXPECT_GT(a.weights.cwiseAbs().maxCoeff(), 0.1f);
+  // Weights of 1: bit for bit the unweighted fit.
+  const LinearModel plain = fit_logistic(x, y, 3, config);
+  const LinearModel ones = fit_logistic(x, y, 3, config, nullptr, std::vector<double>(y.size(), 1.0));
+  EXPECT_EQ(plain.weights, ones.weights);
+  EXPECT_EQ(plain.bias, ones.bias);
+  EXPECT_THROW(fit_logistic(x, y, 3, config, nullptr, std::vector<double>(3, 1.0)), InputError);
+  EXPECT_THROW(fit_logistic(x, y, 3, config, nullptr, std::vector<double>(y.size(), -1.0)), InputError);
+  EXPECT_THROW(fit_logistic(x, y, 3, config, nullptr, std::vector<double>(y.size(), 0.0)), InputError);
+}
+
 // The pre-filter of nearest_within never loses the nearest signature: on random signatures of
 // K = 50 words, at radii from none to all of them within, it equals the full scan's answer.
 TEST(Novelty, NearestWithinARadiusEqualsTheFullScan) {

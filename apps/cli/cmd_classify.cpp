@@ -24,6 +24,7 @@ void print_text(const std::string& path, const Model& model, const Classificatio
   std::printf("%s\t%s\t", path.c_str(), label_name(model, c).c_str());
   for (std::size_t k = 0; k < c.weights.size(); ++k)
     std::printf("%s%s=%.4f", k ? "," : "", model.class_names[k].c_str(), c.weights[k]);
+  if (model.background) std::printf(",background=%.4f", c.background);
   if (model.config.uses_neighbour_rejection())
     std::printf("\tneighbour=%.4f\tthreshold=%.4f%s\n", c.score, c.threshold, c.rejected ? "\trejected" : "");
   else
@@ -38,6 +39,8 @@ void print_json(const std::string& path, const Model& model, const Classificatio
   nlohmann::json w = nlohmann::json::object();
   for (std::size_t k = 0; k < c.weights.size(); ++k) w[model.class_names[k]] = c.weights[k];
   j["weights"] = w;
+  // The background class's probability; `weights` are the known classes' without it.
+  if (model.background) j["background"] = c.background, j["background_rejected"] = c.background_rejected;
   j["d2"] = c.d2;
   // The paper's test compares d2 with the threshold; the neighbour test its own score.
   if (model.config.uses_neighbour_rejection()) j["score"] = c.score;

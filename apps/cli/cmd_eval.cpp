@@ -127,6 +127,14 @@ void print_result(const eval::EvalResult& r) {
       std::printf("%s%s %s", c ? ", " : "", r.unknown.classes[c].c_str(), pct(r.summary.unknown_class_rejection[c]).c_str());
     std::printf("), of knowns %s; unknowns given no known label (no descriptor counted too) %s\n",
                 pct(r.summary.known_rejection).c_str(), pct(r.summary.unknown_refusal).c_str());
+    if (!r.background_data.root.empty()) {
+      const eval::ConfusionSummary& b = r.background_summary;
+      std::printf("held-out background objects (%zu scans): refused %s (", b.unknown_scans, pct(b.unknown_refusal).c_str());
+      for (std::size_t c = 0; c < b.unknown_class_rejection.size(); ++c)
+        std::printf("%s%s %s", c ? ", " : "", r.background_data.classes[c].c_str(),
+                    pct(b.unknown_class_rejection[c]).c_str());
+      std::printf(" rejected)\n");
+    }
     print_rejection_curve(r);
     std::printf("\nthe same known scans without rejection (closed set, the same models):");
     print_accuracy(r.closed_set_summary, r.known.classes, "");
@@ -162,7 +170,7 @@ eval::EvalProgressFn eval_progress(bool quiet) {
 
 void add_eval(CLI::App& app) {
   struct Options {
-    std::string data, unknown, train_data, protocol = "random", json, report, config, preset = "default";
+    std::string data, unknown, train_data, background, protocol = "random", json, report, config, preset = "default";
     eval::EvalOptions eval;
     bool quiet = false;
   };
@@ -176,6 +184,10 @@ void add_eval(CLI::App& app) {
   cmd->add_option("--train-data", opt->train_data,
                   "Object protocol: train on this data set's scans of the training objects (the same objects, "
                   "e.g. rendered with --variants), test on --data's scans of the held-out ones")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--background", opt->background,
+                  "Data set of things of no class: every round trains on part of its objects as background "
+                  "(classifier.background_weight) and, with --unknown, tests the held-out ones")
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--protocol", opt->protocol, "random (paper: scans) or object (whole objects held out)")
       ->check(CLI::IsMember({"random", "object"}));
@@ -201,6 +213,8 @@ void add_eval(CLI::App& app) {
     if (!opt->unknown.empty()) unknown = io::list_dataset(opt->unknown);
     io::Dataset train_data;
     if (!opt->train_data.empty()) train_data = io::list_dataset(opt->train_data);
+    io::Dataset background;
+    if (!opt->background.empty()) background = io::list_dataset(opt->background);
     if (!opt->quiet) {
       std::fprintf(stderr, "data set %s: %zu scans in %zu classes", opt->data.c_str(), known.scans.size(),
                    known.classes.size());
@@ -208,11 +222,14 @@ void add_eval(CLI::App& app) {
                                               unknown.scans.size(), unknown.classes.size());
       if (!opt->train_data.empty()) std::fprintf(stderr, "; training scans from %s: %zu", opt->train_data.c_str(),
                                                  train_data.scans.size());
+      if (!opt->background.empty()) std::fprintf(stderr, "; background %s: %zu scans", opt->background.c_str(),
+                                                 background.scans.size());
       std::fprintf(stderr, "\n");
     }
     const eval::EvalResult result = eval::evaluate(known, opt->unknown.empty() ? nullptr : &unknown, config, opt->eval,
                                                    eval_progress(opt->quiet),
-                                                   opt->train_data.empty() ? nullptr : &train_data);
+                                                   opt->train_data.empty() ? nullptr : &train_data,
+                                                   opt->background.empty() ? nullptr : &background);
     for (const auto& round : result.rounds) print_round(round, opt->eval.rounds);
     print_result(result);
     if (!opt->json.empty()) eval::write_json(result, opt->json), std::printf("JSON written to %s\n", opt->json.c_str());

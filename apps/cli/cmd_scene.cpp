@@ -46,6 +46,7 @@ void print_text(const std::string& path, const Model& model, const SceneResult& 
     for (std::size_t k = 0; k < c.weights.size(); ++k)
       std::printf("%s%s=%.3f", k ? "," : "", model.class_names[k].c_str(), c.weights[k]);
     if (!o.described) std::printf("no-descriptor");
+    if (model.background && o.described) std::printf(",background=%.3f", c.background);
     std::printf("\td2=%.2f\tcentroid=%.3f,%.3f,%.3f\tbox=%.3f,%.3f,%.3f,%.3f,%.3f,%.3f", c.d2, o.centroid.x(),
                 o.centroid.y(), o.centroid.z(), o.box_min.x(), o.box_min.y(), o.box_min.z(), o.box_max.x(),
                 o.box_max.y(), o.box_max.z());
@@ -81,6 +82,7 @@ void print_json(const std::string& path, const Model& model, const SceneResult& 
                              {"cells", o.cells},
                              {"descriptors", c.descriptors},
                              {"points", o.points.size()}};
+    if (model.background) object["background"] = c.background;  // the background class's probability
     object["height_above_floor_m"] =
         o.height_above_floor_m ? nlohmann::json{(*o.height_above_floor_m)[0], (*o.height_above_floor_m)[1]}
                                : nlohmann::json();

@@ -95,6 +95,9 @@ std::function<void(const TrainProgress&)> progress_printer(bool quiet) {
         std::fprintf(stderr, "copies: %zu/%zu clouds translated or cut and described%s", p.done, p.total,
                      p.done == p.total ? "\n" : end);
         break;
+      case TrainStage::Background:
+        std::fprintf(stderr, "background: %zu/%zu clouds described%s", p.done, p.total, p.done == p.total ? "\n" : end);
+        break;
       case TrainStage::Classifier:
         if (p.done == p.total) std::fprintf(stderr, "linear classifier: done\n");
         break;
@@ -110,6 +113,9 @@ void print_train_summary(const TrainReport& r, const std::vector<std::string>& c
               r.skipped_clouds, classes.size());
   for (std::size_t c = 0; c < classes.size(); ++c)
     std::printf("  %-12s %zu scans\n", classes[c].c_str(), r.clouds_per_class[c]);
+  if (r.background_clouds > 0)
+    std::printf("  %-12s %zu scans (%zu skipped: no descriptor), learned as one more class\n", "(background)",
+                r.background_clouds, r.skipped_background);
   std::printf("descriptors: %zu (whitened to %d dimensions)\n", r.descriptors, r.whitened_dim);
   std::printf("k-means: %d iterations on %lld descriptors, %s\n", r.kmeans.iterations, r.kmeans.samples,
               r.kmeans.converged ? "converged" : "stopped at the iteration limit");

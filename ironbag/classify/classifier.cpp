@@ -139,6 +139,17 @@ void Classifier::decide(bool reject, std::optional<double> threshold, Classifica
     assemble_features(signature, result.shape, model_.config, features_);
     features_ = (features_ - model_.scaler.mean).cwiseProduct(model_.scaler.scale);
     result.nearest_class = linear_predict(model_.linear, features_, result.weights);
+    if (model_.background) {  // the last class: the most probable known one answers, weights renormalised
+      result.background = result.weights.back();
+      result.weights.pop_back();
+      const double known = 1.0 - result.background;
+      result.nearest_class = 0;
+      for (std::size_t c = 0; c < result.weights.size(); ++c) {
+        result.weights[c] = known > 0.0 ? result.weights[c] / known : 1.0 / static_cast<double>(result.weights.size());
+        if (result.weights[c] > result.weights[static_cast<std::size_t>(result.nearest_class)])
+          result.nearest_class = static_cast<int>(c);
+      }
+    }
   } else {
     index_->query(signature, model_.config.knn.neighbours + 1, neighbours_);
     result.weights.assign(model_.class_names.size(), 0.0);
@@ -154,7 +165,8 @@ void Classifier::decide(bool reject, std::optional<double> threshold, Classifica
                                          novelty_scratch_)
                      : result.d2;
   result.threshold = threshold.value_or(model_.threshold);
-  result.rejected = reject && result.score > result.threshold;
+  result.background_rejected = model_.background && result.background >= model_.config.classifier.background_probability;
+  result.rejected = reject && (result.score > result.threshold || result.background_rejected);
   result.label = result.rejected ? -1 : result.nearest_class;
   const auto t2 = Clock::now();
   result.seconds[static_cast<std::size_t>(Stage::Classifier)] = std::chrono::duration<double>(t1 - t0).count();

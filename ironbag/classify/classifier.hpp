@@ -32,7 +32,12 @@ const char* to_string(Stage stage);
 struct Classification {
   int label = -1;             ///< class index, or -1 (unknown) when rejected
   int nearest_class = -1;     ///< the classifier's answer, before rejection
-  bool rejected = false;      ///< score > threshold (only when rejection is on)
+  bool rejected = false;      ///< score > threshold or background_rejected (only when rejection is on)
+  /// Model::background only: the linear classifier's probability of the background class (the
+  /// known classes' `weights` are renormalised to sum to 1 without it), and whether it reaches
+  /// classifier.background_probability, which rejects the scan with rejection on.
+  double background = 0.0;
+  bool background_rejected = false;
   /// Per class (indexed like Model::class_names): the kNN weight ("knn") or the probability
   /// ("linear").
   std::vector<double> weights;

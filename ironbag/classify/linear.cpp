@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <numeric>
 #include <string>
 
 #include "ironbag/core/error.hpp"
@@ -20,8 +21,12 @@ constexpr int kMaxLineSteps = 40;
 // The objective of linear.hpp and its gradient, parameters packed as [W row-major | b].
 class Objective {
  public:
-  Objective(const Eigen::MatrixXd& x, const std::vector<int>& labels, int classes, double l2)
-      : x_(x), labels_(labels), classes_(classes), l2_(l2) {}
+  // `weights`: one per sample, or empty for 1 each; the loss is their weighted mean.
+  Objective(const Eigen::MatrixXd& x, const std::vector<int>& labels, const std::vector<double>& weights,
+            int classes, double l2)
+      : x_(x), labels_(labels), weights_(weights), classes_(classes), l2_(l2),
+        total_weight_(weights.empty() ? static_cast<double>(x.rows())
+                                      : std::accumulate(weights.begin(), weights.end(), 0.0)) {}
   Eigen::Index size() const { return classes_ * (x_.cols() + 1); }
 
   double operator()(const Eigen::VectorXd& theta, Eigen::VectorXd& gradient) const {
@@ -32,16 +37,17 @@ class Objective {
     Eigen::MatrixXd z = x_ * w.transpose();  // n x classes
     z.rowwise() += b.transpose();
     double loss = 0.0;
-    for (Eigen::Index i = 0; i < n; ++i) {  // z becomes softmax - one-hot
+    for (Eigen::Index i = 0; i < n; ++i) {  // z becomes the weight times (softmax - one-hot)
       const double top = z.row(i).maxCoeff();
       double sum = 0.0;
       for (int c = 0; c < classes_; ++c) sum += std::exp(z(i, c) - top);
       const int y = labels_[static_cast<std::size_t>(i)];
-      loss += std::log(sum) + top - z(i, y);
-      for (int c = 0; c < classes_; ++c) z(i, c) = std::exp(z(i, c) - top) / sum;
-      z(i, y) -= 1.0;
+      const double wi = weights_.empty() ? 1.0 : weights_[static_cast<std::size_t>(i)];
+      loss += wi * (std::log(sum) + top - z(i, y));
+      for (int c = 0; c < classes_; ++c) z(i, c) = wi * std::exp(z(i, c) - top) / sum;
+      z(i, y) -= wi;
     }
-    const double inv_n = 1.0 / static_cast<double>(n);
+    const double inv_n = 1.0 / total_weight_;
     gradient.resize(size());
     Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> gw(gradient.data(), classes_, f);
     gw = inv_n * (z.transpose() * x_) + l2_ * w;
@@ -52,8 +58,10 @@ class Objective {
  private:
   const Eigen::MatrixXd& x_;
   const std::vector<int>& labels_;
+  const std::vector<double>& weights_;
   int classes_;
   double l2_;
+  double total_weight_;
 };
 
 // L-BFGS two-loop recursion: the search direction -H g from the kept pairs.
@@ -96,14 +104,24 @@ void apply_feature_scaler(const FeatureScaler& scaler, RowMatrixf& samples) {
 }
 
 LinearModel fit_logistic(const RowMatrixf& samples, const std::vector<int>& labels, int classes,
-                         const ClassifierConfig& config, LinearFitReport* report) {
+                         const ClassifierConfig& config, LinearFitReport* report,
+                         const std::vector<double>& weights) {
   if (static_cast<Eigen::Index>(labels.size()) != samples.rows() || samples.rows() < 1 || classes < 1)
     throw InputError("fit_logistic: " + std::to_string(labels.size()) + " labels for " +
                      std::to_string(samples.rows()) + " samples of " + std::to_string(classes) + " classes");
   for (const int y : labels)
     if (y < 0 || y >= classes) throw InputError("fit_logistic: label " + std::to_string(y) + " is not a class");
+  if (!weights.empty()) {
+    if (weights.size() != labels.size())
+      throw InputError("fit_logistic: " + std::to_string(weights.size()) + " weights for " +
+                       std::to_string(labels.size()) + " samples");
+    for (const double w : weights)
+      if (!(w >= 0.0) || !std::isfinite(w)) throw InputError("fit_logistic: a sample weight is negative or not finite");
+    if (!(std::accumulate(weights.begin(), weights.end(), 0.0) > 0.0))
+      throw InputError("fit_logistic: the sample weights sum to 0");
+  }
   const Eigen::MatrixXd x = samples.cast<double>();
-  const Objective objective(x, labels, classes, config.l2);
+  const Objective objective(x, labels, weights, classes, config.l2);
   Eigen::VectorXd theta = Eigen::VectorXd::Zero(objective.size()), g, g_new, theta_new;
   double f = objective(theta, g);
   const double g0 = std::max(g.lpNorm<Eigen::Infinity>(), 1e-300);

@@ -43,9 +43,12 @@ struct LinearFitReport {
 };
 
 /// Fits the model to the rows of `samples` (already standardised) with labels in [0, classes).
-/// Deterministic. Throws InputError for mismatched sizes or labels out of range.
+/// `weights` (one per sample, empty: 1 each) make the loss their weighted mean: a weight of 2
+/// counts a sample twice. Deterministic. Throws InputError for mismatched sizes, labels out of
+/// range, or negative weights.
 LinearModel fit_logistic(const RowMatrixf& samples, const std::vector<int>& labels, int classes,
-                         const ClassifierConfig& config, LinearFitReport* report = nullptr);
+                         const ClassifierConfig& config, LinearFitReport* report = nullptr,
+                         const std::vector<double>& weights = {});
 
 /// Class probabilities softmax(W x + b) of one standardised feature vector into `probabilities`
 /// (resized); returns the most probable class (the lowest index on a tie).

@@ -55,8 +55,13 @@ std::string check_shapes(const Model& m) {
     const Eigen::Index f = linear_feature_count(m.config);
     if (m.scaler.mean.size() != f || m.scaler.scale.size() != f)
       return "the feature scaler must have " + std::to_string(f) + " values (config.codebook.words + shape features)";
-    if (m.linear.weights.rows() != classes || m.linear.weights.cols() != f || m.linear.bias.size() != classes)
-      return "the linear classifier must have one row of weights and one bias per class";
+    const Eigen::Index rows = classes + (m.background ? 1 : 0);
+    if (m.linear.weights.rows() != rows || m.linear.weights.cols() != f || m.linear.bias.size() != rows)
+      return m.background ? "the linear classifier must have one row of weights and one bias per class and one "
+                            "for the background"
+                          : "the linear classifier must have one row of weights and one bias per class";
+  } else if (m.background) {
+    return "a background class needs classifier.method \"linear\"";
   }
   if (m.config.uses_neighbour_rejection() && m.rejection_quantiles.size() < 2)
     return "the neighbour rejection needs its quantile table";

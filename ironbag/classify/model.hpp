@@ -32,6 +32,10 @@ struct Model {
   // classifier.method "linear" (classify/linear.hpp); empty otherwise.
   FeatureScaler scaler;                 ///< K Hellinger values, then the shape features (if on)
   LinearModel linear;
+  /// The linear classifier has one more class after the known ones: the background, things of
+  /// no class it was trained on (train()'s `background`); a scan it finds likely enough is
+  /// rejected as unknown (ClassifierConfig::background_probability).
+  bool background = false;
   /// outlier.method "neighbour": the quantiles at 0, 0.01, ..., 1 of the training scans'
   /// leave-object-out scores (classify/novelty.hpp), so that eval can read the threshold at
   /// other acceptance values off the model. Empty otherwise.

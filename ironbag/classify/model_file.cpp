@@ -197,6 +197,7 @@ std::string header_text(const Model& m, const std::vector<Section>& sections) {
   header["classes"] = m.class_names;
   header["threshold"] = m.threshold;
   header["recall_distance"] = m.recall_distance;
+  if (m.background) header["background"] = true;  // the linear classifier's last class (Model::background)
   header["whitened_dim"] = m.whitening.output_dim();
   header["words"] = m.codebook.rows();
   header["training_signatures"] = m.signatures.rows();
@@ -469,6 +470,10 @@ Model decode_model(std::string_view bytes, std::uint64_t header_length, const st
   model.class_names = read_classes(h);
   model.threshold = h.number(header, "threshold");
   if (version >= 3) model.recall_distance = h.number(header, "recall_distance");  // checked with the model
+  if (const auto it = header.find("background"); it != header.end()) {  // absent: none
+    if (!it->is_boolean()) h.fail("'background' must be true or false");
+    model.background = it->get<bool>();
+  }
   const std::uint64_t data_offset = kHeaderOffset + header_length;
   const std::uint64_t data_bytes = bytes.size() - kCrcBytes - data_offset;
   const auto sections = read_sections(h, data_bytes, data_offset, bytes.size());

@@ -63,7 +63,8 @@ void describe(DescriptorWorker& w, const Cloud& cloud, std::uint64_t seed, const
 // Stage 1 (docs/method.md §1-3): read, NDT map, IRON, standardise; one matrix per cloud; and the
 // shape features of each map (bag/shape.hpp) into the rows of `shapes` when they are used.
 std::vector<RowMatrixf> compute_descriptors(const TrainingSource& source, const Config& config,
-                                            const TrainOptions& options, RowMatrixf& shapes) {
+                                            const TrainOptions& options, RowMatrixf& shapes,
+                                            TrainStage stage = TrainStage::Descriptors) {
   const std::size_t n = source.size();
   std::vector<RowMatrixf> per_cloud(n);
   const bool with_shape = config.uses_linear() && config.shape.enabled;
@@ -79,7 +80,7 @@ std::vector<RowMatrixf> compute_descriptors(const TrainingSource& source, const 
         per_cloud[i] = w.descriptors.values;
       }
     });
-    notify(options, TrainStage::Descriptors, end, n);
+    notify(options, stage, end, n);
   }
   return per_cloud;
 }
@@ -90,7 +91,8 @@ std::vector<RowMatrixf> compute_descriptors(const TrainingSource& source, const 
 // The clouds are read again: keeping their descriptors from stage 1 would take copies times the
 // memory of the largest matrix of training.
 void copy_features(const TrainingSource& source, const Config& config, const Model& model,
-                   const std::vector<std::size_t>& used, const TrainOptions& options, RowMatrixf& features) {
+                   const std::vector<std::size_t>& used, const TrainOptions& options, RowMatrixf& features,
+                   TrainStage stage = TrainStage::Copies) {
   const bool with_shape = config.shape.enabled;
   const int grid = config.classifier.grid_copies, copies = config.classifier.fitted_copies();
   const std::size_t n = used.size();
@@ -125,8 +127,58 @@ void copy_features(const TrainingSource& source, const Config& config, const Mod
         }
       }
     });
-    notify(options, TrainStage::Copies, end, n);
+    notify(options, stage, end, n);
   }
+}
+
+// The linear features of the background clouds that give a descriptor (their copies after
+// them, as copy_features orders them), encoded with the known classes' code book; how many
+// gave one goes to `used_count`, and each row's share of the background's weight (the same for
+// every object, split evenly over its scans and copies; summing to 1) to `shares`.
+RowMatrixf background_features(const TrainingSource& background, const Config& config, const Model& model,
+                               const TrainOptions& options, std::size_t& used_count, std::vector<double>& shares) {
+  RowMatrixf shapes;
+  std::vector<RowMatrixf> per_cloud = compute_descriptors(background, config, options, shapes, TrainStage::Background);
+  std::vector<std::size_t> used;
+  for (std::size_t i = 0; i < per_cloud.size(); ++i)
+    if (per_cloud[i].rows() > 0) used.push_back(i);
+  used_count = used.size();
+  if (used.empty()) throw InputError("no background cloud gives an IRON descriptor (" + background.name(0) + "...)");
+  const int copies = config.classifier.fitted_copies();
+  RowMatrixf features(static_cast<Eigen::Index>(used.size() * static_cast<std::size_t>(copies)),
+                      linear_feature_count(config));
+  tbb::enumerable_thread_specific<std::pair<SignatureEncoder, VectorXf>> encoders([&] {
+    return std::pair(SignatureEncoder(model.whitening, model.codebook, config.signature), VectorXf(config.codebook.words));
+  });
+  for_each_block(used.size(), kCloudsPerBlock, [&](std::size_t, std::size_t b, std::size_t e) {
+    auto& [encoder, signature] = encoders.local();
+    for (std::size_t u = b; u < e; ++u) {
+      encoder.encode(per_cloud[used[u]], signature);
+      per_cloud[used[u]] = RowMatrixf();
+      const VectorXf shape = shapes.rows() > 0 ? VectorXf(shapes.row(static_cast<Eigen::Index>(used[u])).transpose())
+                                               : VectorXf();
+      assemble_features(signature, shape, config, features.row(static_cast<Eigen::Index>(u)).transpose());
+    }
+  });
+  if (copies > 1) copy_features(background, config, model, used, options, features, TrainStage::Background);
+  // Every object weighs the same, however many scans show it (a scan without an object name
+  // is its own object): a background of many views of a few things would otherwise be those.
+  std::map<std::string, std::size_t> scans_of;
+  std::vector<std::string> object(used.size());
+  for (std::size_t u = 0; u < used.size(); ++u) {
+    object[u] = background.object(used[u]);
+    if (object[u].empty()) {  // a key no real name has: it holds a newline
+      object[u] = std::to_string(u);
+      object[u].push_back('\n');
+    }
+    ++scans_of[object[u]];
+  }
+  shares.resize(used.size() * static_cast<std::size_t>(copies));
+  for (std::size_t u = 0; u < used.size(); ++u)
+    for (int j = 0; j < copies; ++j)
+      shares[static_cast<std::size_t>(j) * used.size() + u] =
+          1.0 / (static_cast<double>(scans_of.size()) * static_cast<double>(scans_of[object[u]]) * copies);
+  return features;
 }
 
 }  // namespace
@@ -139,6 +191,7 @@ const char* to_string(TrainStage stage) {
     case TrainStage::KMeans: return "kmeans";
     case TrainStage::Signatures: return "signatures";
     case TrainStage::Copies: return "copies";
+    case TrainStage::Background: return "background";
     case TrainStage::Classifier: return "classifier";
     case TrainStage::Outliers: return "outliers";
   }
@@ -153,8 +206,11 @@ InMemorySource::InMemorySource(const std::vector<Cloud>& clouds, const std::vect
 }
 
 Model train(const TrainingSource& source, const std::vector<std::string>& class_names, const Config& config,
-            const TrainOptions& options, TrainReport* report_out) {
+            const TrainOptions& options, TrainReport* report_out, const TrainingSource* background) {
   config.validate();
+  if (background && background->size() == 0) background = nullptr;
+  if (background && !config.uses_linear())
+    throw InputError("background clouds need classifier.method \"linear\" (the paper preset's kNN has no use for them)");
   const auto t_start = Clock::now();
   const int classes = static_cast<int>(class_names.size());
   if (classes < 1) throw InputError("training needs at least one class");
@@ -265,9 +321,30 @@ Model train(const TrainingSource& source, const std::vector<std::string>& class_
         report.grid_copy_clouds = used.size() * static_cast<std::size_t>(config.classifier.grid_copies - 1);
         report.cut_copy_clouds = used.size() * static_cast<std::size_t>(config.classifier.cut_copies);
       }
+      // The scaler is the known classes' alone: with background clouds, the known classes'
+      // features are standardised as without them.
       model.scaler = fit_feature_scaler(features);
       apply_feature_scaler(model.scaler, features);
-      model.linear = fit_logistic(features, labels, classes, config.classifier, &report.linear);
+      if (background) {
+        std::vector<double> shares;
+        RowMatrixf extra = background_features(*background, config, model, options, report.background_clouds, shares);
+        report.skipped_background = background->size() - report.background_clouds;
+        apply_feature_scaler(model.scaler, extra);
+        // Every known row weighs 1; the background's rows together weigh background_weight
+        // times an average known class's rows.
+        const double total = config.classifier.background_weight * static_cast<double>(labels.size()) /
+                             static_cast<double>(classes);
+        std::vector<double> weights(labels.size(), 1.0);
+        for (const double share : shares) weights.push_back(total * share);
+        labels.resize(weights.size(), classes);
+        RowMatrixf joined(features.rows() + extra.rows(), features.cols());
+        joined << features, extra;
+        features = RowMatrixf();
+        model.linear = fit_logistic(joined, labels, classes + 1, config.classifier, &report.linear, weights);
+        model.background = true;
+      } else {
+        model.linear = fit_logistic(features, labels, classes, config.classifier, &report.linear);
+      }
       report.seconds_classifier = seconds_since(t);
       notify(options, TrainStage::Classifier, 1, 1);
     }

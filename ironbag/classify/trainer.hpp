@@ -53,7 +53,8 @@ class InMemorySource : public TrainingSource {
 
 /// Copies: the translated and cut copies of ClassifierConfig::grid_copies and cut_copies (done and
 /// total in clouds).
-enum class TrainStage { Read, Descriptors, Whitening, KMeans, Signatures, Copies, Classifier, Outliers };
+/// Background: the background clouds' descriptors, signatures and copies (done and total in clouds).
+enum class TrainStage { Read, Descriptors, Whitening, KMeans, Signatures, Copies, Background, Classifier, Outliers };
 const char* to_string(TrainStage stage);
 
 /// A progress event: stage, work done so far and total (for KMeans: iteration and max).
@@ -80,6 +81,8 @@ struct TrainReport {
   std::size_t objects = 0;            ///< distinct objects among the used clouds
   std::size_t grid_copy_clouds = 0;   ///< translated copies the linear fit learned too (classifier.grid_copies)
   std::size_t cut_copy_clouds = 0;    ///< copies with one side cut away it learned too (classifier.cut_copies)
+  std::size_t background_clouds = 0;  ///< background clouds the linear fit learned (train()'s `background`)
+  std::size_t skipped_background = 0; ///< background clouds that gave no descriptor
   /// Wall time per stage in seconds: descriptors (read + NDT + IRON + shape), whitening, kmeans,
   /// signatures, classifier (the linear fit), outliers (Gaussians and the rejection threshold);
   /// and the total.
@@ -90,7 +93,15 @@ struct TrainReport {
 /// Trains a model on every cloud of `source`. `class_names[label]` names each label. Throws
 /// InputError (naming the sample) when a cloud cannot be used at all for lack of points, and
 /// when a class ends with fewer than two usable clouds; ConfigError for a bad config.
+///
+/// `background` (optional, classifier.method "linear" only): clouds of things that belong to
+/// no class (their labels are ignored). The linear fit learns them as one more class, weighted
+/// by classifier.background_weight, and the model rejects a scan it finds likely enough to be
+/// one of them (Model::background, docs/method.md §10). They stay out of everything else: the
+/// whitening, the code book, the stored signatures, the rejection's calibration and the recall,
+/// so the known classes' model is the one trained without them, but for the linear fit.
 Model train(const TrainingSource& source, const std::vector<std::string>& class_names, const Config& config,
-            const TrainOptions& options = {}, TrainReport* report = nullptr);
+            const TrainOptions& options = {}, TrainReport* report = nullptr,
+            const TrainingSource* background = nullptr);
 
 }  // namespace ironbag

@@ -129,6 +129,8 @@ void validate_classifier(const ClassifierConfig& c) {
   require_at_most("classifier.grid_copies", c.grid_copies, kMaxGridCopies);
   require_at_least("classifier.cut_copies", c.cut_copies, 0);
   require_at_most("classifier.cut_copies", c.cut_copies, kMaxCutCopies);
+  require_positive("classifier.background_weight", c.background_weight);
+  require_unit_interval("classifier.background_probability", c.background_probability, End::Open, End::Closed);
 }
 
 void validate_codebook(const CodebookConfig& c) {
@@ -178,6 +180,8 @@ void for_each_field(C& c, F&& f) {
   f("classifier", "recall", c.classifier.recall);
   f("classifier", "grid_copies", c.classifier.grid_copies);
   f("classifier", "cut_copies", c.classifier.cut_copies);
+  f("classifier", "background_weight", c.classifier.background_weight);
+  f("classifier", "background_probability", c.classifier.background_probability);
   f("knn", "neighbours", c.knn.neighbours);
   f("knn", "gamma", c.knn.gamma);
   f("outlier", "method", c.outlier.method);

@@ -126,6 +126,15 @@ struct ClassifierConfig {
   /// 0.5-2.0 points on new objects of both presets, with two sets of objects held out
   /// (docs/studies.md).
   int cut_copies = 1;
+  /// "linear" only, for training with background scans (train()'s `background`: things of no
+  /// class, such as the furniture of data/beyond-catalog.tsv): the linear fit learns them as
+  /// one more class, whose scans together weigh this share of an average class's scans. 0.25
+  /// costs little on the known classes and refuses most such things (docs/studies.md).
+  double background_weight = 0.25;
+  /// A scan whose background probability is at least this is rejected as unknown (with
+  /// rejection on); otherwise it takes the most probable known class. Rejection off: the
+  /// background class is never the answer.
+  double background_probability = 0.5;
   /// How many times the linear fit sees each training cloud: as given, then its grid and cut copies.
   int fitted_copies() const { return grid_copies + cut_copies; }
 };

@@ -39,6 +39,7 @@ struct Outcome {
   int predicted = kFailed;
   int nearest = -1;
   double score = 0.0;  ///< the rejection test's statistic (with rejection on)
+  bool background = false;  ///< the background class refused it (Classification::background_rejected)
 };
 
 Outcome classify_item(Classifier& classifier, const TestItem& item, bool reject, Classification* timed) {
@@ -50,7 +51,7 @@ Outcome classify_item(Classifier& classifier, const TestItem& item, bool reject,
     return {};  // no descriptor: counted as failed
   }
   if (timed) *timed = c;
-  return {c.label >= 0 ? c.label : kRejected, c.nearest_class, c.score};
+  return {c.label >= 0 ? c.label : kRejected, c.nearest_class, c.score, c.background_rejected};
 }
 
 std::vector<TestItem> test_items(const io::Dataset& known, const Split& split, const io::Dataset* unknown) {
@@ -189,7 +190,8 @@ void tally_curve(const Model& model, const std::vector<TestItem>& items, const s
     if (per_round) point.threshold += threshold;
     for (std::size_t i = 0; i < items.size(); ++i) {
       const Outcome& o = outcomes[i];
-      const int predicted = o.predicted == kFailed ? kFailed : (o.score > threshold ? kRejected : o.nearest);
+      const int predicted =
+          o.predicted == kFailed ? kFailed : (o.score > threshold || o.background ? kRejected : o.nearest);
       point.confusion.add(items[i].true_row, predicted);
     }
   }
@@ -217,8 +219,17 @@ void check_train_data(const io::Dataset& train_data, const io::Dataset& known, P
       throw InputError("training data " + train_data.root + " has no scans of object " + s.object + " of " + known.root);
 }
 
+// The same scans as one class (the background's split: a class of it may hold one object).
+io::Dataset pooled(const io::Dataset& dataset) {
+  io::Dataset one = dataset;
+  one.classes = {"background"};
+  for (io::ScanEntry& scan : one.scans) scan.class_index = 0;
+  return one;
+}
+
 RoundResult run_round(const io::Dataset& known, const io::Dataset* unknown, const io::Dataset* train_data,
-                      const Config& config, const EvalOptions& options, int round, const EvalProgressFn& progress,
+                      const io::Dataset* background, const Config& config, const EvalOptions& options, int round,
+                      const EvalProgressFn& progress,
                       std::vector<ExampleScan>* examples, std::map<std::pair<int, std::string>, ObjectResult>& objects,
                       std::vector<RejectionPoint>& curve) {
   RoundResult r;
@@ -237,12 +248,39 @@ RoundResult run_round(const io::Dataset& known, const io::Dataset* unknown, cons
     train_options.progress = [&](const TrainProgress& p) {
       progress({round, options.rounds, EvalPhase::Training, p, 0, 0});
     };
-  const Model model = train(io::DatasetSource(trainer, train_scans), known.classes, config, train_options, &r.training);
+  // The background's objects are split like the known ones, pooled over its classes (a class
+  // may hold one thing): the held-out ones are tested.
+  const Split background_split =
+      background ? make_split(pooled(*background), Protocol::Object, options.train_fraction, options.seed, round)
+                 : Split{};
+  const io::DatasetSource background_source(background ? *background : known, background_split.train);
+  const Model model = train(io::DatasetSource(trainer, train_scans), known.classes, config, train_options,
+                            &r.training, background ? &background_source : nullptr);
   const std::vector<TestItem> items = test_items(known, split, unknown);
   const bool reject = unknown != nullptr;
   const auto t0 = Clock::now();
   const std::vector<Outcome> outcomes = classify_all(model, items, reject, options, r.timing, round, progress);
   r.classify_wall_seconds = seconds_since(t0);
+  if (background) {
+    r.background_train_scans = background_split.train.size();
+    r.background_test_scans = background_split.test.size();
+    r.background_train_objects = count_objects(*background, background_split.train);
+    r.background_test_objects = count_objects(*background, background_split.test);
+    r.background = ConfusionMatrix(known.classes, background->classes, true);
+    if (reject) {
+      std::vector<TestItem> held_out;
+      const int offset = static_cast<int>(known.classes.size());
+      for (std::size_t i : background_split.test) {
+        const io::ScanEntry& scan = background->scans[i];
+        held_out.push_back({&scan.path, offset + scan.class_index, &scan.object, &scan.up});
+      }
+      StageTimes untimed;
+      EvalOptions quiet = options;
+      quiet.timed_scans = 1;
+      const std::vector<Outcome> said = classify_all(model, held_out, true, quiet, untimed, round, {});
+      for (std::size_t i = 0; i < held_out.size(); ++i) r.background.add(held_out[i].true_row, said[i].predicted);
+    }
+  }
   r.confusion = ConfusionMatrix(known.classes, unknown ? unknown->classes : std::vector<std::string>{}, reject);
   for (std::size_t i = 0; i < items.size(); ++i) r.confusion.add(items[i].true_row, outcomes[i].predicted);
   r.summary = summarise(r.confusion);
@@ -324,7 +362,8 @@ MachineInfo machine_info(int threads_used) {
 }
 
 EvalResult evaluate(const io::Dataset& known, const io::Dataset* unknown, const Config& config,
-                    const EvalOptions& options, const EvalProgressFn& progress, const io::Dataset* train_data) {
+                    const EvalOptions& options, const EvalProgressFn& progress, const io::Dataset* train_data,
+                    const io::Dataset* background) {
   if (options.rounds < 1) throw InputError("evaluation needs at least one round");
   config.validate();
   if (train_data) check_train_data(*train_data, known, options.protocol);
@@ -336,6 +375,12 @@ EvalResult evaluate(const io::Dataset& known, const io::Dataset* unknown, const 
   result.known = summarise_dataset(known);
   if (unknown) result.unknown = summarise_dataset(*unknown);
   if (train_data) result.train_data = summarise_dataset(*train_data);
+  if (background) {
+    if (!config.uses_linear())
+      throw InputError("background data (" + background->root + ") needs classifier.method \"linear\"");
+    result.background_data = summarise_dataset(*background);
+    result.background = ConfusionMatrix(known.classes, background->classes, true);
+  }
   result.machine = machine_info(options.threads);
   result.confusion = ConfusionMatrix(known.classes, unknown ? unknown->classes : std::vector<std::string>{},
                                      result.rejection);
@@ -348,9 +393,10 @@ EvalResult evaluate(const io::Dataset& known, const io::Dataset* unknown, const 
                                         ConfusionMatrix(known.classes, unknown->classes, true), {}});
   }
   for (int round = 0; round < options.rounds; ++round) {
-    RoundResult r = run_round(known, unknown, train_data, config, options, round, progress,
+    RoundResult r = run_round(known, unknown, train_data, background, config, options, round, progress,
                               round == 0 ? &result.examples : nullptr, objects, result.rejection_curve);
     result.confusion.merge(r.confusion);
+    if (background) result.background.merge(r.background);
     if (result.rejection) result.closed_set.merge(r.closed_set);
     std::array<double, kStages> sums{};
     for (std::size_t s = 0; s < kStages; ++s) sums[s] = r.timing.mean_seconds[s] * static_cast<double>(r.timing.samples);
@@ -358,6 +404,7 @@ EvalResult evaluate(const io::Dataset& known, const io::Dataset* unknown, const 
     result.rounds.push_back(std::move(r));
   }
   result.summary = summarise(result.confusion);
+  if (background) result.background_summary = summarise(result.background);
   if (result.rejection) result.closed_set_summary = summarise(result.closed_set);
   for (RejectionPoint& point : result.rejection_curve) {
     point.summary = summarise(point.confusion);

@@ -60,6 +60,12 @@ struct RoundResult {
   ConfusionSummary summary;
   StageTimes timing;
   double classify_wall_seconds = 0;  ///< every test classification of the round, reading included
+  /// With background data: its scans and objects in training and held out, and how the
+  /// held-out ones were classified (rows of the background's classes, after the known ones;
+  /// tested with rejection on only).
+  std::size_t background_train_scans = 0, background_test_scans = 0;
+  std::size_t background_train_objects = 0, background_test_objects = 0;
+  ConfusionMatrix background;
 };
 
 /// One scan drawn in the report: its NDT cell means and what it was called.
@@ -142,6 +148,12 @@ struct EvalResult {
   /// of the same models too. Empty without rejection (`confusion` is the closed set then).
   ConfusionMatrix closed_set;
   ConfusionSummary closed_set_summary;
+  /// evaluate's `background` (root empty when none was given): its summary, and its held-out
+  /// objects' classifications summed over the rounds (with rejection on; the summary's
+  /// unknown_rejection is the share refused).
+  DatasetSummary background_data;
+  ConfusionMatrix background;
+  ConfusionSummary background_summary;
   double seconds_total = 0;
 };
 
@@ -154,9 +166,14 @@ struct EvalResult {
 /// instead of `known`, matched by class and object name (e.g. the same catalog rendered with
 /// shape variants), while the held-out objects are still tested on `known`'s scans. Its classes
 /// must equal `known`'s and it must hold every object of `known` (InputError otherwise).
+///
+/// `background` (optional, classifier.method "linear"): things of no class (train()'s
+/// `background`). Every round splits its objects as the object protocol does; the training
+/// part trains as background, and with rejection on the held-out part is classified too
+/// (EvalResult::background), kept apart from `unknown`'s figures.
 EvalResult evaluate(const io::Dataset& known, const io::Dataset* unknown, const Config& config,
                     const EvalOptions& options, const EvalProgressFn& progress = {},
-                    const io::Dataset* train_data = nullptr);
+                    const io::Dataset* train_data = nullptr, const io::Dataset* background = nullptr);
 
 /// CPU model (from /proc/cpuinfo when readable, else "unknown") and hardware threads.
 MachineInfo machine_info(int threads_used);

@@ -65,6 +65,8 @@ json training_json(const TrainReport& r) {
           {"kmeans_samples", r.kmeans.samples},
           {"grid_copy_clouds", r.grid_copy_clouds},
           {"cut_copy_clouds", r.cut_copy_clouds},
+          {"background_clouds", r.background_clouds},
+          {"skipped_background", r.skipped_background},
           {"seconds", {{"descriptors", r.seconds_descriptors},
                        {"whitening", r.seconds_whitening},
                        {"kmeans", r.seconds_kmeans},
@@ -108,6 +110,7 @@ std::string to_json(const EvalResult& result) {
   j["dataset"] = {{"known", dataset_json(result.known)}};
   if (result.rejection) j["dataset"]["unknown"] = dataset_json(result.unknown);
   if (!result.train_data.root.empty()) j["dataset"]["train"] = dataset_json(result.train_data);
+  if (!result.background_data.root.empty()) j["dataset"]["background"] = dataset_json(result.background_data);
   j["machine"] = {{"cpu_model", result.machine.cpu_model},
                   {"hardware_threads", result.machine.hardware_threads},
                   {"threads_used", result.machine.threads_used},
@@ -140,6 +143,18 @@ std::string to_json(const EvalResult& result) {
   j["rejection_curve"] = curve;
   if (result.rejection)
     j["closed_set"] = {{"confusion", confusion_json(result.closed_set)}, {"summary", summary_json(result.closed_set_summary)}};
+  if (!result.background_data.root.empty()) {
+    json per_round = json::array();
+    for (const RoundResult& r : result.rounds)
+      per_round.push_back({{"train_scans", r.background_train_scans},
+                           {"test_scans", r.background_test_scans},
+                           {"train_objects", r.background_train_objects},
+                           {"test_objects", r.background_test_objects}});
+    // The held-out background objects (rejection on only): unknown_rejection is the share refused.
+    j["background"] = {{"rounds", per_round},
+                       {"confusion", confusion_json(result.background)},
+                       {"summary", summary_json(result.background_summary)}};
+  }
   j["seconds_total"] = result.seconds_total;
   return j.dump(kIndent);
 }

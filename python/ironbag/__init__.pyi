@@ -147,6 +147,9 @@ class Classification:
     @property
     def rejected(self) -> bool: ...
     @property
+    def background(self) -> float:
+        """A model with a background: the probability the cloud is background; 0 otherwise."""
+    @property
     def cells(self) -> int:
         """NDT cells of the cloud."""
     @property
@@ -183,6 +186,9 @@ class Model:
     def descriptor_dim(self) -> int: ...
     @property
     def whitened_dim(self) -> int: ...
+    @property
+    def background(self) -> bool:
+        """Trained with a background, things of no class it refuses as unknown."""
     @property
     def threshold(self) -> float: ...
     @property
@@ -224,6 +230,7 @@ def train(
     progress: Optional[Progress] = None,
     objects: Optional[Sequence[str]] = None,
     ups: Optional[Sequence[Optional[Sequence[float]]]] = None,
+    background: Optional[Sequence[Points]] = None,
 ) -> Model:
     """Trains on clouds in memory; the classes are the distinct labels, sorted."""
 
@@ -232,6 +239,7 @@ def train_folder(
     config: Optional[Config] = None,
     threads: int = 0,
     progress: Optional[Progress] = None,
+    background: Optional[PathLike] = None,
 ) -> Model:
     """Trains on a data set folder, as ``ironbag train --data`` does."""
 

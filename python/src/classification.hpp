@@ -16,6 +16,7 @@ namespace py = pybind11;
 struct NamedClassification {
   Classification c;
   std::shared_ptr<const std::vector<std::string>> names;
+  bool background_class = false;  ///< the model has a background class (Model::background)
   /// The class of `index`, None for -1 (unknown).
   py::object name(int index) const {
     return index < 0 ? py::object(py::none()) : py::object(py::str((*names)[static_cast<std::size_t>(index)]));

@@ -59,7 +59,7 @@ Result classify_one(ModelHandle& h, const PointsView& view, bool reject,
   if (options.up) check_direction(*options.up, "up");
   py::gil_scoped_release release;
   ModelHandle::Worker& w = h.worker();
-  return Result{w.classifier.classify(point_span(view, w.cloud), options), h.class_names()};
+  return Result{w.classifier.classify(point_span(view, w.cloud), options), h.class_names(), h.model().background};
 }
 
 // Every cloud on `threads` threads (0 = all cores), each thread with its own classifier; results
@@ -99,7 +99,7 @@ std::vector<Result> classify_many(ModelHandle& h, const py::iterable& clouds, bo
   }
   std::vector<Result> results;
   results.reserve(out.size());
-  for (Classification& c : out) results.push_back(Result{std::move(c), h.class_names()});
+  for (Classification& c : out) results.push_back(Result{std::move(c), h.class_names(), h.model().background});
   return results;
 }
 
@@ -142,6 +142,8 @@ py::dict report_dict(const TrainReport& r, const std::vector<std::string>& class
   d["whitened_dim"] = r.whitened_dim;
   d["kmeans_iterations"] = r.kmeans.iterations;
   d["kmeans_converged"] = r.kmeans.converged;
+  d["background_clouds"] = r.background_clouds;
+  d["skipped_background"] = r.skipped_background;
   d["seconds"] = seconds;
   return d;
 }
@@ -188,6 +190,11 @@ outlier test (docs/method.md §7-8). Compare with ``ironbag classify --json``: t
           "rejected", [](const Result& r) { return r.c.rejected; },
           "bool: ``score > threshold`` with rejection on (then ``label`` is None).")
       .def_property_readonly(
+          "background", [](const Result& r) { return r.c.background; },
+          "float: for a model trained with a background (``train_folder(..., background=...)``), the linear "
+          "classifier's probability that the cloud is background, which rejects it from "
+          "``classifier.background_probability`` on (``weights`` are the known classes' without it); 0 otherwise.")
+      .def_property_readonly(
           "cells", [](const Result& r) { return r.c.cells; }, "int: NDT cells of the cloud.")
       .def_property_readonly(
           "descriptors", [](const Result& r) { return r.c.descriptors; },
@@ -218,6 +225,10 @@ outlier test (docs/method.md §7-8). Compare with ``ironbag classify --json``: t
             d["score"] = r.c.score;
             d["threshold"] = r.c.threshold;
             d["rejected"] = r.c.rejected;
+            if (r.background_class) {
+              d["background"] = r.c.background;
+              d["background_rejected"] = r.c.background_rejected;
+            }
             d["cells"] = r.c.cells;
             d["descriptors"] = r.c.descriptors;
             return d;
@@ -229,7 +240,8 @@ Returns
 dict
     ``label`` (the class or ``"unknown"``, as the command prints it), ``nearest_class``,
     ``weights``, ``d2``, ``score`` (printed by the command for the neighbour rejection only),
-    ``threshold``, ``rejected``, ``cells``, ``descriptors``.
+    ``threshold``, ``rejected``, ``background`` and ``background_rejected`` (a model with a
+    background only), ``cells``, ``descriptors``.
 )doc")
       .def("__repr__", [](const Result& r) {
         return "<ironbag.Classification " + (r.c.label < 0 ? std::string("unknown") : (*r.names)[static_cast<std::size_t>(r.c.label)]) +
@@ -318,6 +330,9 @@ IoError
           "whitened_dim", [](const ModelHandle& h) { return h.model().whitening.output_dim(); },
           "int: the length of a whitened descriptor (docs/method.md §4).")
       .def_property_readonly(
+          "background", [](const ModelHandle& h) { return h.model().background; },
+          "bool: trained with a background, things of no class it refuses as unknown (docs/method.md §10).")
+      .def_property_readonly(
           "threshold", [](const ModelHandle& h) { return h.model().threshold; },
           "float: the rejection threshold, the chi-squared(K-1) quantile at ``outlier.p`` (docs/method.md §8).")
       .def_property_readonly(
@@ -342,7 +357,9 @@ IoError
           },
           R"doc(dict or None: what training reported (None for a loaded model): ``clouds``, ``skipped_clouds``
 and ``skipped_names`` (clouds that gave no descriptor), ``clouds_per_class``, ``descriptors``,
-``whitened_dim``, ``kmeans_iterations``, ``kmeans_converged``, ``seconds`` per stage.)doc")
+``whitened_dim``, ``kmeans_iterations``, ``kmeans_converged``, ``background_clouds`` and
+``skipped_background`` (the background's clouds used and without a descriptor), ``seconds`` per
+stage.)doc")
       .def(
           "classify",
           [](ModelHandle& h, const PointsArg& points, bool reject, const std::optional<std::vector<double>>& up) {
@@ -418,7 +435,7 @@ InputError
             const Eigen::Map<const VectorXf> s(signature.data(), signature.shape(0));
             const VectorXf f = shape ? VectorXf(Eigen::Map<const VectorXf>(shape->data(), shape->shape(0))) : VectorXf();
             py::gil_scoped_release release;
-            return Result{h.worker().classifier.classify_signature(s, reject, f), h.class_names()};
+            return Result{h.worker().classifier.classify_signature(s, reject, f), h.class_names(), h.model().background};
           },
           py::arg("signature"), py::arg("reject") = true, py::arg("shape") = py::none(),
           R"doc(Classifies a signature (from :meth:`signature` or :meth:`encode`): the classifier and the

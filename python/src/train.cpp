@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <filesystem>
 #include <map>
+#include <string>
+#include <utility>
 
 #include "arrays.hpp"
 #include "bindings.hpp"
@@ -23,12 +25,13 @@ namespace {
 class ArraySource : public TrainingSource {
  public:
   ArraySource(const std::vector<PointsView>& views, const std::vector<int>& labels,
-              const std::vector<std::string>& objects, const std::vector<std::optional<Eigen::Vector3d>>& ups)
-      : views_(views), labels_(labels), objects_(objects), ups_(ups) {}
+              const std::vector<std::string>& objects, const std::vector<std::optional<Eigen::Vector3d>>& ups,
+              std::string what = "clouds")
+      : views_(views), labels_(labels), objects_(objects), ups_(ups), what_(std::move(what)) {}
   std::size_t size() const override { return views_.size(); }
   int label(std::size_t i) const override { return labels_[i]; }
   Cloud cloud(std::size_t i) const override { return to_cloud(views_[i]); }
-  std::string name(std::size_t i) const override { return "clouds[" + std::to_string(i) + "]"; }
+  std::string name(std::size_t i) const override { return what_ + "[" + std::to_string(i) + "]"; }
   std::string object(std::size_t i) const override { return objects_.empty() ? std::string() : objects_[i]; }
   std::optional<Eigen::Vector3d> up(std::size_t i) const override {
     return ups_.empty() ? std::nullopt : ups_[i];
@@ -39,6 +42,7 @@ class ArraySource : public TrainingSource {
   const std::vector<int>& labels_;
   const std::vector<std::string>& objects_;
   const std::vector<std::optional<Eigen::Vector3d>>& ups_;
+  std::string what_;
 };
 
 // The per-cloud arguments of train(): one value per cloud, `what` naming them in the message.
@@ -102,19 +106,19 @@ TrainOptions options_for(int threads, const std::optional<py::function>& callbac
 }
 
 ModelPtr train_on(const TrainingSource& source, const std::vector<std::string>& class_names, const Config& config,
-                  const TrainOptions& options) {
+                  const TrainOptions& options, const TrainingSource* background = nullptr) {
   TrainReport report;
   Model model;
   {
     py::gil_scoped_release release;
-    model = train(source, class_names, config, options, &report);
+    model = train(source, class_names, config, options, &report, background);
   }
   return std::make_shared<ModelHandle>(std::move(model), std::move(report));
 }
 
 ModelPtr train_arrays(const py::sequence& clouds, const py::sequence& labels, const ConfigArg& config, int threads,
                       const std::optional<py::function>& progress, const std::optional<py::sequence>& objects,
-                      const std::optional<py::sequence>& ups) {
+                      const std::optional<py::sequence>& ups, const std::optional<py::sequence>& background) {
   check_count(labels, clouds.size(), "labels");
   const std::vector<std::string> names = str_items(labels, "labels", "a class name");
   std::vector<std::string> classes = names;  // sorted by code point, as Python's sorted()
@@ -129,20 +133,32 @@ ModelPtr train_arrays(const py::sequence& clouds, const py::sequence& labels, co
     views.push_back(points_view(clouds[i], "clouds[" + std::to_string(i) + "]"));
   const std::vector<std::string> object_names = objects_argument(objects, views.size());
   const std::vector<std::optional<Eigen::Vector3d>> up_vectors = ups_argument(ups, views.size());
+  std::vector<PointsView> background_views;
+  if (background)
+    for (std::size_t i = 0; i < background->size(); ++i)
+      background_views.push_back(points_view((*background)[i], "background[" + std::to_string(i) + "]"));
+  const std::vector<int> background_labels(background_views.size(), 0);
+  const std::vector<std::string> no_objects;
+  const std::vector<std::optional<Eigen::Vector3d>> no_ups;
+  const ArraySource background_source(background_views, background_labels, no_objects, no_ups, "background");
   const Config c = config_from_py(config);
-  return train_on(ArraySource(views, indices, object_names, up_vectors), classes, c, options_for(threads, progress));
+  return train_on(ArraySource(views, indices, object_names, up_vectors), classes, c, options_for(threads, progress),
+                  background_views.empty() ? nullptr : &background_source);
 }
 
 ModelPtr train_folder(const std::filesystem::path& root, const ConfigArg& config, int threads,
-                      const std::optional<py::function>& progress) {
+                      const std::optional<py::function>& progress,
+                      const std::optional<std::filesystem::path>& background) {
   const Config c = config_from_py(config);
   const TrainOptions options = options_for(threads, progress);
-  io::Dataset dataset;
+  io::Dataset dataset, background_set;
   {
     py::gil_scoped_release release;
     dataset = io::list_dataset(root.string());
+    if (background) background_set = io::list_dataset(background->string());
   }
-  return train_on(io::DatasetSource(dataset), dataset.classes, c, options);
+  const io::DatasetSource background_source(background_set);
+  return train_on(io::DatasetSource(dataset), dataset.classes, c, options, background ? &background_source : nullptr);
 }
 
 constexpr const char* kConfigDoc = R"doc(config : dict, optional
@@ -156,7 +172,8 @@ progress : callable, optional
     Called as ``progress(stage, done, total)`` between steps of training, with ``stage`` one of
     ``"descriptors"``, ``"whitening"``, ``"kmeans"`` (done = iteration, total = the limit),
     ``"signatures"``, ``"copies"`` (the translated and cut copies of ``classifier.grid_copies``
-    and ``classifier.cut_copies``, in clouds), ``"classifier"`` (the linear fit),
+    and ``classifier.cut_copies``, in clouds), ``"background"`` (the background's clouds and
+    copies), ``"classifier"`` (the linear fit),
     ``"outliers"``. An exception it raises stops training. Ctrl-C stops training too (at the
     next step).)doc";
 
@@ -165,7 +182,7 @@ progress : callable, optional
 void define_train(py::module_& m) {
   m.def("train", &train_arrays, py::arg("clouds"), py::arg("labels"), py::arg("config") = py::none(),
         py::arg("threads") = 0, py::arg("progress") = py::none(), py::arg("objects") = py::none(),
-        py::arg("ups") = py::none(),
+        py::arg("ups") = py::none(), py::arg("background") = py::none(),
         (std::string(R"doc(Trains a model on clouds held in memory.
 
 The GIL is released while training runs (on ``threads`` threads); each cloud is converted when
@@ -190,6 +207,11 @@ ups : sequence, optional
     every cloud, right for a sensor mounted level. Give the ups the clouds will be classified
     with (``Model.classify(points, up=...)``), as ``train_folder`` takes them from the
     manifests.
+background : sequence of numpy.ndarray, optional
+    Clouds of things that belong to no class (as ``clouds``; each weighs the same). The linear
+    classifier learns them as one more class, weighted by ``classifier.background_weight``, and
+    the model rejects a cloud it finds likely enough to be one of them (``Model.background``,
+    docs/method.md §10). Needs the default method (InputError with ``classifier.method`` knn).
 
 Returns
 -------
@@ -210,7 +232,7 @@ ConfigError
 )doc").c_str());
 
   m.def("train_folder", &train_folder, py::arg("path"), py::arg("config") = py::none(), py::arg("threads") = 0,
-        py::arg("progress") = py::none(),
+        py::arg("progress") = py::none(), py::arg("background") = py::none(),
         (std::string(R"doc(Trains a model on a data set folder, as ``ironbag train --data`` does (the same model for the
 same config).
 
@@ -220,6 +242,9 @@ path : str or os.PathLike
     The data set: ``DIR/<class>/<object>/<scan>.<ext>`` (or ``DIR/<class>/<scan>.<ext>``), any
     format :func:`read_cloud` reads. The classes are the folder names, sorted.
 )doc") + kConfigDoc + R"doc(
+background : str or os.PathLike, optional
+    A data set of things that belong to no class, as ``ironbag train --background`` takes it
+    (any class folders; every object weighs the same): see :func:`train`.
 
 Returns
 -------

@@ -123,6 +123,40 @@ def test_train_checks_objects_and_ups(data):
         ironbag.train(clouds, labels, ups=[None, None, None, "up"])
 
 
+def test_a_background_trains_as_the_commands_and_refuses_things_like_it(data, tmp_path):
+    # The unknown shapes as background: train_folder gives the command's model (the same
+    # classifications); train on arrays the same known-class part (its background clouds are
+    # each their own object, so its linear fit weighs them otherwise).
+    cli_model = tmp_path / "background.ibm"
+    run_cli("train", "--data", data["shapes"], "--background", data["unknown"], "--out", cli_model,
+            "--config", data["config"], "--quiet")
+    loaded = ironbag.Model.load(cli_model)
+    trained = ironbag.train_folder(data["shapes"], config=CONFIG, threads=2, background=data["unknown"])
+    assert loaded.background and trained.background
+    unknown = [ironbag.read_cloud(p) for p in sorted(data["unknown"].rglob("*.pcd"))]
+    results = [trained.classify(c) for c in unknown]
+    assert [r.to_dict() for r in results] == [loaded.classify(c).to_dict() for c in unknown]
+    assert all(0.0 <= r.background <= 1.0 for r in results)
+    assert all("background" in r.to_dict() for r in results)
+    assert sum(r.label is None for r in results) >= len(results) * 3 // 4  # trained on them: refused
+    report = trained.train_report
+    assert report["background_clouds"] + report["skipped_background"] == len(unknown)
+    # In memory: the known classes' part is the folder's model.
+    dataset = ironbag.list_dataset(data["shapes"])
+    clouds = [ironbag.read_cloud(path) for path, _, _ in dataset.scans]
+    labels = [label for _, label, _ in dataset.scans]
+    objects = [obj for _, _, obj in dataset.scans]
+    arrays = ironbag.train(clouds, labels, config=CONFIG, threads=1, objects=objects, background=unknown)
+    assert arrays.background
+    np.testing.assert_array_equal(arrays.codebook, trained.codebook)
+    assert arrays.threshold == trained.threshold
+    plain = ironbag.Model.load(data["model"])
+    assert not plain.background and plain.classify(unknown[0]).background == 0.0
+    assert "background" not in plain.classify(unknown[0]).to_dict()
+    with pytest.raises(ValueError, match="linear"):
+        ironbag.train(clouds, labels, config={"classifier": {"method": "knn"}}, background=unknown)
+
+
 def test_list_dataset_lists_what_the_command_wrote(data):
     dataset = ironbag.list_dataset(data["shapes"])
     files = sorted(str(p) for p in data["shapes"].rglob("*.pcd"))

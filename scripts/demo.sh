@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job end to end on built-in data: make the quick Sweet Home 3D data set (rendered by
-# the virtual depth sensor from Debian's sweethome3d-furniture models), then evaluate IRON-BAG on
-# it with the paper's protocol and outlier rejection, and print the tables; then whole frames:
+# the virtual depth sensor from Debian's sweethome3d-furniture models) and a background of
+# things of no class, then evaluate IRON-BAG on it with the paper's protocol and outlier
+# rejection, and print the tables; then whole frames:
 # rooms of several objects rendered with ground truth, split into objects and classified
 # (`eval-scenes`), and the real Xtion frames of ../shared/data/iron-examples, with pictures.
 # Usage: scripts/demo.sh [BUILD_DIR]   (make demo runs setup and the build first)
@@ -22,12 +23,23 @@ if [ ! -f "$OUT/sh3d/.complete" ]; then
   touch "$OUT/sh3d/.complete"
 fi
 
-echo "== training one model on all of it ($OUT/model.ibm)"
-"$IRONBAG" train --data "$OUT/sh3d" --out "$OUT/model.ibm" --seed 1
+# Things of no class (lamps, fridges, shelves: data/beyond-catalog.tsv) as a background, which
+# the model learns to refuse (docs/method.md §10).
+if [ ! -f "$OUT/background/.complete" ]; then
+  rm -rf "$OUT/background"
+  echo "== rendering 47 models of no class as a background into $OUT/background"
+  "$IRONBAG" dataset sweethome3d --catalog data/beyond-catalog.tsv --preset views --scans-per-class 40 \
+    --out "$OUT/background" --seed 4 --quiet > /dev/null
+  touch "$OUT/background/.complete"
+fi
 
-echo "== evaluating: paper protocol (random 70/30 split), rejection on, unknown classes tested"
-"$IRONBAG" eval --data "$OUT/sh3d" --unknown "$OUT/sh3d-unknown" --protocol random --rounds 3 --seed 1 \
-  --json "$OUT/eval.json" --report "$OUT/report.html"
+echo "== training one model on all of it, with the background ($OUT/model.ibm)"
+"$IRONBAG" train --data "$OUT/sh3d" --background "$OUT/background" --out "$OUT/model.ibm" --seed 1
+
+echo "== evaluating: paper protocol (random 70/30 split), rejection on, unknown classes tested,"
+echo "   the background's objects split too (its held-out objects are tested apart)"
+"$IRONBAG" eval --data "$OUT/sh3d" --unknown "$OUT/sh3d-unknown" --background "$OUT/background" --protocol random \
+  --rounds 3 --seed 1 --json "$OUT/eval.json" --report "$OUT/report.html"
 
 echo "== speed on one core"
 "$IRONBAG" bench --model "$OUT/model.ibm" --data "$OUT/sh3d" --limit 300

@@ -404,6 +404,9 @@ TEST(Evaluate, BackgroundTrainsOnPartOfItsObjectsAndTestsTheOthers) {
   EXPECT_EQ(r.background.row_names().back(), "cylinder");
   const std::string json = eval::to_json(r);
   EXPECT_NE(json.find("\"background\""), std::string::npos);
+  const std::string html = eval::report_html(r);
+  EXPECT_NE(html.find("Its held-out objects' scans refused"), std::string::npos);
+  EXPECT_NE(html.find(" of " + std::to_string(tested) + "."), std::string::npos);
 
   // Without rejection the held-out part is not tested; the paper's kNN refuses a background.
   const eval::EvalResult closed = eval::evaluate(known, nullptr, config, options, {}, nullptr, &background);

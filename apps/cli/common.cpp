@@ -96,7 +96,8 @@ std::function<void(const TrainProgress&)> progress_printer(bool quiet) {
                      p.done == p.total ? "\n" : end);
         break;
       case TrainStage::Background:
-        std::fprintf(stderr, "background: %zu/%zu clouds described%s", p.done, p.total, p.done == p.total ? "\n" : end);
+        std::fprintf(stderr, "background: %zu/%zu clouds and copies described%s", p.done, p.total,
+                     p.done == p.total ? "\n" : end);
         break;
       case TrainStage::Classifier:
         if (p.done == p.total) std::fprintf(stderr, "linear classifier: done\n");

@@ -137,14 +137,25 @@ void copy_features(const TrainingSource& source, const Config& config, const Mod
 // every object, split evenly over its scans and copies; summing to 1) to `shares`.
 RowMatrixf background_features(const TrainingSource& background, const Config& config, const Model& model,
                                const TrainOptions& options, std::size_t& used_count, std::vector<double>& shares) {
+  // One progress count over both passes (the clouds, then their copies when there are any).
+  const int copies = config.classifier.fitted_copies();
+  const std::size_t n = background.size(), passes = copies > 1 ? 2 : 1;
+  auto pass_options = [&](std::size_t pass) {
+    TrainOptions o = options;
+    if (options.progress)
+      o.progress = [&options, pass, n, passes](const TrainProgress& p) {
+        options.progress({p.stage, pass * n + p.done * n / std::max<std::size_t>(p.total, 1), passes * n});
+      };
+    return o;
+  };
   RowMatrixf shapes;
-  std::vector<RowMatrixf> per_cloud = compute_descriptors(background, config, options, shapes, TrainStage::Background);
+  std::vector<RowMatrixf> per_cloud =
+      compute_descriptors(background, config, pass_options(0), shapes, TrainStage::Background);
   std::vector<std::size_t> used;
   for (std::size_t i = 0; i < per_cloud.size(); ++i)
     if (per_cloud[i].rows() > 0) used.push_back(i);
   used_count = used.size();
   if (used.empty()) throw InputError("no background cloud gives an IRON descriptor (" + background.name(0) + "...)");
-  const int copies = config.classifier.fitted_copies();
   RowMatrixf features(static_cast<Eigen::Index>(used.size() * static_cast<std::size_t>(copies)),
                       linear_feature_count(config));
   tbb::enumerable_thread_specific<std::pair<SignatureEncoder, VectorXf>> encoders([&] {
@@ -160,7 +171,7 @@ RowMatrixf background_features(const TrainingSource& background, const Config& c
       assemble_features(signature, shape, config, features.row(static_cast<Eigen::Index>(u)).transpose());
     }
   });
-  if (copies > 1) copy_features(background, config, model, used, options, features, TrainStage::Background);
+  if (copies > 1) copy_features(background, config, model, used, pass_options(1), features, TrainStage::Background);
   // Every object weighs the same, however many scans show it (a scan without an object name
   // is its own object): a background of many views of a few things would otherwise be those.
   std::map<std::string, std::size_t> scans_of;

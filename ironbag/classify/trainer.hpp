@@ -53,7 +53,7 @@ class InMemorySource : public TrainingSource {
 
 /// Copies: the translated and cut copies of ClassifierConfig::grid_copies and cut_copies (done and
 /// total in clouds).
-/// Background: the background clouds' descriptors, signatures and copies (done and total in clouds).
+/// Background: the background clouds, then their copies, described (done and total over both passes).
 enum class TrainStage { Read, Descriptors, Whitening, KMeans, Signatures, Copies, Background, Classifier, Outliers };
 const char* to_string(TrainStage stage);
 

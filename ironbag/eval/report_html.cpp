@@ -175,6 +175,14 @@ void header(std::ostringstream& o, const EvalResult& r) {
     << "</td><td>" << pct(r.summary.overall_accuracy) << "</td>";
   if (r.rejection) o << "<td>" << pct(r.summary.unknown_rejection) << "</td><td>" << pct(r.summary.known_rejection) << "</td>";
   o << "<td>" << r.confusion.total() << "</td><td>" << r.summary.failed << "</td></tr></table>";
+  if (!r.background_data.root.empty()) {  // docs/method.md §10
+    o << "<p>Trained with a background of things of no class (" << escape(r.background_data.root)
+      << "), its objects split every round.";
+    if (r.rejection)
+      o << " Its held-out objects' scans refused: <b>" << pct(r.background_summary.unknown_refusal) << "</b> of "
+        << r.background.total() << ".";
+    o << "</p>";
+  }
 }
 
 void timing_section(std::ostringstream& o, const EvalResult& r) {

@@ -274,7 +274,7 @@ RoundResult run_round(const io::Dataset& known, const io::Dataset* unknown, cons
         const io::ScanEntry& scan = background->scans[i];
         held_out.push_back({&scan.path, offset + scan.class_index, &scan.object, &scan.up});
       }
-      StageTimes untimed;
+      StageTimes untimed;  // the known test scans' timing stands; these run in parallel (one timed)
       EvalOptions quiet = options;
       quiet.timed_scans = 1;
       const std::vector<Outcome> said = classify_all(model, held_out, true, quiet, untimed, round, {});

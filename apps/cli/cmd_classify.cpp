@@ -40,7 +40,10 @@ void print_json(const std::string& path, const Model& model, const Classificatio
   for (std::size_t k = 0; k < c.weights.size(); ++k) w[model.class_names[k]] = c.weights[k];
   j["weights"] = w;
   // The background class's probability; `weights` are the known classes' without it.
-  if (model.background) j["background"] = c.background, j["background_rejected"] = c.background_rejected;
+  if (model.background) {
+    j["background"] = c.background;
+    j["background_rejected"] = c.background_rejected;
+  }
   j["d2"] = c.d2;
   // The paper's test compares d2 with the threshold; the neighbour test its own score.
   if (model.config.uses_neighbour_rejection()) j["score"] = c.score;

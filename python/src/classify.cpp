@@ -59,7 +59,7 @@ Result classify_one(ModelHandle& h, const PointsView& view, bool reject,
   if (options.up) check_direction(*options.up, "up");
   py::gil_scoped_release release;
   ModelHandle::Worker& w = h.worker();
-  return Result{w.classifier.classify(point_span(view, w.cloud), options), h.class_names(), h.model().background};
+  return h.named(w.classifier.classify(point_span(view, w.cloud), options));
 }
 
 // Every cloud on `threads` threads (0 = all cores), each thread with its own classifier; results
@@ -99,7 +99,7 @@ std::vector<Result> classify_many(ModelHandle& h, const py::iterable& clouds, bo
   }
   std::vector<Result> results;
   results.reserve(out.size());
-  for (Classification& c : out) results.push_back(Result{std::move(c), h.class_names(), h.model().background});
+  for (Classification& c : out) results.push_back(h.named(std::move(c)));
   return results;
 }
 
@@ -435,7 +435,7 @@ InputError
             const Eigen::Map<const VectorXf> s(signature.data(), signature.shape(0));
             const VectorXf f = shape ? VectorXf(Eigen::Map<const VectorXf>(shape->data(), shape->shape(0))) : VectorXf();
             py::gil_scoped_release release;
-            return Result{h.worker().classifier.classify_signature(s, reject, f), h.class_names(), h.model().background};
+            return h.named(h.worker().classifier.classify_signature(s, reject, f));
           },
           py::arg("signature"), py::arg("reject") = true, py::arg("shape") = py::none(),
           R"doc(Classifies a signature (from :meth:`signature` or :meth:`encode`): the classifier and the

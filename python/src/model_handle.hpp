@@ -8,9 +8,11 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "arrays.hpp"
+#include "classification.hpp"
 #include "ironbag/classify/classifier.hpp"
 #include "ironbag/classify/trainer.hpp"
 
@@ -26,6 +28,8 @@ class ModelHandle {
     return {model_, &model_->class_names};
   }
   const std::optional<TrainReport>& report() const { return report_; }
+  /// `c` with this model's class names and whether it has a background (ironbag.Classification).
+  NamedClassification named(Classification c) const { return {std::move(c), class_names(), model_->background}; }
 
   /// The calling thread's classifier and point buffer. Needs no GIL.
   struct Worker {

@@ -66,7 +66,7 @@ SceneCopy copy_result(const SceneResult& r, const ModelHandle& h, std::vector<py
   for (const SceneObject& o : r.objects) {
     auto obj = std::make_shared<ObjectResult>();
     obj->id = o.id;
-    obj->classification = NamedClassification{o.classification, h.class_names(), h.model().background};
+    obj->classification = h.named(o.classification);
     obj->described = o.described;
     obj->centroid = o.centroid;
     obj->box_min = o.box_min;
